@@ -1,0 +1,73 @@
+// Eigen configuration and fixed-size aliases for the firmware cores.
+//
+// Configuration (set as compile definitions by fw_core, repeated here as a guard):
+//  - EIGEN_NO_MALLOC on target: any heap use inside Eigen is an assert; the link-time symbol
+//    check (toolchain/check_no_heap.cmake) is the actual proof.
+//  - EIGEN_RUNTIME_NO_MALLOC on host: tests switch allocation off around step().
+//  - EIGEN_MAX_STATIC_ALIGN_BYTES=0 on Cortex-M: no 16-byte alignment demands on the stack.
+//  - EIGEN_GEMM_TO_COEFFBASED_THRESHOLD large: fixed-size products never route through GEMM.
+#pragma once
+
+#ifndef EIGEN_GEMM_TO_COEFFBASED_THRESHOLD
+#define EIGEN_GEMM_TO_COEFFBASED_THRESHOLD 10000
+#endif
+#ifndef EIGEN_DONT_PARALLELIZE
+#define EIGEN_DONT_PARALLELIZE
+#endif
+
+#include <Eigen/Core>
+
+#include "fw/core/scalar.hpp"
+
+namespace fw {
+
+template <typename S, int R, int C>
+using Mat = Eigen::Matrix<S, R, C>;
+template <typename S, int N>
+using Vec = Eigen::Matrix<S, N, 1>;
+template <typename S, int N>
+using RowVec = Eigen::Matrix<S, 1, N>;
+
+template <typename S> using Vec2 = Vec<S, 2>;
+template <typename S> using Vec3 = Vec<S, 3>;
+template <typename S> using Vec4 = Vec<S, 4>;
+template <typename S> using Mat2 = Mat<S, 2, 2>;
+template <typename S> using Mat3 = Mat<S, 3, 3>;
+template <typename S> using Mat4 = Mat<S, 4, 4>;
+
+/// True when every coefficient is finite (no NaN, no Inf).
+template <typename Derived>
+bool all_finite(const Eigen::MatrixBase<Derived>& m) {
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    for (Eigen::Index j = 0; j < m.cols(); ++j) {
+      if (!fw::isfinite(m(i, j))) return false;
+    }
+  }
+  return true;
+}
+
+/// Inverse of a 2x2 matrix; returns false (and leaves `out` untouched) when
+/// |det| <= min_abs_det. PX4-style: failure is a status, never garbage.
+template <typename S>
+bool inverse2(const Mat2<S>& a, Mat2<S>& out, S min_abs_det) {
+  const S det = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
+  if (!(fw::abs(det) > min_abs_det)) return false;
+  const S inv = S(1) / det;
+  out(0, 0) = a(1, 1) * inv;
+  out(0, 1) = -a(0, 1) * inv;
+  out(1, 0) = -a(1, 0) * inv;
+  out(1, 1) = a(0, 0) * inv;
+  return true;
+}
+
+/// Skew-symmetric cross-product matrix S(y) with S(y) x = y × x (thesis 4.3).
+template <typename S>
+Mat3<S> skew(const Vec3<S>& y) {
+  Mat3<S> m;
+  m << S(0), -y(2), y(1),
+       y(2), S(0), -y(0),
+       -y(1), y(0), S(0);
+  return m;
+}
+
+}  // namespace fw

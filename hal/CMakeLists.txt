@@ -1,0 +1,12 @@
+add_library(hal_if INTERFACE)
+target_include_directories(hal_if INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/can/CMakeLists.txt)
+  add_subdirectory(can)
+endif()
+if(NOT FW_TARGET AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/linux/CMakeLists.txt)
+  add_subdirectory(linux)
+endif()
+if(FW_TARGET)
+  add_subdirectory(board)
+endif()

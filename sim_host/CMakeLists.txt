@@ -1,0 +1,18 @@
+# Host-only: plants (double), scenarios with in-process HAL backends, the hil runner.
+add_library(sim_common INTERFACE)
+target_include_directories(sim_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common/include)
+target_link_libraries(sim_common INTERFACE fw_core)
+
+set(SIM_SCENARIO_LIBS "")
+foreach(sys IN LISTS FW_ALL_SYSTEMS)
+  fw_system_enabled(${sys} _on)
+  if(_on AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/plants/${sys}/CMakeLists.txt)
+    add_subdirectory(plants/${sys})
+  endif()
+  if(_on AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/${sys}/CMakeLists.txt)
+    add_subdirectory(scenarios/${sys})
+    list(APPEND SIM_SCENARIO_LIBS sim_scen_${sys})
+  endif()
+endforeach()
+
+add_subdirectory(hil)

@@ -1,0 +1,106 @@
+// Minimal JSON writer for scenario.json / summary.json / timing.json (host only).
+// Numbers are printed with %.17g (NaN/Inf become null, which is valid JSON).
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sim {
+
+class Json {
+ public:
+  Json& begin_object(const char* key = nullptr) { return open(key, '{'); }
+  Json& end_object() { return close('}'); }
+  Json& begin_array(const char* key = nullptr) { return open(key, '['); }
+  Json& end_array() { return close(']'); }
+
+  Json& kv(const char* key, double v) { prefix(key); number(v); return *this; }
+  Json& kv(const char* key, int v) { prefix(key); out_ += std::to_string(v); return *this; }
+  Json& kv(const char* key, long v) { prefix(key); out_ += std::to_string(v); return *this; }
+  Json& kv(const char* key, long long v) { prefix(key); out_ += std::to_string(v); return *this; }
+  Json& kv(const char* key, unsigned v) { prefix(key); out_ += std::to_string(v); return *this; }
+  Json& kv(const char* key, unsigned long v) { prefix(key); out_ += std::to_string(v); return *this; }
+  Json& kv(const char* key, unsigned long long v) { prefix(key); out_ += std::to_string(v); return *this; }
+  Json& kv(const char* key, bool v) { prefix(key); out_ += v ? "true" : "false"; return *this; }
+  Json& kv(const char* key, const std::string& v) { prefix(key); str(v); return *this; }
+  Json& kv(const char* key, const char* v) { prefix(key); str(v); return *this; }
+  Json& kv(const char* key, const std::vector<double>& v) {
+    begin_array(key);
+    for (double x : v) value(x);
+    return end_array();
+  }
+  template <typename Vec>
+  Json& kv_vec(const char* key, const Vec& v, int n) {
+    begin_array(key);
+    for (int i = 0; i < n; ++i) value(static_cast<double>(v[i]));
+    return end_array();
+  }
+  Json& value(double v) { prefix(nullptr); number(v); return *this; }
+  Json& value(const std::string& v) { prefix(nullptr); str(v); return *this; }
+
+  const std::string& text() const { return out_; }
+
+  void save(const std::string& path) const {
+    std::ofstream f(path);
+    if (!f) throw std::runtime_error("cannot write " + path);
+    f << out_ << '\n';
+  }
+
+ private:
+  Json& open(const char* key, char c) {
+    prefix(key);
+    out_ += c;
+    first_.push_back(true);
+    return *this;
+  }
+  Json& close(char c) {
+    first_.pop_back();
+    out_ += '\n';
+    out_.append(2 * first_.size(), ' ');
+    out_ += c;
+    return *this;
+  }
+  void prefix(const char* key) {
+    if (!first_.empty()) {
+      if (!first_.back()) out_ += ',';
+      first_.back() = false;
+      out_ += '\n';
+      out_.append(2 * first_.size(), ' ');
+    }
+    if (key != nullptr) {
+      str(key);
+      out_ += ": ";
+    }
+  }
+  void number(double v) {
+    if (!std::isfinite(v)) {
+      out_ += "null";
+      return;
+    }
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    out_ += buf;
+  }
+  void str(const std::string& s) {
+    out_ += '"';
+    for (char ch : s) {
+      if (ch == '"' || ch == '\\') {
+        out_ += '\\';
+        out_ += ch;
+      } else if (ch == '\n') {
+        out_ += "\\n";
+      } else {
+        out_ += ch;
+      }
+    }
+    out_ += '"';
+  }
+  std::string out_;
+  std::vector<bool> first_;
+};
+
+}  // namespace sim

@@ -1,0 +1,17 @@
+add_library(sim_hil_support STATIC run_support.cpp)
+target_include_directories(sim_hil_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(sim_hil_support PUBLIC sim_common fw_warnings)
+target_compile_definitions(sim_hil_support PRIVATE SIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SIM_PYTHON="${FW_PYTHON}")
+
+add_executable(hil main.cpp)
+target_link_libraries(hil PRIVATE sim_hil_support ${SIM_SCENARIO_LIBS} fw_warnings)
+foreach(sys IN LISTS FW_ALL_SYSTEMS)
+  if(TARGET sim_scen_${sys})
+    string(TOUPPER ${sys} _SYS)
+    target_compile_definitions(hil PRIVATE SIM_HAS_${_SYS})
+  endif()
+endforeach()
+
+# The main job: every scenario, summary table (the `demo` workflow runs this test).
+add_test(NAME demo_all_scenarios COMMAND hil demo --out ${PROJECT_BINARY_DIR}/demo)
+set_tests_properties(demo_all_scenarios PROPERTIES LABELS "demo" TIMEOUT 1800)

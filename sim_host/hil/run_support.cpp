@@ -1,0 +1,79 @@
+#include "run_support.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sim/json.hpp"
+
+#ifndef SIM_SOURCE_DIR
+#define SIM_SOURCE_DIR "."
+#endif
+#ifndef SIM_PYTHON
+#define SIM_PYTHON "/usr/bin/python3"
+#endif
+
+namespace sim::hil {
+
+RunResult run_one(const Scenario& s, const RunOptions& opts) {
+  std::filesystem::create_directories(opts.out_dir);
+  const auto t0 = std::chrono::steady_clock::now();
+  RunResult r = s.run(opts);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  Json j;
+  j.begin_object();
+  j.kv("scenario", s.name).kv("system", s.system).kv("ok", r.ok).kv("headline", r.headline);
+  j.kv("bus", opts.bus).kv("mode", opts.mode).kv("scalar", opts.scalar);
+  j.kv("wall_time_s", wall);
+  j.begin_object("metrics");
+  for (const auto& [k, v] : r.metrics) j.kv(k.c_str(), v);
+  j.end_object();
+  j.end_object();
+  j.save(opts.out_dir + "/summary.json");
+  std::printf("[%s] %s: %s (wall %.2f s) -> %s\n", r.ok ? "PASS" : "FAIL", s.name.c_str(), r.headline.c_str(),
+              wall, opts.out_dir.c_str());
+  std::fflush(stdout);
+  return r;
+}
+
+int run_demo(const Registry& reg, const RunOptions& opts) {
+  struct Row {
+    std::string name;
+    RunResult r;
+  };
+  std::vector<Row> rows;
+  for (const auto& s : reg.scenarios()) {
+    RunOptions o = opts;
+    o.out_dir = opts.out_dir + "/" + s.name;
+    rows.push_back({s.name, run_one(s, o)});
+  }
+  std::printf("\n%-16s %-6s %s\n", "scenario", "result", "headline");
+  int failures = 0;
+  for (const auto& row : rows) {
+    std::printf("%-16s %-6s %s\n", row.name.c_str(), row.r.ok ? "PASS" : "FAIL", row.r.headline.c_str());
+    if (!row.r.ok) ++failures;
+  }
+  std::printf("outputs: %s/<scenario>/{trace.csv,scenario.json,summary.json,*.png}\n", opts.out_dir.c_str());
+  return failures == 0 ? 0 : 1;
+}
+
+bool make_plots(const std::string& script, const std::string& dir, const RunOptions& opts) {
+  if (!opts.plots) return false;
+  const std::string path = std::string(SIM_SOURCE_DIR) + "/sim_host/plots/" + script;
+  if (!std::filesystem::exists(path) || !std::filesystem::exists(SIM_PYTHON)) {
+    std::fprintf(stderr, "hil: plots skipped (%s or %s missing)\n", path.c_str(), SIM_PYTHON);
+    return false;
+  }
+  const std::string cmd = std::string(SIM_PYTHON) + " '" + path + "' '" + dir + "'";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    std::fprintf(stderr, "hil: plot script %s failed (%d)\n", script.c_str(), rc);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace sim::hil
