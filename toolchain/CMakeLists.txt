@@ -9,3 +9,9 @@ if(FW_TARGET)
   set_tests_properties(no_heap_check_bites PROPERTIES PASS_REGULAR_EXPRESSION "forbidden symbols in [^\n]*_Znwj[^\n]* malloc"
                        LABELS "target;heapcheck")
 endif()
+
+# Static analysis (clang-tidy + cppcheck) over firmware/ and hal/, part of every host suite.
+if(NOT FW_TARGET AND NOT FW_SANITIZE)
+  add_test(NAME static_analysis COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/static-analysis.sh ${PROJECT_BINARY_DIR}/static-analysis)
+  set_tests_properties(static_analysis PROPERTIES LABELS "static" TIMEOUT 1200)
+endif()
