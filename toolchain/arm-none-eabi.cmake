@@ -20,7 +20,7 @@ else()
   message(FATAL_ERROR "unknown FW_BOARD ${FW_BOARD}")
 endif()
 
-set(_common "${_cpu} -ffunction-sections -fdata-sections -fstack-usage -fno-common")
+set(_common "${_cpu} -ffunction-sections -fdata-sections -fstack-usage -fcallgraph-info=su -fno-common")
 set(CMAKE_C_FLAGS_INIT "${_common}")
 set(CMAKE_CXX_FLAGS_INIT "${_common} -fno-exceptions -fno-rtti -fno-threadsafe-statics -fno-unwind-tables -fno-asynchronous-unwind-tables")
 set(CMAKE_ASM_FLAGS_INIT "${_cpu}")

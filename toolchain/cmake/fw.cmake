@@ -47,7 +47,8 @@ endfunction()
 # ---------------------------------------------------------------------------------------
 # fw_add_image(<name> SOURCES ... LIBS ... [TEST])
 #   Builds <name>.elf and its flash-style outputs: .bin, .hex, .map, <name>.size.txt
-#   (arm-none-eabi-size), and runs the no-heap symbol check after linking (a failure fails
+#   (arm-none-eabi-size), <name>.stack.txt (worst stack path from -fcallgraph-info, with
+#   -fstack-usage .su files beside the objects), and runs the no-heap symbol check after linking (a failure fails
 #   the build). Node images are linked against the realistic MCU budget (1 MiB flash,
 #   192 KiB RAM); TEST images against the board's full memories.
 function(fw_add_image name)
@@ -74,6 +75,8 @@ function(fw_add_image name)
       COMMAND ${CMAKE_OBJCOPY} -O ihex $<TARGET_FILE:${name}> ${_out}.hex
       COMMAND ${CMAKE_COMMAND} -DSIZE=${CMAKE_SIZE} -DELF=$<TARGET_FILE:${name}> -DOUT=${_out}.size.txt
               -P ${PROJECT_SOURCE_DIR}/toolchain/cmake/size_report.cmake)
+  list(APPEND _post COMMAND ${FW_PYTHON} ${PROJECT_SOURCE_DIR}/toolchain/stack_report.py $<TARGET_FILE:${name}>
+       ${CMAKE_NM} ${_out}.stack.txt ${_out}.map ${CMAKE_CURRENT_BINARY_DIR})
   if(NOT I_NO_HEAP_CHECK)
     list(APPEND _post COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DELF=$<TARGET_FILE:${name}>
          -P ${PROJECT_SOURCE_DIR}/toolchain/cmake/check_no_heap.cmake)
