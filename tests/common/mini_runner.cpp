@@ -115,11 +115,17 @@ int run_all() {
     write("\n");
     if (g_failed) ++failed_tests;
   }
-  write(failed_tests == 0 ? "[  PASSED  ] " : "[  FAILED  ] ");
-  write_int(g_count - failed_tests);
-  write(" of ");
-  write_int(g_count);
-  write(" tests\n");
+  if (failed_tests == 0) {
+    write("[  PASSED  ] ");
+    write_int(g_count);
+    write(" tests\n");
+  } else {
+    write("[  FAILED  ] ");
+    write_int(failed_tests);
+    write(" of ");
+    write_int(g_count);
+    write(" tests failed\n");
+  }
   return failed_tests == 0 ? 0 : 1;
 }
 

@@ -17,13 +17,16 @@ void write(const char* s);
 void write_double(double v);
 void write_int(long long v);
 
-/// Collects an optional `<< message` after a failed check (string literals are printed).
+/// Collects an optional `<< message` after a failed check (string literals are kept and
+/// printed after the failure line; other values are ignored on target).
 struct Message {
+  static constexpr int kMax = 4;
+  const char* parts[kMax] = {};
+  int n = 0;
   template <typename T>
   Message& operator<<(const T&) { return *this; }
   Message& operator<<(const char* s) {
-    write(" | ");
-    write(s);
+    if (n < kMax) parts[n++] = s;
     return *this;
   }
 };
@@ -32,7 +35,14 @@ struct Message {
 /// can be written `return Reporter(...) = Message() << ...` (the GoogleTest idiom).
 struct Reporter {
   Reporter(const char* file, int line, const char* expr, bool has_values, double a, double b);
-  void operator=(const Message&) const { write("\n"); }
+  // C++17 evaluates the right operand of = first, so the message is printed here.
+  void operator=(const Message& m) const {
+    for (int i = 0; i < m.n; ++i) {
+      write(" | ");
+      write(m.parts[i]);
+    }
+    write("\n");
+  }
 };
 
 bool current_failed();
