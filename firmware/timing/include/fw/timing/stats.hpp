@@ -1,6 +1,17 @@
-// Loop/phase statistics from static storage: count, min, max, mean and variance (Welford),
-// a fixed-bucket histogram (kBuckets linear buckets up to 2x the budget, plus overflow),
-// p99 from the histogram, and overruns against a budget. All in nanoseconds.
+// Loop/phase statistics from static storage (DESIGN.md "Timing and budgets"):
+// count, min, max (+ the index of the sample that set it), mean and variance (Welford),
+// a fixed-bucket histogram (kBuckets linear buckets up to 2x the budget, plus one overflow
+// bucket), p99 from the histogram (an upper bound with bucket resolution), and overruns
+// against a budget. Units are whatever the caller feeds: nanoseconds in the loop, instructions
+// in the target replay.
+//
+// The budget is a constructor argument so that it can be a constexpr of the node
+// (`static constexpr std::uint32_t kStepBudgetNs = 500000;`); storage is a plain array, no
+// heap, the object is trivially destructible and can live in .bss.
+//
+// Welford keeps mean/M2 in double: exact enough for 2^32 samples of 32-bit values, and on the
+// Cortex-M4F this is soft-double arithmetic that runs once per period in the accounting phase,
+// outside the timed step.
 #pragma once
 
 #include <cstdint>
@@ -11,43 +22,47 @@ class Stats {
  public:
   static constexpr int kBuckets = 64;
 
-  explicit Stats(std::uint32_t budget_ns = 1000000U) : budget_ns_(budget_ns) {
-    bucket_ns_ = (2U * budget_ns_) / kBuckets;
-    if (bucket_ns_ == 0U) bucket_ns_ = 1U;
-  }
+  explicit constexpr Stats(std::uint32_t budget = 1000000U)
+      : budget_ns_(budget), bucket_ns_((2U * budget) / kBuckets == 0U ? 1U : (2U * budget) / kBuckets) {}
 
-  void add(std::uint32_t ns) {
+  void reset() { *this = Stats(budget_ns_); }
+
+  void add(std::uint32_t v) {
     ++count_;
-    if (ns < min_) min_ = ns;
-    if (ns > max_) {
-      max_ = ns;
+    if (v < min_) min_ = v;
+    if (v > max_ || count_ == 1U) {
+      max_ = v;
       max_index_ = count_ - 1U;
     }
-    // Welford, in double on host and float-free integer-safe arithmetic on target alike:
-    // the running mean/M2 are kept in double; this runs once per period, off the step.
-    const double x = static_cast<double>(ns);
+    last_ = v;
+    const double x = static_cast<double>(v);
     const double d = x - mean_;
     mean_ += d / static_cast<double>(count_);
     m2_ += d * (x - mean_);
-    std::uint32_t b = ns / bucket_ns_;
+    std::uint32_t b = v / bucket_ns_;
     if (b >= static_cast<std::uint32_t>(kBuckets)) b = kBuckets;  // overflow bucket
     ++hist_[b];
-    if (ns > budget_ns_) ++overruns_;
+    if (v > budget_ns_) ++overruns_;
   }
 
   std::uint32_t count() const { return count_; }
-  std::uint32_t min() const { return count_ ? min_ : 0U; }
+  std::uint32_t min() const { return count_ != 0U ? min_ : 0U; }
   std::uint32_t max() const { return max_; }
-  std::uint32_t max_index() const { return max_index_; }
+  std::uint32_t max_index() const { return max_index_; }  ///< 0-based sample index of max()
+  std::uint32_t last() const { return last_; }
   double mean() const { return mean_; }
+  /// Sample variance (n-1); 0 for fewer than two samples.
   double variance() const { return count_ > 1U ? m2_ / static_cast<double>(count_ - 1U) : 0.0; }
   std::uint32_t overruns() const { return overruns_; }
   std::uint32_t budget_ns() const { return budget_ns_; }
+  std::uint32_t budget() const { return budget_ns_; }
   std::uint32_t bucket_ns() const { return bucket_ns_; }
-  std::uint32_t bucket(int i) const { return hist_[i]; }
+  std::uint32_t bucket_width() const { return bucket_ns_; }
+  std::uint32_t bucket(int i) const { return (i >= 0 && i <= kBuckets) ? hist_[i] : 0U; }
+  std::uint32_t overflow_count() const { return hist_[kBuckets]; }
 
-  /// Upper edge of the histogram bucket holding the q-quantile (q in (0,1]); an
-  /// upper bound with bucket resolution, the max itself if it falls in the overflow bucket.
+  /// Upper edge of the histogram bucket holding the q-quantile (q in (0,1]): an upper bound
+  /// with bucket resolution, never above max(); max() itself if it falls in the overflow bucket.
   std::uint32_t quantile_upper(double q) const {
     if (count_ == 0U) return 0U;
     const double target = q * static_cast<double>(count_);
@@ -71,10 +86,51 @@ class Stats {
   std::uint32_t min_ = 0xFFFFFFFFU;
   std::uint32_t max_ = 0U;
   std::uint32_t max_index_ = 0U;
+  std::uint32_t last_ = 0U;
   std::uint32_t overruns_ = 0U;
   double mean_ = 0.0;
   double m2_ = 0.0;
   std::uint32_t hist_[kBuckets + 1] = {};
+};
+
+/// The loop's figures as one classical CAN telemetry payload (8 bytes, little endian):
+///   [0..1] max step time, µs (saturating)   [2..3] mean step time, µs
+///   [4..5] p99 step time, µs                [6..7] overruns (saturating at 65535)
+/// The CAN protocol (hal/can) owns the frame id; this only fixes the payload.
+struct TimingTelemetry {
+  std::uint16_t max_us = 0;
+  std::uint16_t mean_us = 0;
+  std::uint16_t p99_us = 0;
+  std::uint16_t overruns = 0;
+
+  static std::uint16_t sat16(std::uint32_t v) { return v > 0xFFFFU ? std::uint16_t{0xFFFF} : static_cast<std::uint16_t>(v); }
+
+  static TimingTelemetry from(const Stats& s) {
+    TimingTelemetry t;
+    t.max_us = sat16(s.max() / 1000U);
+    const double m = s.mean() / 1000.0;
+    t.mean_us = sat16(m > 65535.0 ? 0xFFFFU : static_cast<std::uint32_t>(m + 0.5));
+    t.p99_us = sat16(s.p99() / 1000U);
+    t.overruns = sat16(s.overruns());
+    return t;
+  }
+  void encode(std::uint8_t out[8]) const {
+    const std::uint16_t v[4] = {max_us, mean_us, p99_us, overruns};
+    for (int i = 0; i < 4; ++i) {
+      out[2 * i] = static_cast<std::uint8_t>(v[i] & 0xFFU);
+      out[2 * i + 1] = static_cast<std::uint8_t>(v[i] >> 8U);
+    }
+  }
+  static TimingTelemetry decode(const std::uint8_t in[8]) {
+    std::uint16_t v[4];
+    for (int i = 0; i < 4; ++i) v[i] = static_cast<std::uint16_t>(in[2 * i] | (in[2 * i + 1] << 8U));
+    TimingTelemetry t;
+    t.max_us = v[0];
+    t.mean_us = v[1];
+    t.p99_us = v[2];
+    t.overruns = v[3];
+    return t;
+  }
 };
 
 }  // namespace fw::timing

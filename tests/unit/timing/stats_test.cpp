@@ -1,0 +1,98 @@
+// fw::timing::Stats: Welford mean/variance against a two-pass reference, min/max/index,
+// histogram + p99 bound, overruns against the budget, telemetry payload round trip.
+// Dual test: runs as GoogleTest on host and under QEMU on the target boards.
+#include <cstdint>
+
+#include "fw/timing/stats.hpp"
+#include "fwtest/fwtest.hpp"
+
+namespace {
+// Deterministic pseudo-random sequence (LCG), values in [lo, lo + span).
+std::uint32_t lcg(std::uint32_t& s) {
+  s = s * 1664525U + 1013904223U;
+  return s >> 8U;
+}
+}  // namespace
+
+TEST(TimingStats, EmptyIsAllZero) {
+  fw::timing::Stats s(1000U);
+  EXPECT_EQ(s.count(), 0U);
+  EXPECT_EQ(s.min(), 0U);
+  EXPECT_EQ(s.max(), 0U);
+  EXPECT_EQ(s.p99(), 0U);
+  EXPECT_NEAR(s.variance(), 0.0, 0.0);
+}
+
+TEST(TimingStats, WelfordMatchesTwoPass) {
+  static std::uint32_t xs[2000];
+  std::uint32_t seed = 7U;
+  fw::timing::Stats s(500000U);
+  for (auto& x : xs) {
+    x = 100000U + lcg(seed) % 50000U;
+    s.add(x);
+  }
+  double sum = 0.0;
+  for (auto x : xs) sum += static_cast<double>(x);
+  const double mean = sum / 2000.0;
+  double ss = 0.0;
+  std::uint32_t mn = 0xFFFFFFFFU, mx = 0U, imx = 0U;
+  for (std::uint32_t i = 0; i < 2000U; ++i) {
+    const double d = static_cast<double>(xs[i]) - mean;
+    ss += d * d;
+    if (xs[i] < mn) mn = xs[i];
+    if (xs[i] > mx) {
+      mx = xs[i];
+      imx = i;
+    }
+  }
+  EXPECT_EQ(s.count(), 2000U);
+  EXPECT_NEAR(s.mean(), mean, 1e-6);
+  EXPECT_NEAR(s.variance(), ss / 1999.0, 1e-6 * ss / 1999.0);
+  EXPECT_EQ(s.min(), mn);
+  EXPECT_EQ(s.max(), mx);
+  EXPECT_EQ(s.max_index(), imx);
+  EXPECT_EQ(s.overruns(), 0U);
+}
+
+TEST(TimingStats, HistogramP99AndOverruns) {
+  // budget 1000 -> 64 buckets of 31 up to 1984, overflow above.
+  fw::timing::Stats s(1000U);
+  EXPECT_EQ(s.bucket_width(), 31U);
+  for (int i = 0; i < 990; ++i) s.add(100U);   // bucket 3
+  for (int i = 0; i < 9; ++i) s.add(1500U);    // overruns, bucket 48
+  s.add(5000U);                                // overflow bucket, overrun
+  EXPECT_EQ(s.overruns(), 10U);
+  EXPECT_EQ(s.bucket(3), 990U);
+  EXPECT_EQ(s.bucket(48), 9U);
+  EXPECT_EQ(s.overflow_count(), 1U);
+  // p99 of 1000 samples = the 990th: bucket 3, upper edge 4*31 = 124 (>= the true 100).
+  EXPECT_EQ(s.p99(), 124U);
+  EXPECT_GE(s.p99(), 100U);
+  // p99.95 lies in the overflow bucket: reported as the max.
+  EXPECT_EQ(s.quantile_upper(0.9995), 5000U);
+  EXPECT_EQ(s.max(), 5000U);
+  EXPECT_EQ(s.max_index(), 999U);
+  s.reset();
+  EXPECT_EQ(s.count(), 0U);
+  EXPECT_EQ(s.budget(), 1000U);
+}
+
+TEST(TimingStats, TelemetryRoundTrip) {
+  fw::timing::Stats s(500000U);
+  s.add(120000U);
+  s.add(80000U);
+  s.add(700000U);  // overrun
+  const auto t = fw::timing::TimingTelemetry::from(s);
+  EXPECT_EQ(t.max_us, 700U);
+  EXPECT_EQ(t.mean_us, 300U);
+  EXPECT_EQ(t.overruns, 1U);
+  std::uint8_t buf[8];
+  t.encode(buf);
+  EXPECT_EQ(buf[0], 700U & 0xFFU);
+  EXPECT_EQ(buf[1], 700U >> 8U);
+  const auto u = fw::timing::TimingTelemetry::decode(buf);
+  EXPECT_EQ(u.max_us, t.max_us);
+  EXPECT_EQ(u.mean_us, t.mean_us);
+  EXPECT_EQ(u.p99_us, t.p99_us);
+  EXPECT_EQ(u.overruns, t.overruns);
+}
