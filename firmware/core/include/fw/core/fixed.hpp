@@ -1,0 +1,463 @@
+// Fixed-point scalar for the FPU-less Cortex-M3 build (issue 8).
+//
+//   fw::Fixed<F>   signed Q(31-F).F: int32 storage, value = raw * 2^-F, 1 <= F <= 30.
+//
+// Design decisions (see docs/fixed_point.md):
+//  - Explicit conversions only. `S(0.25)` is an explicit constexpr constructor from double;
+//    with a literal argument the compiler folds it, so no soft-float code reaches the step
+//    (checked on the M3 image: no __aeabi_d* in the controller step). `to_double()` and an
+//    explicit `operator double()` go the other way (host traces, tests).
+//  - Saturation instead of wrap. Every operation that would leave the range clamps to a rail
+//    +-(2^31-1) raw (the range is symmetric; INT32_MIN is never produced, so unary minus is
+//    exact) and increments a sticky global counter (fixed_saturation_count()). The rails play
+//    the role of +-Inf: fw::isfinite(x) is false exactly when x sits on a rail, so the
+//    controllers' "never output NaN/Inf" checks and fw::saturate() send a saturated
+//    computation to the safe output / the actuator limit. A rail is not absorbing (rail*0.5
+//    is finite again); the counter is, which is what tests and the hil runs report.
+//  - 64-bit intermediates: products are int32 x int32 -> int64 (one SMULL on the M3), rounded
+//    to nearest; quotients use a 32-bit SDIV when the shifted dividend fits, else int64.
+//  - Math (sqrt, sin, cos, exp, log, atan2, tanh) is computed in an internal Q2.30 / int64
+//    working precision and rounded once to Q.F; errors are stated and tested in
+//    tests/unit/fixed (about 1 output LSB for F <= 24).
+//  - Domain errors saturate and count: sqrt(x<0) = 0, log(x<=0) = -rail, x/0 = +-rail.
+//  - No exceptions, no heap, no floating point except in the explicit conversions.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+namespace fw {
+
+namespace fixed_detail {
+
+/// Sticky saturation / domain-error counter (diagnostics; like errno it is global state and
+/// does not feed back into any computation).
+inline std::uint32_t g_saturations = 0;
+
+/// Not constexpr on purpose: a saturating constant expression (e.g. a constexpr S(1e9) that
+/// does not fit the format) is a compile-time error instead of a silent clamp.
+inline void note_saturation() { ++g_saturations; }
+
+constexpr std::int32_t kRailPos = std::numeric_limits<std::int32_t>::max();
+constexpr std::int32_t kRailNeg = -kRailPos;
+
+constexpr std::int32_t sat32(std::int64_t v) {
+  if (v > kRailPos) {
+    note_saturation();
+    return kRailPos;
+  }
+  if (v < kRailNeg) {
+    note_saturation();
+    return kRailNeg;
+  }
+  return static_cast<std::int32_t>(v);
+}
+
+/// Round-to-nearest arithmetic right shift of a 64-bit value (s >= 1).
+constexpr std::int64_t rshift_round(std::int64_t v, int s) {
+  return (v + (std::int64_t{1} << (s - 1))) >> s;
+}
+
+/// Index of the most significant set bit of v > 0.
+inline int msb64(std::uint64_t v) { return 63 - __builtin_clzll(v); }
+inline int msb32(std::uint32_t v) { return 31 - __builtin_clz(v); }
+
+// ---- internal Q2.30 working precision (int64 holding Q30) ------------------------------
+constexpr int kW = 30;
+constexpr std::int64_t kOneW = std::int64_t{1} << kW;
+constexpr std::int64_t q30(double v) {
+  return static_cast<std::int64_t>(v * 1073741824.0 + (v >= 0 ? 0.5 : -0.5));
+}
+constexpr std::int64_t mulw(std::int64_t a, std::int64_t b) { return rshift_round(a * b, kW); }
+
+constexpr std::int64_t kLn2W = q30(0.69314718055994530942);
+/// log2(e) = (kLog2eHi + kLog2eLo 2^-30) 2^-30: 60 bits, so exp's argument scaling adds
+/// < 1e-18 relative error (a single Q30 constant would cost up to 5e-9 at x = 10).
+constexpr std::int64_t kLog2eHi = 1549082004;
+constexpr std::int64_t kLog2eLo = 730005015;
+constexpr std::int64_t kPiW = q30(3.14159265358979323846);
+constexpr std::int64_t kHalfPiW = q30(1.57079632679489661923);
+constexpr std::int64_t kSixthPiW = q30(0.52359877559829887308);
+constexpr std::int64_t kSqrt3W = q30(1.73205080756887729353);
+constexpr std::int64_t kTan15W = q30(0.26794919243112270647);  // tan(pi/12) = 2 - sqrt(3)
+constexpr std::int64_t kSqrtHalfW = q30(0.70710678118654752440);
+/// 2^32 / (2 pi): radians (Q0 scale) -> turns in Q32.
+constexpr std::int64_t kInv2PiQ32 = 683565276;  // round(2^32 / (2 pi)) = 683565275.58
+
+/// 2^f for f in [0, 1) given in Q30; result in Q30, in [2^30, 2^31).
+/// Taylor series of exp(f ln2) to degree 10, Horner in Q30 (truncation < 4e-10).
+inline std::int64_t exp2_frac_w(std::int64_t f) {
+  const std::int64_t z = mulw(f, kLn2W);  // [0, ln2)
+  std::int64_t p = kOneW;
+  for (int k = 10; k >= 1; --k) p = kOneW + mulw(z, p) / k;
+  return p;
+}
+
+/// log(m) for m in [sqrt(1/2), sqrt(2)] given in Q30; result in Q30.
+/// 2 atanh(s), s = (m-1)/(m+1) in [-0.172, 0.172], odd series to s^11 (truncation < 2e-10).
+inline std::int64_t log_mant_w(std::int64_t m) {
+  const std::int64_t s = ((m - kOneW) * kOneW) / (m + kOneW);
+  const std::int64_t s2 = mulw(s, s);
+  std::int64_t p = kOneW / 11;
+  for (int k = 9; k >= 1; k -= 2) p = kOneW / k + mulw(s2, p);
+  return 2 * mulw(s, p);
+}
+
+/// sin and cos of theta in [0, pi/2] (Q30); Taylor to degree 13 / 14 (truncation < 7e-10).
+inline std::int64_t sin_quarter_w(std::int64_t t) {
+  const std::int64_t z = mulw(t, t);
+  std::int64_t p = kOneW;
+  for (int k = 13; k >= 3; k -= 2) p = kOneW - mulw(z, p) / (k * (k - 1));
+  return mulw(t, p);
+}
+inline std::int64_t cos_quarter_w(std::int64_t t) {
+  const std::int64_t z = mulw(t, t);
+  std::int64_t p = kOneW;
+  for (int k = 14; k >= 2; k -= 2) p = kOneW - mulw(z, p) / (k * (k - 1));
+  return p;
+}
+
+/// atan(t) for t in [0, 1] (Q30). One argument reduction by pi/6 above tan(pi/12), then the
+/// odd Taylor series to t^13 on [0, 0.268] (truncation < 1e-9).
+inline std::int64_t atan_unit_w(std::int64_t t) {
+  std::int64_t base = 0;
+  if (t > kTan15W) {
+    t = ((mulw(kSqrt3W, t) - kOneW) * kOneW) / (kSqrt3W + t);
+    base = kSixthPiW;
+  }
+  const std::int64_t z = mulw(t, t);
+  std::int64_t p = kOneW / 13;
+  for (int k = 11; k >= 1; k -= 2) p = kOneW / k - mulw(z, p);
+  return base + mulw(t, p);
+}
+
+}  // namespace fixed_detail
+
+/// Number of saturations / domain errors since the last reset (sticky).
+inline std::uint32_t fixed_saturation_count() { return fixed_detail::g_saturations; }
+inline void fixed_reset_saturation_count() { fixed_detail::g_saturations = 0; }
+
+template <int F>
+class Fixed {
+  static_assert(F >= 1 && F <= 30, "fraction bits must be in [1, 30]");
+
+ public:
+  using Raw = std::int32_t;
+  static constexpr int kFrac = F;
+  static constexpr int kInt = 31 - F;  ///< integer bits (plus sign)
+
+  Fixed() = default;  // trivial, like double: State structs stay trivially copyable
+
+  /// Round to nearest, saturating; NaN maps to 0 (and counts).
+  explicit constexpr Fixed(double v) : raw_(from_double(v)) {}
+  explicit constexpr Fixed(float v) : raw_(from_double(static_cast<double>(v))) {}
+  template <typename I, std::enable_if_t<std::is_integral_v<I>, int> = 0>
+  explicit constexpr Fixed(I v) : raw_(from_int(v)) {}
+  /// Change of format (rounding, saturating).
+  template <int G, std::enable_if_t<G != F, int> = 0>
+  explicit constexpr Fixed(Fixed<G> o) : raw_(convert<G>(o.raw())) {}
+
+  static constexpr Fixed from_raw(std::int64_t r) { return Fixed(RawTag{}, fixed_detail::sat32(r)); }
+  constexpr Raw raw() const { return raw_; }
+
+  constexpr double to_double() const { return static_cast<double>(raw_) * kLsb; }
+  constexpr float to_float() const { return static_cast<float>(to_double()); }
+  explicit constexpr operator double() const { return to_double(); }
+  explicit constexpr operator float() const { return to_float(); }
+
+  static constexpr double lsb() { return kLsb; }
+  static constexpr Fixed max() { return from_raw_unchecked(fixed_detail::kRailPos - 1); }
+  static constexpr Fixed lowest() { return from_raw_unchecked(fixed_detail::kRailNeg + 1); }
+  static constexpr Fixed rail() { return from_raw_unchecked(fixed_detail::kRailPos); }
+  static constexpr Fixed epsilon() { return from_raw_unchecked(1); }
+
+  // ---- arithmetic -------------------------------------------------------------------
+  constexpr Fixed operator-() const { return from_raw_unchecked(-raw_); }
+  constexpr Fixed operator+() const { return *this; }
+
+  friend constexpr Fixed operator+(Fixed a, Fixed b) {
+    return from_raw(static_cast<std::int64_t>(a.raw_) + b.raw_);
+  }
+  friend constexpr Fixed operator-(Fixed a, Fixed b) {
+    return from_raw(static_cast<std::int64_t>(a.raw_) - b.raw_);
+  }
+  friend constexpr Fixed operator*(Fixed a, Fixed b) {
+    const std::int64_t p = static_cast<std::int64_t>(a.raw_) * b.raw_;
+    return from_raw(fixed_detail::rshift_round(p, F));
+  }
+  friend constexpr Fixed operator/(Fixed a, Fixed b) { return from_raw(div_raw(a.raw_, b.raw_)); }
+
+  constexpr Fixed& operator+=(Fixed b) { return *this = *this + b; }
+  constexpr Fixed& operator-=(Fixed b) { return *this = *this - b; }
+  constexpr Fixed& operator*=(Fixed b) { return *this = *this * b; }
+  constexpr Fixed& operator/=(Fixed b) { return *this = *this / b; }
+
+  // ---- comparisons ------------------------------------------------------------------
+  friend constexpr bool operator==(Fixed a, Fixed b) { return a.raw_ == b.raw_; }
+  friend constexpr bool operator!=(Fixed a, Fixed b) { return a.raw_ != b.raw_; }
+  friend constexpr bool operator<(Fixed a, Fixed b) { return a.raw_ < b.raw_; }
+  friend constexpr bool operator<=(Fixed a, Fixed b) { return a.raw_ <= b.raw_; }
+  friend constexpr bool operator>(Fixed a, Fixed b) { return a.raw_ > b.raw_; }
+  friend constexpr bool operator>=(Fixed a, Fixed b) { return a.raw_ >= b.raw_; }
+
+ private:
+  static constexpr double kLsb = 1.0 / static_cast<double>(std::int64_t{1} << F);
+  static constexpr double kScale = static_cast<double>(std::int64_t{1} << F);
+
+  struct RawTag {};
+  constexpr Fixed(RawTag, Raw r) : raw_(r) {}
+  static constexpr Fixed from_raw_unchecked(Raw r) { return Fixed(RawTag{}, r); }
+  static constexpr Raw from_double(double v) {
+    if (!(v == v)) {
+      fixed_detail::note_saturation();
+      return 0;
+    }
+    const double s = v * kScale;
+    if (s >= 2147483647.0) {
+      fixed_detail::note_saturation();
+      return fixed_detail::kRailPos;
+    }
+    if (s <= -2147483647.0) {
+      fixed_detail::note_saturation();
+      return fixed_detail::kRailNeg;
+    }
+    return static_cast<Raw>(s >= 0.0 ? s + 0.5 : s - 0.5);
+  }
+  template <typename I>
+  static constexpr Raw from_int(I v) {
+    constexpr std::int64_t lim = std::int64_t{1} << (31 - F);
+    if constexpr (std::is_signed_v<I>) {
+      if (static_cast<std::int64_t>(v) >= lim || static_cast<std::int64_t>(v) <= -lim) {
+        fixed_detail::note_saturation();
+        return v > 0 ? fixed_detail::kRailPos : fixed_detail::kRailNeg;
+      }
+      return static_cast<Raw>(static_cast<std::int64_t>(v) * (std::int64_t{1} << F));
+    } else {
+      if (static_cast<std::uint64_t>(v) >= static_cast<std::uint64_t>(lim)) {
+        fixed_detail::note_saturation();
+        return fixed_detail::kRailPos;
+      }
+      return static_cast<Raw>(static_cast<std::int64_t>(v) * (std::int64_t{1} << F));
+    }
+  }
+  template <int G>
+  static constexpr Raw convert(std::int32_t r) {
+    if constexpr (G > F) {
+      return static_cast<Raw>(fixed_detail::rshift_round(r, G - F));
+    } else {
+      return fixed_detail::sat32(static_cast<std::int64_t>(r) * (std::int64_t{1} << (F - G)));
+    }
+  }
+  /// round((a << F) / b), saturating; b == 0 gives the rail of a's sign (0/0 gives 0).
+  static constexpr std::int64_t div_raw(std::int32_t a, std::int32_t b) {
+    if (b == 0) {
+      fixed_detail::note_saturation();
+      return a > 0 ? fixed_detail::kRailPos : (a < 0 ? fixed_detail::kRailNeg : 0);
+    }
+    const bool neg = (a < 0) != (b < 0);
+    const std::uint32_t ua = a < 0 ? 0U - static_cast<std::uint32_t>(a) : static_cast<std::uint32_t>(a);
+    const std::uint32_t ub = b < 0 ? 0U - static_cast<std::uint32_t>(b) : static_cast<std::uint32_t>(b);
+    std::uint64_t q = 0;
+    if (ua < (std::uint32_t{1} << (31 - F))) {
+      // Dividend (ua << F) < 2^31 fits 32 bits: one hardware UDIV on the M3.
+      const std::uint32_t n = ua << F;
+      q = static_cast<std::uint64_t>((n + (ub >> 1)) / ub);
+      // n + ub/2 cannot wrap: n < 2^31, ub/2 < 2^31.
+    } else {
+      const std::uint64_t n = static_cast<std::uint64_t>(ua) << F;
+      q = (n + (ub >> 1)) / ub;
+    }
+    const auto sq = static_cast<std::int64_t>(q > 0xFFFFFFFFULL ? 0xFFFFFFFFULL : q);
+    return neg ? -sq : sq;
+  }
+
+  Raw raw_;
+};
+
+// ---- math overloads (found by fw::xxx(S) in the controller templates) ------------------
+
+template <int F>
+constexpr Fixed<F> abs(Fixed<F> x) {
+  return x.raw() < 0 ? -x : x;
+}
+
+/// False exactly when x sits on a saturation rail (the fixed-point analogue of +-Inf).
+template <int F>
+constexpr bool isfinite(Fixed<F> x) {
+  return x.raw() != fixed_detail::kRailPos && x.raw() != fixed_detail::kRailNeg;
+}
+
+/// Correctly rounded down: floor(sqrt(raw * 2^F)) by the digit-by-digit method on 64 bits
+/// (error < 1 LSB). x < 0 is a domain error: 0 and the counter.
+template <int F>
+Fixed<F> sqrt(Fixed<F> x) {
+  if (x.raw() <= 0) {
+    if (x.raw() < 0) fixed_detail::note_saturation();
+    return Fixed<F>::from_raw(0);
+  }
+  const std::uint64_t v = static_cast<std::uint64_t>(x.raw()) << F;
+  std::uint64_t rem = v;
+  std::uint64_t res = 0;
+  std::uint64_t bit = std::uint64_t{1} << (fixed_detail::msb64(v) & ~1);
+  while (bit != 0) {
+    if (rem >= res + bit) {
+      rem -= res + bit;
+      res = (res >> 1) + bit;
+    } else {
+      res >>= 1;
+    }
+    bit >>= 2;
+  }
+  if (rem > res) ++res;  // round to nearest
+  return Fixed<F>::from_raw(static_cast<std::int64_t>(res));
+}
+
+namespace fixed_detail {
+/// exp(x) for raw Q.F input, result as int64 in Q.G (G <= 30), saturating at the int32 rail
+/// only when the caller stores it; here it is capped to 2^62 to keep int64 safe.
+template <int F>
+std::int64_t exp_raw(std::int64_t raw, int out_frac) {
+  // y = x log2(e) in Q(F+30); k = floor(y), f = frac(y) in Q30.
+  const std::int64_t y = raw * kLog2eHi + ((raw * kLog2eLo) >> kW);
+  const std::int64_t k = y >> (F + kW);
+  const std::int64_t f = (y >> F) & (kOneW - 1);
+  const std::int64_t p = exp2_frac_w(f);  // Q30 in [1, 2)
+  const std::int64_t sh = k + out_frac - kW;  // result = p * 2^sh
+  if (sh >= 0) {
+    if (sh >= 31) return std::int64_t{1} << 62;
+    return p << sh;
+  }
+  if (sh <= -62) return 0;
+  return rshift_round(p, static_cast<int>(-sh));
+}
+}  // namespace fixed_detail
+
+/// exp via 2^k * 2^f, 2^f by a degree-10 series in Q30. Saturates (and counts) above the
+/// format's range; underflows to 0 silently (that is the correctly rounded result).
+template <int F>
+Fixed<F> exp(Fixed<F> x) {
+  return Fixed<F>::from_raw(fixed_detail::exp_raw<F>(x.raw(), F));
+}
+
+/// Natural log: x = m 2^e with m in [sqrt(1/2), sqrt(2)], log m by the atanh series.
+/// x <= 0 is a domain error: -rail and the counter.
+template <int F>
+Fixed<F> log(Fixed<F> x) {
+  using namespace fixed_detail;
+  if (x.raw() <= 0) {
+    note_saturation();
+    return Fixed<F>::from_raw(kRailNeg);
+  }
+  const auto u = static_cast<std::uint32_t>(x.raw());
+  const int b = msb32(u);                 // x = u 2^-F, u in [2^b, 2^(b+1))
+  std::int64_t m = static_cast<std::int64_t>(u) << (kW - b);  // Q30 in [1, 2)
+  std::int64_t e = b - F;
+  if (m > 2 * kSqrtHalfW) {  // > sqrt(2): halve
+    m = (m + 1) >> 1;
+    ++e;
+  }
+  const std::int64_t l = e * kLn2W + log_mant_w(m);  // Q30
+  return Fixed<F>::from_raw(rshift_round(l, kW - F));
+}
+
+/// sin / cos: the argument is turned into turns in Q32 (a binary angle, exact mod 2 pi up to
+/// the 2^-32-relative error of 1/(2 pi)), the quadrant taken from the top two bits, and a
+/// Taylor series on [0, pi/2] evaluated in Q30.
+namespace fixed_detail {
+template <int F>
+std::int64_t sincos_raw(std::int32_t raw, bool want_cos) {
+  const std::int64_t t = static_cast<std::int64_t>(raw) * kInv2PiQ32;  // turns in Q(F+32)
+  auto a = static_cast<std::uint32_t>(static_cast<std::uint64_t>(t >> F) & 0xFFFFFFFFULL);
+  if (want_cos) a += 0x40000000U;  // cos x = sin(x + pi/2)
+  const std::uint32_t quad = a >> 30;
+  const std::int64_t u = static_cast<std::int64_t>(a & 0x3FFFFFFFU);  // Q30 fraction of pi/2
+  const std::int64_t th = mulw(u, kHalfPiW);
+  std::int64_t s = 0;
+  switch (quad) {
+    case 0: s = sin_quarter_w(th); break;
+    case 1: s = cos_quarter_w(th); break;
+    case 2: s = -sin_quarter_w(th); break;
+    default: s = -cos_quarter_w(th); break;
+  }
+  return rshift_round(s, kW - F);
+}
+}  // namespace fixed_detail
+
+template <int F>
+Fixed<F> sin(Fixed<F> x) {
+  return Fixed<F>::from_raw(fixed_detail::sincos_raw<F>(x.raw(), false));
+}
+template <int F>
+Fixed<F> cos(Fixed<F> x) {
+  return Fixed<F>::from_raw(fixed_detail::sincos_raw<F>(x.raw(), true));
+}
+
+/// atan2 with the same conventions as std::atan2 (result in [-pi, pi], atan2(0, 0) = 0).
+template <int F>
+Fixed<F> atan2(Fixed<F> y, Fixed<F> x) {
+  using namespace fixed_detail;
+  const std::int64_t ax = x.raw() < 0 ? -static_cast<std::int64_t>(x.raw()) : x.raw();
+  const std::int64_t ay = y.raw() < 0 ? -static_cast<std::int64_t>(y.raw()) : y.raw();
+  if (ax == 0 && ay == 0) return Fixed<F>::from_raw(0);
+  std::int64_t a = 0;
+  if (ay <= ax) {
+    a = atan_unit_w((ay << kW) / ax);
+  } else {
+    a = kHalfPiW - atan_unit_w((ax << kW) / ay);
+  }
+  if (x.raw() < 0) a = kPiW - a;
+  if (y.raw() < 0) a = -a;
+  return Fixed<F>::from_raw(rshift_round(a, kW - F));
+}
+
+/// tanh(x) = sign(x) (1 - e) / (1 + e), e = exp(-2|x|) in Q30; |x| >= 16 gives +-1 exactly
+/// rounded for every F <= 30 (1 - tanh(16) < 3e-14).
+template <int F>
+Fixed<F> tanh(Fixed<F> x) {
+  using namespace fixed_detail;
+  const std::int64_t ax = x.raw() < 0 ? -static_cast<std::int64_t>(x.raw()) : x.raw();
+  std::int64_t r = kOneW;
+  if (ax < (std::int64_t{16} << F)) {
+    const std::int64_t e = exp_raw<F>(-2 * ax, kW);
+    r = ((kOneW - e) << kW) / (kOneW + e);
+  }
+  if (x.raw() < 0) r = -r;
+  return Fixed<F>::from_raw(rshift_round(r, kW - F));
+}
+
+/// Common formats. Q15.16: states, angles, gains up to 3e4. Q11.20 / Q7.24: small
+/// quantities needing resolution. Q23.8: large products (torques x gains).
+using Q15_16 = Fixed<16>;
+using Q11_20 = Fixed<20>;
+using Q7_24 = Fixed<24>;
+using Q23_8 = Fixed<8>;
+
+}  // namespace fw
+
+namespace std {
+template <int F>
+class numeric_limits<fw::Fixed<F>> {
+ public:
+  static constexpr bool is_specialized = true;
+  static constexpr bool is_signed = true;
+  static constexpr bool is_integer = false;
+  static constexpr bool is_exact = true;
+  static constexpr bool has_infinity = false;
+  static constexpr bool has_quiet_NaN = false;
+  static constexpr bool has_signaling_NaN = false;
+  static constexpr int radix = 2;
+  static constexpr int digits = 31;
+  static constexpr int digits10 = 9;
+  static constexpr int min_exponent = 0;
+  static constexpr int max_exponent = 0;
+  static constexpr fw::Fixed<F> min() { return fw::Fixed<F>::epsilon(); }
+  static constexpr fw::Fixed<F> max() { return fw::Fixed<F>::max(); }
+  static constexpr fw::Fixed<F> lowest() { return fw::Fixed<F>::lowest(); }
+  static constexpr fw::Fixed<F> epsilon() { return fw::Fixed<F>::epsilon(); }
+  static constexpr fw::Fixed<F> round_error() { return fw::Fixed<F>(0.5); }
+  static constexpr fw::Fixed<F> infinity() { return fw::Fixed<F>::rail(); }
+  static constexpr fw::Fixed<F> quiet_NaN() { return fw::Fixed<F>::rail(); }
+  static constexpr fw::Fixed<F> denorm_min() { return fw::Fixed<F>::epsilon(); }
+};
+}  // namespace std

@@ -1,0 +1,351 @@
+// fw::Fixed<F> (firmware/core/include/fw/core/fixed.hpp): conversions, arithmetic against
+// double, saturation and the sticky counter, math accuracy over each function's used range,
+// Eigen fixed-size algebra. Dual test: GoogleTest on host, the same source on mps2-an385
+// (Cortex-M3, soft float) under QEMU.
+//
+// Fixed values are always compared through to_double(): the target framework's
+// EXPECT_NEAR only understands arithmetic types.
+#include <cmath>
+#include <cstdint>
+
+#include "fixed_report.hpp"
+#include <Eigen/Geometry>
+
+#include "fw/core/eigen.hpp"
+#include "fw/core/fixed.hpp"
+#include "fw/core/saturation.hpp"
+#include "fwtest/fwtest.hpp"
+
+namespace {
+
+using Q16 = fw::Fixed<16>;
+using Q24 = fw::Fixed<24>;
+using Q8 = fw::Fixed<8>;
+
+/// Deterministic uniform numbers in [lo, hi] (LCG, no <random> on the target).
+struct Lcg {
+  std::uint32_t s = 12345U;
+  double next(double lo, double hi) {
+    s = s * 1664525U + 1013904223U;
+    return lo + (hi - lo) * (static_cast<double>(s >> 8) / 16777216.0);
+  }
+};
+
+/// Tracks max abs error and max rel error (rel only where |ref| >= rel_floor).
+struct ErrStat {
+  double max_abs = 0.0;
+  double max_rel = 0.0;
+  double rel_floor = 1e-3;
+  void add(double got, double ref) {
+    const double e = std::fabs(got - ref);
+    if (e > max_abs) max_abs = e;
+    if (std::fabs(ref) >= rel_floor && e / std::fabs(ref) > max_rel) max_rel = e / std::fabs(ref);
+  }
+};
+
+template <typename Q>
+const char* qname() {
+  if (Q::kFrac == 16) return "Q15.16";
+  if (Q::kFrac == 24) return "Q7.24";
+  if (Q::kFrac == 8) return "Q23.8";
+  return "Q?";
+}
+
+// Compile-time conversions: S(0.25) is a constant expression (no runtime double code).
+static_assert(Q16(0.25).raw() == (1 << 14), "S(0.25) folds at compile time");
+static_assert(Q16(-1.5).raw() == -(3 << 15), "negative constants");
+static_assert(Q16(1).raw() == (1 << 16), "integer constructor");
+static_assert(Q24(0.1).raw() == 1677722, "rounding to nearest: 0.1 * 2^24 = 1677721.6");
+static_assert((Q16(1.5) * Q16(2.0)).raw() == (3 << 16), "constexpr multiply");
+static_assert(std::is_trivially_copyable_v<Q16> && std::is_trivially_default_constructible_v<Q16>,
+              "State structs of Fixed stay trivially copyable");
+static_assert(sizeof(Q16) == 4, "int32 storage");
+
+}  // namespace
+
+TEST(Fixed, ConversionRoundTripAndRounding) {
+  Lcg g;
+  for (int i = 0; i < 2000; ++i) {
+    const double v = g.next(-30000.0, 30000.0);
+    const Q16 q(v);
+    EXPECT_LE(std::fabs(q.to_double() - v), 0.5 * Q16::lsb());
+  }
+  EXPECT_EQ(Q16(0.5 * Q16::lsb() * 0.999).raw(), 0);
+  EXPECT_EQ(Q16(0.5 * Q16::lsb() * 1.001).raw(), 1);
+  EXPECT_EQ(Q16(-0.5 * Q16::lsb() * 1.001).raw(), -1);
+  EXPECT_EQ(static_cast<double>(Q16(3.25)), 3.25);
+  EXPECT_EQ(static_cast<double>(fw::Fixed<20>(Q16(3.25))), 3.25);  // format change, exact
+  EXPECT_EQ(Q8(Q16::from_raw(0x180)).raw(), 2);  // 1.5 LSB of Q8 rounds to nearest (2)
+}
+
+TEST(Fixed, ConversionSaturatesAndCounts) {
+  fw::fixed_reset_saturation_count();
+  volatile double big = 1e6;  // runtime value: a constexpr one would be a compile error
+  const Q16 q(static_cast<double>(big));
+  EXPECT_EQ(q.raw(), 2147483647);
+  EXPECT_FALSE(fw::isfinite(q));
+  EXPECT_EQ(fw::fixed_saturation_count(), 1U);
+  volatile double nan = std::nan("");
+  EXPECT_EQ(Q16(static_cast<double>(nan)).raw(), 0);
+  EXPECT_EQ(fw::fixed_saturation_count(), 2U);
+  volatile int bigi = 40000;
+  EXPECT_EQ(Q16(static_cast<int>(bigi)).raw(), 2147483647);
+  EXPECT_EQ(Q16(-static_cast<int>(bigi)).raw(), -2147483647);
+  EXPECT_EQ(fw::fixed_saturation_count(), 4U);
+  EXPECT_TRUE(fw::isfinite(Q16(32767.0)));
+}
+
+TEST(Fixed, ArithmeticMatchesDoubleWithinHalfLsb) {
+  Lcg g;
+  fw::fixed_reset_saturation_count();
+  double max_add = 0.0, max_mul = 0.0, max_div = 0.0;
+  for (int i = 0; i < 4000; ++i) {
+    const Q16 a(g.next(-150.0, 150.0));
+    const Q16 b(g.next(-150.0, 150.0));
+    const double da = a.to_double(), db = b.to_double();
+    max_add = std::fmax(max_add, std::fabs((a + b).to_double() - (da + db)));
+    max_add = std::fmax(max_add, std::fabs((a - b).to_double() - (da - db)));
+    max_mul = std::fmax(max_mul, std::fabs((a * b).to_double() - da * db));
+    if (std::fabs(db) > 1e-2) max_div = std::fmax(max_div, std::fabs((a / b).to_double() - da / db));
+  }
+  EXPECT_EQ(max_add, 0.0);  // exact
+  EXPECT_LE(max_mul, 0.5 * Q16::lsb());
+  EXPECT_LE(max_div, 0.5 * Q16::lsb() + 1e-12);
+  EXPECT_EQ(fw::fixed_saturation_count(), 0U);
+  // Both division paths (32-bit UDIV and 64-bit) agree with double.
+  EXPECT_NEAR((Q16(0.75) / Q16(0.125)).to_double(), 6.0, 0.0);
+  EXPECT_NEAR((Q16(20000.0) / Q16(3.0)).to_double(), 20000.0 / 3.0, 0.5 * Q16::lsb());
+  EXPECT_NEAR((Q16(-1.0) / Q16(3.0)).to_double(), -1.0 / 3.0, 0.5 * Q16::lsb());
+  // Unary minus and compound assignment.
+  Q16 c(2.5);
+  c *= Q16(-2.0);
+  c += Q16(1.0);
+  c /= Q16(2.0);
+  EXPECT_EQ(c.to_double(), -2.0);
+  EXPECT_EQ((-c).to_double(), 2.0);
+  EXPECT_TRUE(Q16(1.0) < Q16(1.5) && Q16(-2.0) <= Q16(-2.0) && Q16(3.0) > Q16(-3.0));
+  EXPECT_TRUE(Q16(1.0) != Q16(1.5) && Q16(0.25) == Q16(0.25) && Q16(0.0) >= Q16(-0.0));
+}
+
+TEST(Fixed, SaturationInsteadOfWrap) {
+  fw::fixed_reset_saturation_count();
+  const Q16 big(30000.0);
+  const Q16 s = big + big;
+  EXPECT_EQ(s.raw(), 2147483647);  // would wrap negative in int32
+  EXPECT_FALSE(fw::isfinite(s));
+  EXPECT_EQ((-big - big).raw(), -2147483647);
+  EXPECT_EQ((big * Q16(-2.0)).raw(), -2147483647);
+  EXPECT_EQ((big / Q16(0.5)).raw(), 2147483647);
+  EXPECT_EQ(fw::fixed_saturation_count(), 4U);
+  EXPECT_EQ((Q16(1.0) / Q16(0.0)).raw(), 2147483647);
+  EXPECT_EQ((Q16(-1.0) / Q16(0.0)).raw(), -2147483647);
+  EXPECT_EQ((Q16(0.0) / Q16(0.0)).raw(), 0);
+  EXPECT_EQ(fw::fixed_saturation_count(), 7U);
+  EXPECT_EQ(fw::sqrt(Q16(-1.0)).raw(), 0);
+  EXPECT_EQ(fw::log(Q16(0.0)).raw(), -2147483647);
+  EXPECT_EQ(fw::exp(Q16(11.0)).raw(), 2147483647);  // e^11 > 32768
+  EXPECT_EQ(fw::fixed_saturation_count(), 10U);
+  // The rail is the largest magnitude: unary minus of it is exact, abs too.
+  EXPECT_EQ((-s).raw(), -2147483647);
+  EXPECT_EQ(fw::abs(-s).raw(), 2147483647);
+  // Values just inside the range stay finite and exact.
+  EXPECT_TRUE(fw::isfinite(Q16(16383.5) + Q16(16383.5)));
+  EXPECT_EQ((Q16(16383.5) + Q16(16383.5)).to_double(), 32767.0);
+  // fw::saturate maps a rail (an overflow) to the actuator limit, as it does +-Inf.
+  EXPECT_EQ(fw::saturate(s, Q16(-10.0), Q16(10.0)).to_double(), 10.0);
+  EXPECT_EQ(fw::saturate(-s, Q16(-10.0), Q16(10.0)).to_double(), -10.0);
+}
+
+namespace {
+
+template <typename Q, typename FnQ, typename FnD>
+ErrStat sweep(const char* name, double lo, double hi, int n, FnQ fq, FnD fd) {
+  ErrStat st;
+  st.rel_floor = 1000.0 * Q::lsb();
+  for (int i = 0; i <= n; ++i) {
+    const Q x(lo + (hi - lo) * static_cast<double>(i) / static_cast<double>(n));
+    st.add(fq(x).to_double(), fd(x.to_double()));
+  }
+  fixedtest::report(qname<Q>(), name, lo, hi, st.max_abs, st.max_rel, Q::lsb());
+  return st;
+}
+
+template <typename Q>
+void check_math(double trig_range, double exp_lo, double log_hi, double lsb_tol) {
+  const double l = Q::lsb();
+  fw::fixed_reset_saturation_count();
+  auto e = sweep<Q>("sqrt", 0.0, log_hi, 3000, [](Q x) { return fw::sqrt(x); },
+                    [](double x) { return std::sqrt(x); });
+  EXPECT_LE(e.max_abs, 0.5 * l + 1e-12);
+  e = sweep<Q>("sin", -trig_range, trig_range, 3000, [](Q x) { return fw::sin(x); },
+               [](double x) { return std::sin(x); });
+  EXPECT_LE(e.max_abs, lsb_tol * l + 1e-9 * trig_range);
+  e = sweep<Q>("cos", -trig_range, trig_range, 3000, [](Q x) { return fw::cos(x); },
+               [](double x) { return std::cos(x); });
+  EXPECT_LE(e.max_abs, lsb_tol * l + 1e-9 * trig_range);
+  // exp up to the top of the format (ln of the largest value): relative accuracy matters.
+  const double exp_hi = std::log(Q::max().to_double()) - 1e-3;
+  e = sweep<Q>("exp", exp_lo, exp_hi, 3000, [](Q x) { return fw::exp(x); },
+               [](double x) { return std::exp(x); });
+  {
+    // exp: |err| <= lsb_tol LSB + 4e-9 |exp(x)| at every point.
+    bool ok = true;
+    for (int i = 0; i <= 3000; ++i) {
+      const Q x(exp_lo + (exp_hi - exp_lo) * i / 3000.0);
+      const double ref = std::exp(x.to_double());
+      if (std::fabs(fw::exp(x).to_double() - ref) > lsb_tol * l + 4e-9 * ref) ok = false;
+    }
+    EXPECT_TRUE(ok);
+  }
+  e = sweep<Q>("log", l, log_hi, 3000, [](Q x) { return fw::log(x); },
+               [](double x) { return std::log(x); });
+  EXPECT_LE(e.max_abs, lsb_tol * l);
+  // log near the bottom of the range: every power of two down to 1 LSB.
+  for (int k = 0; k < Q::kFrac; ++k) {
+    const Q x = Q::from_raw(std::int64_t{1} << k);
+    EXPECT_NEAR(fw::log(x).to_double(), std::log(x.to_double()), lsb_tol * l);
+  }
+  e = sweep<Q>("tanh", -20.0 < -Q::max().to_double() ? -Q::max().to_double() : -20.0,
+               20.0 > Q::max().to_double() ? Q::max().to_double() : 20.0, 3000,
+               [](Q x) { return fw::tanh(x); }, [](double x) { return std::tanh(x); });
+  EXPECT_LE(e.max_abs, lsb_tol * l);
+  {
+    // atan2 over a polar grid of radii 1e-2 .. 100 (clamped to the format), all quadrants.
+    ErrStat st;
+    st.rel_floor = 1000.0 * l;
+    const double rmax = Q::max().to_double() * 0.5 < 100.0 ? Q::max().to_double() * 0.5 : 100.0;
+    for (int i = 0; i < 720; ++i) {
+      const double ang = -3.14159 + 6.28318 * i / 720.0;
+      for (double r : {1e-2, 0.3, 1.0, 7.0, rmax}) {
+        const Q y(r * std::sin(ang)), x(r * std::cos(ang));
+        st.add(fw::atan2(y, x).to_double(), std::atan2(y.to_double(), x.to_double()));
+      }
+    }
+    fixedtest::report(qname<Q>(), "atan2", -3.14159, 3.14159, st.max_abs, st.max_rel, l);
+    EXPECT_LE(st.max_abs, lsb_tol * l + 2e-9);
+    EXPECT_EQ(fw::atan2(Q(0.0), Q(0.0)).raw(), 0);
+    EXPECT_NEAR(fw::atan2(Q(0.0), Q(-1.0)).to_double(), 3.14159265358979, 0.5 * l + 1e-9);
+    EXPECT_NEAR(fw::atan2(Q(-1.0), Q(0.0)).to_double(), -1.5707963267949, 0.5 * l + 1e-9);
+  }
+  EXPECT_EQ(fw::fixed_saturation_count(), 0U);
+}
+
+}  // namespace
+
+// Used ranges: angles (robot joints, UUV attitude) within +-4 pi, exp of the VFC's
+// -mu|f| and the NF's log-domain terms, sqrt/log over the whole positive format.
+TEST(FixedMath, AccuracyQ15_16) { check_math<Q16>(100.0, -12.0, 32767.0, 1.0); }
+TEST(FixedMath, AccuracyQ7_24) { check_math<Q24>(12.6, -12.0, 127.0, 2.0); }
+TEST(FixedMath, AccuracyQ23_8) { check_math<Q8>(1000.0, -6.0, 8.0e6, 1.0); }
+
+TEST(FixedMath, TrigIdentitiesAndLargeArguments) {
+  // sin^2 + cos^2 = 1 within a few LSB; large arguments (1000 rad) stay accurate thanks to
+  // the binary-angle reduction (error grows as |x| * 2^-32 relative).
+  double worst = 0.0;
+  for (int i = -500; i <= 500; ++i) {
+    const Q16 x(static_cast<double>(i) * 2.0);
+    const Q16 s = fw::sin(x), c = fw::cos(x);
+    worst = std::fmax(worst, std::fabs((s * s + c * c).to_double() - 1.0));
+    EXPECT_NEAR(s.to_double(), std::sin(x.to_double()), 1.0 * Q16::lsb() + 1e-9 * 1000.0);
+  }
+  EXPECT_LE(worst, 4.0 * Q16::lsb());
+}
+
+TEST(FixedMath, PowIntThroughGenericMultiply) {
+  // fw::pow_int (scalar.hpp) works unchanged: repeated squaring with Fixed's operator*.
+  const Q24 x(0.9);
+  double ref = 1.0;
+  for (unsigned n = 0; n <= 14; ++n) {
+    EXPECT_NEAR(fw::pow_int(x, n).to_double(), ref, 8.0 * Q24::lsb());
+    ref *= x.to_double();
+  }
+  EXPECT_NEAR(fw::pow_int(Q16(2.0), 14).to_double(), 16384.0, 0.0);
+  fw::fixed_reset_saturation_count();
+  EXPECT_FALSE(fw::isfinite(fw::pow_int(Q16(2.0), 15)));  // 32768 saturates
+  EXPECT_GE(fw::fixed_saturation_count(), 1U);
+}
+
+TEST(FixedEigen, FixedSizeAlgebraMatchesDouble) {
+  using M3 = Eigen::Matrix<Q16, 3, 3>;
+  using V3 = Eigen::Matrix<Q16, 3, 1>;
+  Lcg g;
+  M3 a;
+  V3 v, w;
+  Eigen::Matrix3d ad;
+  Eigen::Vector3d vd, wd;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      a(i, j) = Q16(g.next(-3.0, 3.0));
+      ad(i, j) = a(i, j).to_double();
+    }
+    v(i) = Q16(g.next(-2.0, 2.0));
+    w(i) = Q16(g.next(-2.0, 2.0));
+    vd(i) = v(i).to_double();
+    wd(i) = w(i).to_double();
+  }
+#ifndef FWTEST_TARGET
+  Eigen::internal::set_is_malloc_allowed(false);
+#endif
+  const M3 ab = a * a.transpose();
+  const V3 av = a * v + w;
+  const Q16 dot = v.dot(w);
+  const Q16 sq = v.squaredNorm();
+  const Q16 nrm = v.norm();
+  const Q16 sum = a.sum();
+  const V3 cr = v.cross(w);
+  const M3 z = M3::Zero() + M3::Identity();
+  const Eigen::Matrix<Q16, 1, 3> vt = v.transpose() * a;
+  const Q16 maxabs = a.cwiseAbs().maxCoeff();
+  const bool fin = fw::all_finite(a);
+#ifndef FWTEST_TARGET
+  Eigen::internal::set_is_malloc_allowed(true);
+#endif
+  const Eigen::Matrix3d abd = ad * ad.transpose();
+  const Eigen::Vector3d avd = ad * vd + wd;
+  const Eigen::RowVector3d vtd = vd.transpose() * ad;
+  const Eigen::Vector3d crd = vd.cross(wd);
+  const double tol = 3.0 * 0.5 * Q16::lsb();  // one rounding per product term
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_NEAR(ab(i, j).to_double(), abd(i, j), tol);
+      EXPECT_EQ(z(i, j).to_double(), i == j ? 1.0 : 0.0);
+    }
+    EXPECT_NEAR(av(i).to_double(), avd(i), tol);
+    EXPECT_NEAR(vt(i).to_double(), vtd(i), tol);
+    EXPECT_NEAR(cr(i).to_double(), crd(i), 2.0 * 0.5 * Q16::lsb());
+  }
+  EXPECT_NEAR(dot.to_double(), vd.dot(wd), tol);
+  EXPECT_NEAR(sq.to_double(), vd.squaredNorm(), tol);
+  EXPECT_NEAR(nrm.to_double(), vd.norm(), 2.0 * Q16::lsb());
+  EXPECT_NEAR(sum.to_double(), ad.sum(), 0.0);
+  EXPECT_NEAR(maxabs.to_double(), ad.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_TRUE(fin);
+  M3 bad = a;
+  bad(1, 2) = Q16(30000.0) * Q16(2.0);
+  // Eigen's allFinite() is (x - x) == (x - x), which a rail passes (rail - rail = 0): the
+  // firmware's check is fw::all_finite, which calls fw::isfinite per coefficient.
+  EXPECT_FALSE(fw::all_finite(bad));
+  fw::Mat2<Q16> m2, inv;
+  m2 << Q16(2.0), Q16(1.0), Q16(1.0), Q16(3.0);
+  ASSERT_TRUE(fw::inverse2(m2, inv, Q16(1e-3)));
+  EXPECT_NEAR(inv(0, 0).to_double(), 0.6, Q16::lsb());
+  EXPECT_NEAR(inv(0, 1).to_double(), -0.2, Q16::lsb());
+}
+
+TEST(FixedEigen, BiggerFixedSizeProductStaysCoefficientBased) {
+  // 16x16: the size where a double product would route through GEMM without the threshold.
+  using M16 = Eigen::Matrix<Q16, 16, 16>;
+  M16 a = M16::Identity() * Q16(0.5);
+  a(3, 7) = Q16(0.25);
+#ifndef FWTEST_TARGET
+  Eigen::internal::set_is_malloc_allowed(false);
+#endif
+  const M16 b = a * a;
+  const Eigen::Matrix<Q16, 16, 1> v = b * Eigen::Matrix<Q16, 16, 1>::Ones();
+#ifndef FWTEST_TARGET
+  Eigen::internal::set_is_malloc_allowed(true);
+#endif
+  EXPECT_EQ(b(0, 0).to_double(), 0.25);
+  EXPECT_EQ(b(3, 7).to_double(), 0.25);  // 0.5*0.25 + 0.25*0.5
+  EXPECT_EQ(v(3).to_double(), 0.5);
+}
