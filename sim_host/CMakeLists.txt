@@ -16,3 +16,6 @@ foreach(sys IN LISTS FW_ALL_SYSTEMS)
 endforeach()
 
 add_subdirectory(hil)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/timing/CMakeLists.txt)
+  add_subdirectory(timing)  # issue 7: timing_record (target replay recordings)
+endif()

@@ -1,5 +1,85 @@
-# Target-only timing tests and the target replay (issue 7). Run under QEMU by CTest.
-if(FW_TARGET)
-  fw_add_target_test(systick_calibration_test SOURCES systick_calibration_test.cpp
-                     LIBS fw_timing hal_board LABELS timing)
+# Target timing tests and the target replay (issue 7). Run under QEMU by CTest.
+#  - systick_calibration_test: proves 1 SysTick tick = 40 instructions under -icount shift=0.
+#  - replay_<scenario>: a host run's sensor words through the node on the target, outputs
+#    compared with the host's, instructions per period -> step_cost/<scenario>.json, then the
+#    instruction budget gate (toolchain/budgets/instructions.json) and the proof that it bites.
+if(NOT FW_TARGET)
+  return()
 endif()
+
+fw_add_target_test(systick_calibration_test SOURCES systick_calibration_test.cpp
+                   LIBS fw_timing hal_board LABELS timing)
+
+if(NOT FW_BOARD STREQUAL "mps2-an386")
+  return()  # the replay is the Cortex-M4F (float) build's; the M3 build gets it with issue 8
+endif()
+
+# The host tool that records the scenarios, built with the native compiler as a sub-project
+# of this cross build (same sources, host preset flags, only the timing_record target).
+include(ExternalProject)
+set(TIMING_TOOLS_DIR ${CMAKE_BINARY_DIR}/timing-host-tools)
+set(TIMING_RECORD ${TIMING_TOOLS_DIR}/sim_host/timing/timing_record)
+string(REPLACE ";" "$<SEMICOLON>" _systems "${FW_SYSTEMS}")
+ExternalProject_Add(timing_host_tools
+  SOURCE_DIR ${PROJECT_SOURCE_DIR}
+  BINARY_DIR ${TIMING_TOOLS_DIR}
+  CMAKE_ARGS -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g"
+             -DFW_SYSTEMS=${_systems} -DFW_WERROR=${FW_WERROR}
+  BUILD_COMMAND ${CMAKE_COMMAND} --build ${TIMING_TOOLS_DIR} --target timing_record -j2
+  INSTALL_COMMAND ""
+  BUILD_ALWAYS ON
+  BUILD_BYPRODUCTS ${TIMING_RECORD})
+
+set(TIMING_STEP_COST_DIR ${CMAKE_BINARY_DIR}/step_cost)
+set(TIMING_BUDGETS ${PROJECT_SOURCE_DIR}/toolchain/budgets/instructions.json)
+set(TIMING_TOOLS ${PROJECT_SOURCE_DIR}/toolchain/timing)
+
+# timing_add_replay(<scenario> RIG_HEADER <h> RIG_TYPE <T> [LIBS ...] [STEPS n])
+function(timing_add_replay scen)
+  cmake_parse_arguments(R "" "RIG_HEADER;RIG_TYPE;STEPS" "LIBS" ${ARGN})
+  if(NOT R_STEPS)
+    set(R_STEPS 3000)
+  endif()
+  string(REPLACE "-" "_" id ${scen})
+  set(_rec ${CMAKE_CURRENT_BINARY_DIR}/rec_${id}.cpp)
+  set(_host ${CMAKE_CURRENT_BINARY_DIR}/rec_${id}.host.json)
+  add_custom_command(OUTPUT ${_rec} ${_host}
+    COMMAND ${TIMING_RECORD} ${scen} --steps ${R_STEPS} --out ${_rec} --host-json ${_host}
+    DEPENDS timing_host_tools ${TIMING_RECORD}
+    COMMENT "timing_record ${scen}: ${R_STEPS} host periods -> ${_rec}")
+  fw_add_image(replay_${id} TEST SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/replay/replay_main.cpp ${_rec}
+               LIBS fw_app fw_timing fw_core hal_if ${R_LIBS})
+  target_include_directories(replay_${id} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/replay)
+  target_compile_definitions(replay_${id} PRIVATE "REPLAY_RIG_HEADER=\"${R_RIG_HEADER}\""
+                             "REPLAY_RIG_TYPE=${R_RIG_TYPE}" "REPLAY_SCALAR=float")
+  set(_cost ${TIMING_STEP_COST_DIR}/${scen}.json)
+  add_test(NAME replay_${scen}@${FW_BOARD}
+           COMMAND ${FW_PYTHON} ${TIMING_TOOLS}/replay_report.py --runner ${PROJECT_SOURCE_DIR}/toolchain/qemu-run.sh
+                   --board ${FW_BOARD} --elf $<TARGET_FILE:replay_${id}> --host-json ${_host}
+                   --scenario ${scen} --runs 2 --out ${_cost})
+  set_tests_properties(replay_${scen}@${FW_BOARD} PROPERTIES LABELS "target;qemu;timing;replay"
+                       FIXTURES_SETUP cost_${id} TIMEOUT 900)
+  add_test(NAME budget_${scen}@${FW_BOARD}
+           COMMAND ${FW_PYTHON} ${TIMING_TOOLS}/check_budgets.py --budgets ${TIMING_BUDGETS} --cost ${_cost})
+  set_tests_properties(budget_${scen}@${FW_BOARD} PROPERTIES LABELS "target;timing;budget"
+                       FIXTURES_REQUIRED cost_${id})
+endfunction()
+
+timing_add_replay(fixture RIG_HEADER fixture_rig.hpp RIG_TYPE replay::FixtureRig STEPS 3000)
+
+# The gate bites: the fixture's measured cost against a budget deliberately below it must fail,
+# naming the scenario, the phase, the measured max and the budget.
+add_test(NAME budget_gate_bites@${FW_BOARD}
+         COMMAND ${FW_PYTHON} ${TIMING_TOOLS}/check_budgets.py --expect-fail
+                 --budgets ${PROJECT_SOURCE_DIR}/toolchain/budgets/tightened_for_bite_test.json
+                 --cost ${TIMING_STEP_COST_DIR}/fixture.json)
+set_tests_properties(budget_gate_bites@${FW_BOARD} PROPERTIES LABELS "target;timing;budget"
+  FIXTURES_REQUIRED cost_fixture
+  PASS_REGULAR_EXPRESSION "OVER BUDGET fixture step: max [0-9]+ instructions > budget 100 \\(period [0-9]+\\)")
+
+# Per-systems replays (each listed once its controller and rig exist).
+foreach(sys IN LISTS FW_SYSTEMS)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/replay/${sys}.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/replay/${sys}.cmake)
+  endif()
+endforeach()

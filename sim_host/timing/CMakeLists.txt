@@ -1,0 +1,17 @@
+# Host tools of the target replay (issue 7): timing_record. Built by the host presets, and by
+# the target presets as an ExternalProject (tests/target/common/CMakeLists.txt) so that the
+# Cortex-M build can generate its replay recordings at build time.
+set(_rec_sources record_main.cpp fixture_record.cpp)
+set(_rec_libs sim_common fw_app fw_timing fw_core hal_if)
+foreach(sys IN LISTS FW_ALL_SYSTEMS)
+  if(TARGET sim_scen_${sys} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sys}_record.cpp)
+    list(APPEND _rec_sources ${sys}_record.cpp)
+    list(APPEND _rec_libs sim_scen_${sys})
+    string(TOUPPER ${sys} _SYS)
+    list(APPEND _rec_defs SIM_TIMING_HAS_${_SYS})
+  endif()
+endforeach()
+add_executable(timing_record ${_rec_sources})
+target_include_directories(timing_record PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(timing_record PRIVATE ${_rec_libs} fw_warnings)
+target_compile_definitions(timing_record PRIVATE ${_rec_defs})

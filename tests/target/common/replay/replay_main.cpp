@@ -1,0 +1,132 @@
+// Target replay image (issue 7). The recorded sensor words of every period of a host run
+// (generated at build time by `timing_record`, linked in as const arrays in flash) go through
+// the node's HAL backends, fw::app::ControlLoop and the node/controller in the target's scalar
+// (float on Cortex-M4F); the actuator words are compared with the host (double) run and every
+// period's phases are timed by SysTick.
+//
+// Under QEMU `-icount shift=0` one instruction is 1 ns of virtual time and SysTick ticks every
+// 40 ns, so the loop's per-phase figures, which are in ns, are instruction counts with a
+// resolution of one tick = 40 instructions (tests/target/common/systick_calibration_test.cpp).
+// QEMU models no cycles: these are instructions, not cycles.
+//
+// Output (semihosting, parsed by toolchain/timing/replay_report.py):
+//   R <name> <steps> <kIn> <kOut> <insn_per_tick>
+//   O <clock-read overhead, min> <max>     (instructions of one back-to-back now() pair)
+//   S <k> <read> <step> <write> <total> <safe>
+//   D <channel> <max |target - host|> <period of max> <tolerance>
+//   E <ok|fail> <mismatching periods>
+// exit status 0 only if every output is within tolerance.
+#include <cstdint>
+
+#include "board/clocks.hpp"
+#include "board/semihosting.hpp"
+#include REPLAY_RIG_HEADER
+
+extern const std::uint32_t kReplaySteps;
+extern const std::int32_t kReplayIn[];
+extern const std::int32_t kReplayOut[];
+
+namespace {
+
+using RigT = REPLAY_RIG_TYPE;
+using Scalar = REPLAY_SCALAR;
+
+char g_line[160];
+int g_pos = 0;
+
+void put(const char* s) {
+  while (*s != '\0' && g_pos < 158) g_line[g_pos++] = *s++;
+}
+void put_int(long long v) {
+  char buf[24];
+  int i = 23;
+  buf[i] = '\0';
+  const bool neg = v < 0;
+  unsigned long long u = neg ? 0ULL - static_cast<unsigned long long>(v) : static_cast<unsigned long long>(v);
+  do {
+    buf[--i] = static_cast<char>('0' + static_cast<int>(u % 10U));
+    u /= 10U;
+  } while (u != 0U && i > 1);
+  if (neg) buf[--i] = '-';
+  put(" ");
+  put(&buf[i]);
+}
+void flush() {
+  g_line[g_pos++] = '\n';
+  g_line[g_pos] = '\0';
+  board::semihost_write(g_line);
+  g_pos = 0;
+}
+
+board::SysTickClock g_clock;
+typename RigT::template Rig<Scalar> g_rig(g_clock);
+std::int32_t g_out[RigT::kOut];
+std::int32_t g_maxdiff[RigT::kOut];
+std::uint32_t g_maxat[RigT::kOut];
+
+}  // namespace
+
+int main() {
+  put("R ");
+  put(RigT::kName);
+  put_int(kReplaySteps);
+  put_int(RigT::kIn);
+  put_int(RigT::kOut);
+  put_int(board::kInsnPerSysTick);
+  flush();
+
+  // Cost of the measurement itself: two back-to-back clock reads (what a phase of zero work
+  // reads as, in instructions).
+  std::uint32_t omin = 0xFFFFFFFFU, omax = 0U;
+  for (int i = 0; i < 200; ++i) {
+    const std::uint32_t a = g_clock.now();
+    const std::uint32_t b = g_clock.now();
+    const std::uint32_t ns = g_clock.to_ns(b - a);
+    if (ns < omin) omin = ns;
+    if (ns > omax) omax = ns;
+  }
+  put("O");
+  put_int(omin);
+  put_int(omax);
+  flush();
+
+  std::uint32_t mismatches = 0;
+  for (std::uint32_t k = 0; k < kReplaySteps; ++k) {
+    g_rig.set_input(&kReplayIn[k * static_cast<std::uint32_t>(RigT::kIn)]);
+    const auto rep = g_rig.run(k);
+    g_rig.output(g_out);
+    const auto& loop = g_rig.loop();
+    put("S");
+    put_int(k);
+    put_int(loop.stats(fw::app::kPhaseRead).last());
+    put_int(loop.stats(fw::app::kPhaseStep).last());
+    put_int(loop.stats(fw::app::kPhaseWrite).last());
+    put_int(loop.stats(fw::app::kPhaseTotal).last());
+    put_int(rep.safe ? 1 : 0);
+    flush();
+    bool bad = false;
+    for (int c = 0; c < RigT::kOut; ++c) {
+      const std::int32_t host = kReplayOut[k * static_cast<std::uint32_t>(RigT::kOut) + static_cast<std::uint32_t>(c)];
+      const std::int64_t d64 = static_cast<std::int64_t>(g_out[c]) - static_cast<std::int64_t>(host);
+      const std::int32_t d = static_cast<std::int32_t>(d64 < 0 ? -d64 : d64);
+      if (d > g_maxdiff[c]) {
+        g_maxdiff[c] = d;
+        g_maxat[c] = k;
+      }
+      if (d > RigT::kTol[c]) bad = true;
+    }
+    if (bad) ++mismatches;
+  }
+  for (int c = 0; c < RigT::kOut; ++c) {
+    put("D");
+    put_int(c);
+    put_int(g_maxdiff[c]);
+    put_int(g_maxat[c]);
+    put_int(RigT::kTol[c]);
+    flush();
+  }
+  put(mismatches == 0U ? "E ok" : "E fail");
+  put_int(mismatches);
+  flush();
+  return mismatches == 0U ? 0 : 1;
+}
