@@ -17,6 +17,10 @@
 // Same conventions as fw::Fixed: explicit construction from arithmetic types, explicit
 // conversion back, trivial default constructor (State structs stay trivially copyable).
 // The counters are plain globals: not for the firmware, not thread-safe.
+//
+// Include this header BEFORE any controller or fw/core header in the TU: the controllers call
+// fw::sin(x) qualified, and a qualified call in a template sees only the overloads declared
+// before the template's definition (no ADL).
 #pragma once
 
 #include <cmath>
