@@ -1,0 +1,171 @@
+// Adaptive navigation-function controller, thesis (2.24)-(2.44), experiment (2.54)-(2.56).
+//
+// Form: TASK SPACE, as in the WAM experiment (NavAdaptive.cpp: η_s, τ_s, τ = Jᵀ τ_s). The
+// thesis's analysis (2.25)-(2.44) is written for a joint-space φ(q); it carries over verbatim
+// to the task-space dynamics
+//   Mx ẍ + Cx ẋ + Fx ẋ = τs,   Mx = J⁻ᵀ M J⁻¹,  Cx = J⁻ᵀ (Vm − M J⁻¹ J̇) J⁻¹,  Fx = J⁻ᵀ Fd J⁻¹
+// (Ṁx − 2Cx is skew-symmetric, a test proves it). Why task space: the gains k = 45,
+// Γ2 = diag(0.02, 0.01, 0.01) were tuned for it (a joint-space k = 45 would be ~10x stiffer
+// at joint 2), and the path follows the task-space gradient of φ, i.e. the obstacle map.
+// Cost: J⁻¹ is needed; a singular Jacobian is reported as a status (zero torque).
+//
+//   ηs = ẋ + ∇φ(x)                                                  (2.25)
+//   Mx η̇s = −Cx ηs + Ys θ + τs,   Ys θ = Mx H ẋ + Cx ∇φ − Fx ẋ       (2.27)-(2.29)
+//          = J⁻ᵀ [M a + Vm b + Fd c],  a = J⁻¹ (H ẋ − J̇ J⁻¹ ∇φ),  b = J⁻¹ ∇φ,  c = −q̇
+//   τs = −k ηs − Ys θ̂2,   τ = Jᵀ τs = −k Jᵀ ηs − Y(q, q̇; a, b, c) θ̂2   (2.31)
+//   θ̂̇2 = Γ2 Ysᵀ ηs                                                  (2.32)
+//   V2 = φ + γ (½ ηsᵀ Mx ηs + ½ θ̃2ᵀ Γ2⁻¹ θ̃2)                           (2.36)
+//   V̇2 = −‖∇φ‖² + ∇φᵀ ηs − γ k ‖ηs‖² ≤ −½‖∇φ‖² − (γk − ½)‖ηs‖²,  so k > 1/(2γ)   (2.38)-(2.39)
+// (the ½ on the θ̃ term is what makes the cross terms cancel; the extracted text lost it).
+//
+// θ = [p1 p2 p3 fd1 fd2]. NavAdaptive.cpp adapts 7 parameters (adds Coulomb terms sgn(ẋ)); the
+// plant here has viscous friction only, so the 5-parameter form of the VFC is used.
+// γ is an analysis constant (it is not used by the control law): default 0.0125 = 1.125/(2k).
+#pragma once
+
+#include "fw/control/robot/adaptive_velocity_field.hpp"
+#include "fw/control/robot/navigation_function.hpp"
+#include "fw/control/robot/status.hpp"
+#include "fw/control/robot/two_link_model.hpp"
+#include "fw/core/eigen.hpp"
+
+namespace fw::robot {
+
+template <typename S>
+class AdaptiveNavigation {
+ public:
+  struct Params {
+    ArmGeometry<S> geometry{};
+    SphereWorld<S> world{};
+    S k = S(45);                                               ///< (thesis)
+    S gamma[5] = {S(0.02), S(0.01), S(0.01), S(1.0), S(1.0)};  ///< Γ2 (thesis) + friction entries
+    S theta0[5] = {S(1.5), S(0.35), S(0.2), S(5.0), S(3.0)};   ///< initial θ̂ (project choice)
+    S lyap_gamma = S(0.0125);                                  ///< γ of (2.36); must exceed 1/(2k)
+    S min_abs_det = S(1e-3);
+  };
+
+  struct State {
+    S theta[5];
+    S theta_dot_prev[5];
+    bool primed;
+  };
+
+  struct Input {
+    Vec2<S> q = Vec2<S>::Zero();
+    Vec2<S> qd = Vec2<S>::Zero();
+  };
+
+  struct Output {
+    Vec2<S> tau = Vec2<S>::Zero();
+    Vec2<S> tau_task = Vec2<S>::Zero();  ///< τs
+    Vec2<S> eta = Vec2<S>::Zero();       ///< ηs (with the velocity estimate)
+    Vec2<S> x = Vec2<S>::Zero();
+    Vec2<S> grad = Vec2<S>::Zero();      ///< ∇φ(x)
+    Theta<S> theta_hat = Theta<S>::Zero();
+    S phi = S(1);
+    S clearance = S(0);
+    Status status = Status::kOk;
+  };
+
+  /// Everything the law needs at (q, q̇): kinematics, φ and its derivatives, the regressor.
+  struct Terms {
+    Vec2<S> x, xd, grad, eta;
+    Mat2<S> j, jinv, hess;
+    Regressor<S> yq;  ///< Y(q, q̇; a, b, c): τ-space regressor, Ys = J⁻ᵀ yq
+    S phi = S(1);
+    S clearance = S(0);
+  };
+
+  explicit AdaptiveNavigation(const Params& p = Params{}) : p_(p) { reset(); }
+
+  void reset() {
+    for (int i = 0; i < 5; ++i) {
+      s_.theta[i] = p_.theta0[i];
+      s_.theta_dot_prev[i] = S(0);
+    }
+    s_.primed = false;
+  }
+
+  static Status terms(const Params& p, const Vec2<S>& q, const Vec2<S>& qd, Terms& t) {
+    t.x = forward_kinematics(p.geometry, q);
+    t.j = jacobian(p.geometry, q);
+    if (!inverse2(t.j, t.jinv, p.min_abs_det)) return Status::kSingularJacobian;
+    NavValue<S> nv;
+    const Status st = navigation_function(p.world, t.x, nv);
+    t.phi = nv.phi;
+    t.clearance = nv.clearance;
+    if (st != Status::kOk) return st;
+    t.grad = nv.grad;
+    t.hess = nv.hess;
+    t.xd = t.j * qd;
+    t.eta = t.xd + t.grad;
+    const Mat2<S> jdot = jacobian_dot(p.geometry, q, qd);
+    const Vec2<S> b = t.jinv * t.grad;
+    const Vec2<S> a = t.jinv * (t.hess * t.xd - jdot * b);
+    t.yq = regressor<S>(q, qd, a, b, Vec2<S>(-qd));
+    return Status::kOk;
+  }
+
+  Output step(const Input& in, S dt) {
+    Output out;
+    out.theta_hat = detail::to_vec(s_.theta);
+    if (!all_finite(in.q) || !all_finite(in.qd) || !(dt > S(0))) {
+      out.status = Status::kBadInput;
+      return out;
+    }
+    Terms t;
+    const Status st = terms(p_, in.q, in.qd, t);
+    out.phi = t.phi;
+    out.clearance = t.clearance;
+    out.x = t.x;
+    if (st != Status::kOk) {
+      out.status = st;
+      return out;
+    }
+    const Regressor<S> ys = t.jinv.transpose() * t.yq;
+    Theta<S> thd = ys.transpose() * t.eta;
+    for (int i = 0; i < 5; ++i) thd(i) = p_.gamma[i] * thd(i);
+    State next = s_;
+    detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, dt);
+    const Theta<S> th = detail::to_vec(next.theta);
+    const Vec2<S> tau_s = -t.eta * p_.k - ys * th;
+    const Vec2<S> tau = t.j.transpose() * tau_s;
+    if (!all_finite(tau) || !all_finite(th)) {
+      out.status = Status::kNonFinite;
+      return out;
+    }
+    s_ = next;
+    out.tau = tau;
+    out.tau_task = tau_s;
+    out.eta = t.eta;
+    out.grad = t.grad;
+    out.theta_hat = th;
+    out.status = Status::kOk;
+    return out;
+  }
+
+  /// V2 (2.36) at the true state for the true parameters (monitoring/tests). Negative if
+  /// undefined (outside the free space or singular Jacobian).
+  S lyapunov(const Vec2<S>& q, const Vec2<S>& qd, const Theta<S>& theta_true) const {
+    Terms t;
+    if (terms(p_, q, qd, t) != Status::kOk) return S(-1);
+    const Mat2<S> mx = t.jinv.transpose() * mass_matrix(theta_true, q) * t.jinv;
+    S inner = S(0.5) * t.eta.dot(mx * t.eta);
+    for (int i = 0; i < 5; ++i) {
+      const S e = theta_true(i) - s_.theta[i];
+      inner += S(0.5) * e * e / p_.gamma[i];
+    }
+    return t.phi + p_.lyap_gamma * inner;
+  }
+
+  Theta<S> theta_hat() const { return detail::to_vec(s_.theta); }
+  const State& state() const { return s_; }
+  void set_state(const State& s) { s_ = s; }
+  const Params& params() const { return p_; }
+
+ private:
+  Params p_;
+  State s_{};
+};
+
+}  // namespace fw::robot

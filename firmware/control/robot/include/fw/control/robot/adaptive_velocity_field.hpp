@@ -1,0 +1,160 @@
+// Adaptive velocity-field controller, thesis (2.5)-(2.12), Lyapunov function (2.21).
+//
+//   η1 = q̇ − ϑ(q)                                                  (2.5)
+//   Y1 θ = M(q) (∂ϑ/∂q) q̇ + Vm(q, q̇) ϑ(q) + Fd q̇                   (2.8) (+ friction, as run)
+//   τ = −(K + ρ ‖∂V/∂q‖²) η1 + Y1 θ̂1,   ∂V/∂q = 2q (V = qᵀq)         (2.9)
+//   θ̂̇1 = −Γ1 Y1ᵀ η1                                                 (2.10)
+//   V1 = ½ η1ᵀ M η1 + ½ θ̃1ᵀ Γ1⁻¹ θ̃1,   θ̃1 = θ − θ̂1                   (2.21), V̇1 = −η1ᵀ(K+ρ‖∂V/∂q‖²)η1
+//
+// θ = [p1 p2 p3 fd1 fd2] (the 5-parameter form of vfc.cpp). The update law is integrated with
+// the trapezoidal rule on sampled derivatives (the rule of fw::Trapezoid, which vfc.cpp runs);
+// the estimate is updated first and the torque uses the updated estimate, as in vfc.cpp.
+// The state is kept in plain arrays so that State is trivially copyable (Eigen matrices are
+// not); a unit test proves the update is bit-identical to fw::Trapezoid.
+//
+// Project choices (the thesis leaves them open, docs/robot.md): ρ = 0.1 (vfc.cpp scales the
+// norm-squared term by an unlisted gain), Γ1 friction entries 5, initial θ̂ from vfc.cpp.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "fw/control/robot/status.hpp"
+#include "fw/control/robot/two_link_model.hpp"
+#include "fw/control/robot/velocity_field.hpp"
+#include "fw/core/eigen.hpp"
+
+namespace fw::robot {
+
+namespace detail {
+/// x += dt/2 (ẋ + ẋ_prev) (first call: x += dt ẋ), the rule of fw::Trapezoid, on plain arrays.
+template <typename S, std::size_t N>
+void trapezoid_update(S (&x)[N], S (&prev)[N], bool& primed, const Vec<S, static_cast<int>(N)>& xdot, S dt) {
+  for (int i = 0; i < static_cast<int>(N); ++i) {
+    if (primed) {
+      x[i] += (xdot(i) + prev[i]) * (dt * S(0.5));
+    } else {
+      x[i] += xdot(i) * dt;
+    }
+    prev[i] = xdot(i);
+  }
+  primed = true;
+}
+
+template <typename S, std::size_t N>
+Vec<S, static_cast<int>(N)> to_vec(const S (&a)[N]) {
+  Vec<S, static_cast<int>(N)> v;
+  for (int i = 0; i < static_cast<int>(N); ++i) v(i) = a[i];
+  return v;
+}
+}  // namespace detail
+
+template <typename S>
+class AdaptiveVelocityField {
+ public:
+  struct Params {
+    ArmGeometry<S> geometry{};
+    ContourFieldParams<S> field{};
+    S k1 = S(25);             ///< K = diag(25, 15) (thesis)
+    S k2 = S(15);
+    S rho = S(0.1);           ///< weight of ‖∂V/∂q‖² = 4‖q‖² in (2.9) (project choice)
+    S gamma[5] = {S(3), S(1), S(5), S(5), S(5)};        ///< Γ1 = diag(3, 1, 5) (thesis) + friction entries
+    S theta0[5] = {S(0.5), S(-0.5), S(0.5), S(5.0), S(5.0)};  ///< initial θ̂ (vfc.cpp startControl)
+    S min_abs_det = S(1e-3);  ///< |det J| = l1 l2 |sin q2| below this: singular (q2 ≈ 0.35°)
+  };
+
+  struct State {
+    S theta[5];
+    S theta_dot_prev[5];
+    bool primed;
+  };
+
+  struct Input {
+    Vec2<S> q = Vec2<S>::Zero();
+    Vec2<S> qd = Vec2<S>::Zero();  ///< velocity estimate
+  };
+
+  struct Output {
+    Vec2<S> tau = Vec2<S>::Zero();
+    Vec2<S> eta = Vec2<S>::Zero();       ///< η1 (with the velocity estimate)
+    Vec2<S> field = Vec2<S>::Zero();     ///< ϑ(q)
+    Vec2<S> x = Vec2<S>::Zero();         ///< end effector
+    Theta<S> theta_hat = Theta<S>::Zero();
+    S contour = S(0);                    ///< f(x)
+    Status status = Status::kOk;
+  };
+
+  explicit AdaptiveVelocityField(const Params& p = Params{}) : p_(p) { reset(); }
+
+  void reset() {
+    for (int i = 0; i < 5; ++i) {
+      s_.theta[i] = p_.theta0[i];
+      s_.theta_dot_prev[i] = S(0);
+    }
+    s_.primed = false;
+  }
+
+  Output step(const Input& in, S dt) {
+    Output out;
+    out.theta_hat = detail::to_vec(s_.theta);
+    if (!all_finite(in.q) || !all_finite(in.qd) || !(dt > S(0))) {
+      out.status = Status::kBadInput;
+      return out;
+    }
+    JointField<S> jf;
+    const Status st = contour_field_joint(p_.geometry, p_.field, in.q, p_.min_abs_det, jf);
+    out.x = jf.x;
+    if (st != Status::kOk) {
+      out.status = st;
+      return out;
+    }
+    const Vec2<S> eta = in.qd - jf.v;
+    const Regressor<S> y = regressor<S>(in.q, in.qd, jf.dv_dq * in.qd, jf.v, in.qd);
+    Theta<S> thd = y.transpose() * eta;
+    for (int i = 0; i < 5; ++i) thd(i) = -p_.gamma[i] * thd(i);
+    State next = s_;
+    detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, dt);
+    const Theta<S> th = detail::to_vec(next.theta);
+    const S extra = p_.rho * S(4) * in.q.squaredNorm();
+    Vec2<S> tau = y * th;
+    tau(0) -= (p_.k1 + extra) * eta(0);
+    tau(1) -= (p_.k2 + extra) * eta(1);
+    if (!all_finite(tau) || !all_finite(th)) {
+      out.status = Status::kNonFinite;
+      return out;
+    }
+    s_ = next;
+    out.tau = tau;
+    out.eta = eta;
+    out.field = jf.v;
+    out.contour = jf.f;
+    out.theta_hat = th;
+    out.status = Status::kOk;
+    return out;
+  }
+
+  /// V1 (2.21) at the true state (q, q̇) for the true parameters θ (monitoring/tests only).
+  /// Returns a negative value if the field is undefined at q.
+  S lyapunov(const Vec2<S>& q, const Vec2<S>& qd, const Theta<S>& theta_true) const {
+    JointField<S> jf;
+    if (contour_field_joint(p_.geometry, p_.field, q, p_.min_abs_det, jf) != Status::kOk) return S(-1);
+    const Vec2<S> eta = qd - jf.v;
+    S v = S(0.5) * eta.dot(mass_matrix(theta_true, q) * eta);
+    for (int i = 0; i < 5; ++i) {
+      const S e = theta_true(i) - s_.theta[i];
+      v += S(0.5) * e * e / p_.gamma[i];
+    }
+    return v;
+  }
+
+  Theta<S> theta_hat() const { return detail::to_vec(s_.theta); }
+  const State& state() const { return s_; }
+  void set_state(const State& s) { s_ = s; }
+  const Params& params() const { return p_; }
+
+ private:
+  Params p_;
+  State s_{};
+};
+
+}  // namespace fw::robot

@@ -1,0 +1,164 @@
+// Sphere-world navigation function of the NF experiment, thesis (2.54)-(2.55)
+// (Rimon-Koditschek):
+//
+//   φ(x) = γd / (γd^κ + β)^(1/κ),   γd = ‖x - x*‖²,   β = β0 β1 β2 β3 β4
+//   β0 = r0² - ‖x - c0‖²  (workspace disc),   βi = ‖x - ci‖² - ri²  (obstacles)
+//
+// Numerics. With κ = 14, γd^κ spans ~1e-40…1e-7 and β ~1e-14…1e-5 over the free space, so
+// the literal formula underflows in float. Everything is evaluated in logarithms instead:
+//   ln β = Σ ln βi                      (no product underflow)
+//   L = κ ln γd − ln β = ln(γd^κ / β)   (the rescaled ratio)
+//   w = γd^κ / (γd^κ + β) = σ(L),  1 − w = σ(−L)   (σ = logistic, evaluated branch-stably)
+//   ln T = ln(γd^κ + β) = ln β + softplus(L),  D = T^(−1/κ) = exp(−ln T / κ)
+//   φ = γd D
+// and the derivatives in terms of these bounded quantities (G = ∇ ln β = Σ ∇βi / βi,
+// ω = w / γd = γd^(κ−1)/T):
+//   ∇φ = A u,   A = D (1 − w),   u = ∇γd − (γd/κ) G
+//   ∇A / A = −(κ+1) ω ∇γd + (w − (1 − w)/κ) G
+//   ∂u/∂x = ∇²γd − (1/κ)(G ∇γdᵀ + γd ∇G),   ∇G = Σ (∇²βi/βi − ∇βi ∇βiᵀ / βi²)
+//   H = ∇²φ = A (u (∇A/A)ᵀ + ∂u/∂x)
+// Derivation: ∇φ = T^(−1/κ)[∇γd − (γd/(κT)) ∇T], ∇T = κ γd^(κ−1) ∇γd + β G, and
+// γd^(κ−1)/T · γd = w, β/T = 1 − w. Tests check φ, ∇φ, H against central differences and the
+// float evaluation against a double reference of the literal formula over the free space.
+//
+// Outside the free space (any βi ≤ 0) φ is undefined: status kOutsideFreeSpace, φ = 1,
+// gradient and Hessian zero.
+#pragma once
+
+#include <cstddef>
+
+#include "fw/control/robot/status.hpp"
+#include "fw/core/eigen.hpp"
+
+namespace fw::robot {
+
+template <typename S>
+struct SphereWorld {
+  static constexpr int kObstacles = 4;
+  // Goal x*: not given in the thesis; chosen inside the free space across the obstacle field
+  // from x(0) ≈ (0.330, 0.190), see docs/robot.md.
+  S goal1 = S(0.68);
+  S goal2 = S(0.0);
+  // Workspace disc (2.55).
+  S c01 = S(0.5064);
+  S c02 = S(0.0275);
+  S r0 = S(0.28);
+  // Obstacles 1..4 (2.55); the minus signs of c1y and c2y are inferred (without them
+  // obstacles 1 and 4 overlap).
+  S cx[kObstacles] = {S(0.63703), S(0.4011), S(0.3788), S(0.6336)};
+  S cy[kObstacles] = {S(-0.11342), S(-0.0735), S(0.1529), S(0.12689)};
+  S r[kObstacles] = {S(0.03), S(0.03), S(0.03), S(0.03)};
+  S kappa = S(14);  ///< κ, a positive integer (2.54)
+};
+
+template <typename S>
+struct NavValue {
+  S phi = S(1);
+  Vec2<S> grad = Vec2<S>::Zero();
+  Mat2<S> hess = Mat2<S>::Zero();
+  S clearance = S(0);  ///< min distance to an obstacle surface or the workspace boundary [m]
+};
+
+namespace detail {
+/// Logistic σ(L) = 1/(1+e^−L) without overflow for |L| large.
+template <typename S>
+S logistic(S l) {
+  if (l >= S(0)) return S(1) / (S(1) + fw::exp(-l));
+  const S e = fw::exp(l);
+  return e / (S(1) + e);
+}
+/// softplus(L) = ln(1 + e^L) without overflow.
+template <typename S>
+S softplus(S l) {
+  if (l > S(0)) return l + fw::log(S(1) + fw::exp(-l));
+  return fw::log(S(1) + fw::exp(l));
+}
+}  // namespace detail
+
+/// φ, ∇φ, ∇²φ at task-space point x (stable form above).
+template <typename S>
+Status navigation_function(const SphereWorld<S>& w, const Vec2<S>& x, NavValue<S>& out) {
+  constexpr int n = SphereWorld<S>::kObstacles + 1;
+  constexpr std::size_t nz = static_cast<std::size_t>(n);
+  S beta[nz];
+  Vec2<S> dbeta[nz];
+  S d2beta[nz];  // ∇²βi = d2beta[i] I
+  S clearance;
+  {
+    Vec2<S> e0;
+    e0(0) = x(0) - w.c01;
+    e0(1) = x(1) - w.c02;
+    const S n0 = e0.squaredNorm();
+    beta[0] = w.r0 * w.r0 - n0;
+    dbeta[0] = e0 * S(-2);
+    d2beta[0] = S(-2);
+    clearance = w.r0 - fw::sqrt(n0);
+  }
+  for (int i = 0; i < SphereWorld<S>::kObstacles; ++i) {
+    Vec2<S> ei;
+    ei(0) = x(0) - w.cx[i];
+    ei(1) = x(1) - w.cy[i];
+    const S ni = ei.squaredNorm();
+    beta[i + 1] = ni - w.r[i] * w.r[i];
+    dbeta[i + 1] = ei * S(2);
+    d2beta[i + 1] = S(2);
+    const S ci = fw::sqrt(ni) - w.r[i];
+    if (ci < clearance) clearance = ci;
+  }
+  out.clearance = clearance;
+  for (int i = 0; i < n; ++i) {
+    if (!(beta[i] > S(0))) {
+      out.phi = S(1);
+      out.grad.setZero();
+      out.hess.setZero();
+      return Status::kOutsideFreeSpace;
+    }
+  }
+  S ln_beta = S(0);
+  Vec2<S> g = Vec2<S>::Zero();      // ∇ ln β
+  Mat2<S> dg = Mat2<S>::Zero();     // ∇² ln β
+  for (int i = 0; i < n; ++i) {
+    ln_beta += fw::log(beta[i]);
+    const S inv = S(1) / beta[i];
+    const Vec2<S> gi = dbeta[i] * inv;
+    g += gi;
+    dg += Mat2<S>::Identity() * (d2beta[i] * inv) - gi * gi.transpose();
+  }
+
+  Vec2<S> ed;
+  ed(0) = x(0) - w.goal1;
+  ed(1) = x(1) - w.goal2;
+  const S gd = ed.squaredNorm();
+  const Vec2<S> dgd = ed * S(2);
+  const S kappa = w.kappa;
+
+  S wgt = S(0);      // w = γd^κ / T
+  S one_m_w = S(1);  // 1 − w = β / T
+  S omega = S(0);    // w / γd
+  S ln_t = ln_beta;  // ln T
+  if (gd > S(0)) {
+    const S ln_gd = fw::log(gd);
+    const S l = kappa * ln_gd - ln_beta;
+    wgt = detail::logistic(l);
+    one_m_w = detail::logistic(-l);
+    ln_t = ln_beta + detail::softplus(l);
+    omega = fw::exp((kappa - S(1)) * ln_gd - ln_t);
+  }
+  const S d = fw::exp(-ln_t / kappa);
+  const S a = d * one_m_w;
+  const Vec2<S> u = dgd - g * (gd / kappa);
+  const Vec2<S> da_over_a = dgd * (-(kappa + S(1)) * omega) + g * (wgt - one_m_w / kappa);
+  const Mat2<S> du = Mat2<S>::Identity() * S(2) - (g * dgd.transpose() + dg * gd) / kappa;
+
+  out.phi = gd * d;
+  out.grad = u * a;
+  out.hess = (u * da_over_a.transpose() + du) * a;
+  // Symmetrise (exact in exact arithmetic; removes rounding asymmetry).
+  const S off = (out.hess(0, 1) + out.hess(1, 0)) * S(0.5);
+  out.hess(0, 1) = off;
+  out.hess(1, 0) = off;
+  if (!fw::isfinite(out.phi) || !all_finite(out.grad) || !all_finite(out.hess)) return Status::kNonFinite;
+  return Status::kOk;
+}
+
+}  // namespace fw::robot

@@ -1,0 +1,47 @@
+// Robot scenarios: one config struct per run (serialised whole into scenario.json), the
+// lockstep loop plant <-> node through the in-process backends, and the headline metrics.
+//   per period k: msg = plant.sense(); bus.set(msg); loop.run_once(k);
+//                 plant.actuate(bus.cmd()); trace row; plant.advance(dt)
+#pragma once
+
+#include <array>
+#include <map>
+#include <string>
+
+#include "fw/app/robot_node.hpp"
+#include "sim/robot/plant.hpp"
+
+namespace sim::robot {
+
+struct ScenarioConfig {
+  std::string name = "robot-vfc";
+  fw::app::RobotMode mode = fw::app::RobotMode::kVelocityField;
+  double duration_s = 30.0;
+  double dt_s = 1e-3;
+  PlantParams plant{};
+  std::array<double, 2> q0{0.0, 1.0471975511965976};  ///< rad
+  fw::app::RobotNodeConfig<double> node{};             ///< controller params (cast to the run's scalar)
+  double metrics_window_s = 10.0;                       ///< VFC: figures over the last window
+  double goal_tolerance_m = 1e-3;                       ///< NF: "reached" = within this of x* and stays
+};
+
+/// The two scenarios of the thesis with this project's choices (docs/robot.md).
+ScenarioConfig vfc_config();
+ScenarioConfig nf_config();
+
+struct Metrics {
+  bool ok = false;
+  std::string headline;
+  std::map<std::string, double> values;
+};
+
+/// Run a scenario with controller scalar S ∈ {double, float}. If out_dir is non-empty,
+/// writes out_dir/trace.csv and out_dir/scenario.json.
+template <typename S>
+Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir);
+
+/// Cast every controller parameter to S.
+template <typename S>
+fw::app::RobotNodeConfig<S> cast_config(const fw::app::RobotNodeConfig<double>& c);
+
+}  // namespace sim::robot
