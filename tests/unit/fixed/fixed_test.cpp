@@ -13,6 +13,7 @@
 
 #include "fw/core/eigen.hpp"
 #include "fw/core/fixed.hpp"
+#include "fw/core/lsb.hpp"
 #include "fw/core/saturation.hpp"
 #include "fwtest/fwtest.hpp"
 
@@ -348,4 +349,48 @@ TEST(FixedEigen, BiggerFixedSizeProductStaysCoefficientBased) {
   EXPECT_EQ(b(0, 0).to_double(), 0.25);
   EXPECT_EQ(b(3, 7).to_double(), 0.25);  // 0.5*0.25 + 0.25*0.5
   EXPECT_EQ(v(3).to_double(), 0.5);
+}
+
+// Protocol-unit conversions (fw/core/lsb.hpp): the float/double path is the nodes' former
+// expression; the fixed path must not saturate on large LSB counts nor lose tiny LSBs.
+TEST(FixedLsb, FromAndToProtocolUnits) {
+  fw::fixed_reset_saturation_count();
+  // 1.7 m in 10 um LSB = 170000 counts: S(170000) alone would saturate Q15.16.
+  EXPECT_NEAR(fw::from_lsb<Q16>(170000, 1e-5).to_double(), 1.7, 0.5 * Q16::lsb());
+  EXPECT_NEAR(fw::from_lsb<Q16>(-170000, 1e-5).to_double(), -1.7, 0.5 * Q16::lsb());
+  // Quaternion Q1.30 LSB: 2^-30 is 0 in Q15.16, the product is not.
+  EXPECT_NEAR(fw::from_lsb<Q16>(1018551494, 1.0 / 1073741824.0).to_double(), 0.9486, 0.5 * Q16::lsb() + 1e-9);
+  // urad, encoder counts.
+  EXPECT_NEAR(fw::from_lsb<Q24>(100000, 1e-6).to_double(), 0.1, 0.5 * Q24::lsb());
+  EXPECT_NEAR(fw::from_lsb<Q16>(1000, 2.0 * 3.14159265358979 / 4096.0).to_double(), 1000.0 * 2.0 * 3.14159265358979 / 4096.0,
+              0.5 * Q16::lsb());
+  // To units: 38.5 N m in mN m = 38500 (> Q15.16 range as an intermediate), 999.99 N m in cN m.
+  EXPECT_EQ(fw::to_lsb(Q16(38.5), 1e-3), 38500);
+  EXPECT_EQ(fw::to_lsb(Q16(-38.5), 1e-3), -38500);
+  EXPECT_EQ(fw::to_lsb(fw::Fixed<12>(999.99), 1e-2), 99999);
+  EXPECT_EQ(fw::to_lsb(Q24(0.1), 1e-6), 100000);
+  EXPECT_EQ(fw::to_lsb(Q24(-0.1), 1e-6), -100000);
+  EXPECT_EQ(fw::fixed_saturation_count(), 0U);
+  // Sweep against double: error <= 0.5 LSB of the destination plus the source's resolution.
+  Lcg g;
+  double worst_from = 0.0;
+  int worst_to = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const auto n = static_cast<std::int32_t>(g.next(-2.0e6, 2.0e6));
+    worst_from = std::fmax(worst_from, std::fabs(fw::from_lsb<Q16>(n, 1e-5).to_double() - n * 1e-5));
+    const Q16 x(g.next(-30.0, 30.0));
+    const long ref = std::lround(x.to_double() / 1e-3);
+    const long got = fw::to_lsb(x, 1e-3);
+    const int d = static_cast<int>(got > ref ? got - ref : ref - got);
+    if (d > worst_to) worst_to = d;
+  }
+  EXPECT_LE(worst_from, 0.5 * Q16::lsb() + 1e-12);
+  EXPECT_LE(worst_to, 0);
+  // The float/double path is the plain expression.
+  EXPECT_EQ(fw::from_lsb<double>(170000, 1e-5), 170000.0 * 1e-5);
+  EXPECT_EQ(fw::to_lsb(38.5, 1e-3), 38500);
+  EXPECT_EQ(fw::to_lsb(-38.5f, 1e-3), -38500);
+  // Integer conversion of Fixed truncates toward zero like float.
+  EXPECT_EQ(static_cast<std::int32_t>(Q16(-2.75)), -2);
+  EXPECT_EQ(static_cast<std::int32_t>(Q16(2.75)), 2);
 }

@@ -165,6 +165,12 @@ class Fixed {
   constexpr float to_float() const { return static_cast<float>(to_double()); }
   explicit constexpr operator double() const { return to_double(); }
   explicit constexpr operator float() const { return to_float(); }
+  /// Truncation toward zero, as for float -> int (nodes round with x + S(0.5) first).
+  template <typename I, std::enable_if_t<std::is_integral_v<I> && !std::is_same_v<I, bool>, int> = 0>
+  explicit constexpr operator I() const {
+    const std::int32_t t = raw_ >= 0 ? (raw_ >> F) : -((-raw_) >> F);
+    return static_cast<I>(t);
+  }
 
   static constexpr double lsb() { return kLsb; }
   static constexpr Fixed max() { return from_raw_unchecked(fixed_detail::kRailPos - 1); }
@@ -434,6 +440,8 @@ using Q7_24 = Fixed<24>;
 using Q23_8 = Fixed<8>;
 
 }  // namespace fw
+
+#include "fw/core/fixed_formats.hpp"
 
 namespace std {
 template <int F>

@@ -1,0 +1,92 @@
+// Integer protocol units <-> controller scalar, for every scalar of the project (issue 8).
+//
+//   S x = fw::from_lsb<S>(n, unit_per_lsb);            // n LSB -> n * unit_per_lsb
+//   std::int32_t n = fw::to_lsb<S>(x, unit_per_lsb);   // round(x / unit_per_lsb), clamped
+//
+// double/float: exactly the expressions the nodes wrote before (S(n) * S(lsb), and
+// x * S(1/lsb) rounded half away from zero, clamped to +-2e9), so their results are unchanged.
+// fw::Fixed<F>: `S(n) * S(lsb)` is wrong in fixed point (S(n) saturates for n = 1e6 urad, and
+// S(2^-30) is 0 in Q15.16), so the conversion is one int64 multiply by a constant mantissa
+// and a shift, C = round(lsb 2^(F+s)) in [2^30, 2^31). With a constant `unit_per_lsb` the
+// mantissa/shift computation folds at compile time (always_inline): no double arithmetic
+// reaches the M3 image (checked with nm for __aeabi_d*).
+#pragma once
+
+#include <cstdint>
+
+#include "fw/core/fixed.hpp"
+
+namespace fw {
+
+namespace lsb_detail {
+
+/// k = m * 2^-s with m in [2^30, 2^31] (m = 0 for k <= 0). __builtin_frexp folds for a
+/// constant k, so with a constant unit this is compile-time arithmetic.
+struct MantShift {
+  std::int64_t m;
+  int s;
+};
+__attribute__((always_inline)) inline MantShift mant_shift(double k) {
+  if (!(k > 0.0)) return {0, 0};
+  int e = 0;
+  const double f = __builtin_frexp(k, &e);  // k = f 2^e, f in [0.5, 1)
+  return {static_cast<std::int64_t>(f * 2147483648.0 + 0.5), 31 - e};
+}
+
+/// round(v m 2^-s), half away from zero (the float path's rounding), |v| < 2^32; results
+/// beyond +-2^62 are clamped there (callers saturate further).
+__attribute__((always_inline)) inline std::int64_t scale(std::int64_t v, MantShift ms) {
+  const std::int64_t p = v * ms.m;  // |p| < 2^63
+  if (ms.s <= 0) {
+    const int sh = -ms.s;
+    if (sh == 0) return p;
+    if (sh >= 31) return p == 0 ? 0 : (p > 0 ? (std::int64_t{1} << 62) : -(std::int64_t{1} << 62));
+    const std::int64_t lim = std::int64_t{1} << (62 - sh);
+    if (p > lim) return std::int64_t{1} << 62;
+    if (p < -lim) return -(std::int64_t{1} << 62);
+    return p * (std::int64_t{1} << sh);
+  }
+  if (ms.s >= 63) return 0;
+  const std::int64_t half = std::int64_t{1} << (ms.s - 1);
+  return p >= 0 ? (p + half) >> ms.s : -((-p + half) >> ms.s);
+}
+
+}  // namespace lsb_detail
+
+template <typename S>
+struct LsbConv {
+  static S from(std::int32_t n, double unit_per_lsb) { return S(n) * S(unit_per_lsb); }
+  static std::int32_t to(S x, double unit_per_lsb) {
+    S n = x * S(1.0 / unit_per_lsb);
+    const S lim = S(2.0e9);
+    if (n > lim) n = lim;
+    if (n < -lim) n = -lim;
+    return static_cast<std::int32_t>(n >= S(0) ? n + S(0.5) : n - S(0.5));
+  }
+};
+
+template <int F>
+struct LsbConv<Fixed<F>> {
+  __attribute__((always_inline)) static inline Fixed<F> from(std::int32_t n, double unit_per_lsb) {
+    const lsb_detail::MantShift ms = lsb_detail::mant_shift(unit_per_lsb * static_cast<double>(std::int64_t{1} << F));
+    return Fixed<F>::from_raw(lsb_detail::scale(n, ms));
+  }
+  __attribute__((always_inline)) static inline std::int32_t to(Fixed<F> x, double unit_per_lsb) {
+    const lsb_detail::MantShift ms =
+        lsb_detail::mant_shift(1.0 / (unit_per_lsb * static_cast<double>(std::int64_t{1} << F)));
+    const std::int64_t v = lsb_detail::scale(x.raw(), ms);
+    constexpr std::int64_t lim = 2000000000;
+    return static_cast<std::int32_t>(v > lim ? lim : (v < -lim ? -lim : v));
+  }
+};
+
+template <typename S>
+inline S from_lsb(std::int32_t n, double unit_per_lsb) {
+  return LsbConv<S>::from(n, unit_per_lsb);
+}
+template <typename S>
+inline std::int32_t to_lsb(S x, double unit_per_lsb) {
+  return LsbConv<S>::to(x, unit_per_lsb);
+}
+
+}  // namespace fw
