@@ -14,6 +14,7 @@
 #include "fw/control/robot/status.hpp"
 #include "fw/core/butterworth.hpp"
 #include "fw/core/eigen.hpp"
+#include "fw/core/lsb.hpp"
 #include "fw/core/saturation.hpp"
 #include "hal/devices.hpp"
 #include "hal/robot_msgs.hpp"
@@ -144,16 +145,16 @@ class RobotNode {
   const Config& config() const { return cfg_; }
 
   static Vec2<S> to_rad(const Measurement& m) {
-    const S per_count = S(2.0 * 3.14159265358979323846 / static_cast<double>(hal::units::kEncoderCountsPerRev));
+    // fw::from_lsb: S(count) * S(rad per count) for float/double (unchanged); exact in fixed point.
+    constexpr double per_count = 2.0 * 3.14159265358979323846 / static_cast<double>(hal::units::kEncoderCountsPerRev);
     Vec2<S> q;
-    q(0) = static_cast<S>(m.counts[0]) * per_count;
-    q(1) = static_cast<S>(m.counts[1]) * per_count;
+    q(0) = fw::from_lsb<S>(m.counts[0], per_count);
+    q(1) = fw::from_lsb<S>(m.counts[1], per_count);
     return q;
   }
 
   static std::int32_t to_mNm(S tau) {
-    const S v = tau * S(1000);  // hal::units::kTorquePerLsb = 1e-3 N·m
-    return static_cast<std::int32_t>(v >= S(0) ? v + S(0.5) : v - S(0.5));
+    return fw::to_lsb<S>(tau, hal::units::kTorquePerLsb);  // round(tau / 1e-3 N·m), as before
   }
 
  private:
