@@ -23,6 +23,8 @@ hil::RunResult run(ScenarioConfig cfg, const hil::RunOptions& opts) {
     m = run_scenario<double>(cfg, opts.out_dir);
   } else if (opts.scalar == "float") {
     m = run_scenario<float>(cfg, opts.out_dir);
+  } else if (opts.scalar == "fixed") {  // issue 8: fw::RobotFixed (fw/core/fixed_formats.hpp)
+    m = run_scenario<fw::RobotFixed>(cfg, opts.out_dir);
   } else {
     r.headline = "scalar '" + opts.scalar + "' not supported by the robot controllers (double|float)";
     return r;

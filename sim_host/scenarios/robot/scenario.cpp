@@ -78,6 +78,7 @@ fw::app::RobotNodeConfig<S> cast_config(const fw::app::RobotNodeConfig<double>& 
 
 template fw::app::RobotNodeConfig<double> cast_config<double>(const fw::app::RobotNodeConfig<double>&);
 template fw::app::RobotNodeConfig<float> cast_config<float>(const fw::app::RobotNodeConfig<double>&);
+template fw::app::RobotNodeConfig<fw::RobotFixed> cast_config<fw::RobotFixed>(const fw::app::RobotNodeConfig<double>&);
 
 ScenarioConfig vfc_config() {
   ScenarioConfig c;
@@ -397,5 +398,6 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
 
 template Metrics run_scenario<double>(const ScenarioConfig&, const std::string&);
 template Metrics run_scenario<float>(const ScenarioConfig&, const std::string&);
+template Metrics run_scenario<fw::RobotFixed>(const ScenarioConfig&, const std::string&);  // issue 8
 
 }  // namespace sim::robot
