@@ -1,0 +1,76 @@
+// The uuv-track scenario as a library call (used by `hil run uuv-track`, `uuv-sweep` and
+// the closed-loop tests): the thesis simulation (4.47)-(4.49) in the in-process structure
+// of docs/architecture.md: msg = plant.sense(); nav.set(msg); loop.run_once(k);
+// plant.actuate(thrusters.msg()); trace row; plant.advance(dt).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/uuv/plant.hpp"
+
+namespace sim::uuv {
+
+struct TrackConfig {
+  double rate_hz = 1000.0;      ///< loop rate (docs/uuv.md: why)
+  double duration_s = 120.0;
+  std::string scalar = "double";
+  // Controller (thesis (4.49)); robust bounding-function coefficients (RobustTracking).
+  double kr = 600.0, kz = 600.0, mu = 700.0, delta1 = 0.1, eps = 0.001, eps1 = 0.01, eps2 = 0.01;
+  double guess = 0.5;           ///< theta_hat = guess x true value (thesis: 50 %)
+  double rho1_c[3] = {1.0, 100.0, 100.0};
+  double rho2_c[4] = {1.0, 25.0, 90.0, 40.0};
+  double g1_max = -1.0;         ///< robust gain caps; < 0: from the rate (0.8/dt - kr)
+  double g2_max = -1.0;         ///<                        (0.5 J_min/dt - kz)
+  // Initial condition (4.47), p(0) = v(0) = w(0) = 0.
+  double q0[4] = {0.9486, 0.1826, 0.1826, 0.1826};
+  double p0[3] = {0.0, 0.0, 0.0};  ///< thesis: p(0) = 0 (inferred); offsets show the ball entry
+  PlantParams plant{};
+  double ball_m = 0.07;         ///< ball radius whose entry time is reported
+  double settle_s = 60.0;       ///< steady-state window starts here
+};
+
+struct TrackRow {
+  double t;
+  PlantState x;
+  double pd[3];
+  double u1;          ///< applied thrust
+  double u2[3];       ///< applied torques
+  double ep[3], r[3], z[3];
+  double ep_norm, V, rho1, rho2;
+  double u1_cmd, u2_cmd[3];  ///< controller output before saturation
+  double ubar1[3], ubar1_dot[3];
+  bool sat_u1, sat_u2, plant_limited, safe;
+  int reason;
+};
+
+struct TrackSummary {
+  bool finite = true;
+  double ball_m = 0.0;            ///< configured ball
+  double entry_s = -1.0;          ///< first t after which |ep| <= ball_m for good (-1: never)
+  double ss_max_ep = 0.0;         ///< max |ep| for t >= settle_s (measured radius)
+  double ss_rms_ep = 0.0;
+  double predicted_ep = 0.0;      ///< max over t >= settle_s of |(M - I) R' pd'| / mu
+  double max_ep = 0.0;
+  double max_u1 = 0.0, max_u2 = 0.0;            ///< applied
+  double max_u1_cmd = 0.0, max_u2_cmd = 0.0;    ///< requested
+  double ss_max_u1 = 0.0, ss_max_u2 = 0.0;      ///< applied, t >= settle_s
+  double ss_rms_u2 = 0.0;                       ///< rms |u2|, t >= settle_s
+  double ss_u2_over100_s = 0.0;                 ///< time with max |u2_i| > 100 N m, t >= settle_s
+  double sat_u1_s = 0.0, sat_u2_s = 0.0;        ///< time with a saturated command
+  double last_sat_s = 0.0;                      ///< last instant any command saturated
+  double max_v = 0.0, max_w = 0.0;
+  double v_increase_outside = 0.0;  ///< max V(k+1)-V(k) over periods with |ep| > ball_m, t >= 1 s
+  long safe_periods = 0;
+  long periods = 0;
+};
+
+/// Run the scenario; write DIR/trace.csv + DIR/scenario.json if out_dir is non-empty;
+/// `rows` (optional) receives every period.
+TrackSummary run_track(const TrackConfig& cfg, const std::string& out_dir, std::vector<TrackRow>* rows = nullptr);
+
+/// Apply `key=value` options (rate, mu, kr, kz, delta1, eps1, eps2, guess, ball, settle,
+/// u1max, u2max, substeps, noise (0/1: the noisy navigation model of docs/uuv.md)).
+void apply_options(TrackConfig& cfg, const std::vector<std::string>& kv);
+
+}  // namespace sim::uuv

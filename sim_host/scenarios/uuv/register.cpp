@@ -1,0 +1,96 @@
+// UUV scenarios of the `hil` runner:
+//   uuv-track  the thesis simulation (4.47)-(4.49), 120 s; options --key=value of
+//              sim::uuv::apply_options (rate, mu, kr, kz, u1max, u2max, noise, ...)
+//   uuv-sweep  uuv-track for mu = 350, 700, 1400: the ball radius of Theorem 4 vs the gain
+#include <cstdio>
+#include <string>
+
+#include "registry.hpp"
+#include "run_support.hpp"
+#include "sim/uuv/track.hpp"
+
+namespace sim::uuv {
+
+namespace {
+
+void add_metrics(hil::RunResult& r, const TrackSummary& s, const std::string& pre) {
+  r.metrics[pre + "ball_m"] = s.ball_m;
+  r.metrics[pre + "entry_s"] = s.entry_s;
+  r.metrics[pre + "ss_max_ep_m"] = s.ss_max_ep;
+  r.metrics[pre + "ss_rms_ep_m"] = s.ss_rms_ep;
+  r.metrics[pre + "predicted_ep_m"] = s.predicted_ep;
+  r.metrics[pre + "max_ep_m"] = s.max_ep;
+  r.metrics[pre + "max_u1_N"] = s.max_u1;
+  r.metrics[pre + "max_u2_Nm"] = s.max_u2;
+  r.metrics[pre + "max_u1_cmd_N"] = s.max_u1_cmd;
+  r.metrics[pre + "max_u2_cmd_Nm"] = s.max_u2_cmd;
+  r.metrics[pre + "ss_max_u1_N"] = s.ss_max_u1;
+  r.metrics[pre + "ss_max_u2_Nm"] = s.ss_max_u2;
+  r.metrics[pre + "ss_rms_u2_Nm"] = s.ss_rms_u2;
+  r.metrics[pre + "ss_u2_over100_s"] = s.ss_u2_over100_s;
+  r.metrics[pre + "sat_u1_s"] = s.sat_u1_s;
+  r.metrics[pre + "sat_u2_s"] = s.sat_u2_s;
+  r.metrics[pre + "last_sat_s"] = s.last_sat_s;
+  r.metrics[pre + "max_v_mps"] = s.max_v;
+  r.metrics[pre + "max_w_radps"] = s.max_w;
+  r.metrics[pre + "safe_periods"] = static_cast<double>(s.safe_periods);
+}
+
+hil::RunResult run_track_scenario(const hil::RunOptions& o) {
+  TrackConfig c;
+  c.scalar = o.scalar;
+  apply_options(c, o.extra);
+  if (o.duration_s > 0.0) c.duration_s = o.duration_s;
+  const TrackSummary s = run_track(c, o.out_dir);
+  hil::RunResult r;
+  r.ok = s.finite && s.entry_s >= 0.0 && s.safe_periods == 0;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "|ep| in %.0f mm ball from t=%.2f s; steady max %.1f mm (pred %.1f); max |u1| %.0f N, |u2| %.0f N m",
+                s.ball_m * 1e3, s.entry_s, s.ss_max_ep * 1e3, s.predicted_ep * 1e3, s.max_u1, s.max_u2);
+  r.headline = buf;
+  add_metrics(r, s, "");
+  r.metrics["rate_hz"] = c.rate_hz;
+  hil::make_plots("plot_uuv.py", o.out_dir, o);
+  return r;
+}
+
+hil::RunResult run_sweep_scenario(const hil::RunOptions& o) {
+  const double mus[] = {350.0, 700.0, 1400.0};
+  hil::RunResult r;
+  r.ok = true;
+  std::string head;
+  std::FILE* f = std::fopen((o.out_dir + "/sweep.csv").c_str(), "w");
+  if (f != nullptr) std::fprintf(f, "mu,ss_max_ep_m,ss_rms_ep_m,predicted_ep_m,entry_s,max_u1_N,max_u2_Nm,ss_max_u1_N,ss_max_u2_Nm,sat_u2_s\n");
+  double prev = 1e9;
+  for (double mu : mus) {
+    TrackConfig c;
+    c.scalar = o.scalar;
+    apply_options(c, o.extra);
+    c.mu = mu;
+    c.ball_m = 0.1 * 700.0 / mu;  // the same multiple of the predicted radius for every mu
+    if (o.duration_s > 0.0) c.duration_s = o.duration_s;
+    const TrackSummary s = run_track(c, "");
+    add_metrics(r, s, "mu" + std::to_string(static_cast<int>(mu)) + ".");
+    if (f != nullptr)
+      std::fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", mu, s.ss_max_ep, s.ss_rms_ep,
+                   s.predicted_ep, s.entry_s, s.max_u1, s.max_u2, s.ss_max_u1, s.ss_max_u2, s.sat_u2_s);
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%smu=%.0f: %.1f mm", head.empty() ? "" : ", ", mu, s.ss_max_ep * 1e3);
+    head += buf;
+    if (!(s.finite && s.ss_max_ep < prev)) r.ok = false;
+    prev = s.ss_max_ep;
+  }
+  if (f != nullptr) std::fclose(f);
+  r.headline = "steady max |ep|: " + head;
+  hil::make_plots("plot_uuv.py", o.out_dir, o);
+  return r;
+}
+
+}  // namespace
+
+void register_scenarios(hil::Registry& reg) {
+  reg.add({"uuv-track", "uuv", "UUV robust 3-D position tracking, thesis fig. 4.1 (120 s)", run_track_scenario});
+  reg.add({"uuv-sweep", "uuv", "UUV gain sweep mu = 350/700/1400: Theorem 4 ball radius vs gain", run_sweep_scenario});
+}
+
+}  // namespace sim::uuv
