@@ -1,0 +1,232 @@
+// The CAN protocol of the project: one table for firmware (target + host nodes), the plant
+// simulator and the DBC generator. hal/can/lonkar.dbc is generated from this table
+// (`can_hil dbc`) and a test checks the committed file equals the generated one.
+//
+//   id = node << 5 | msg          (11-bit base frames, classical CAN, 1 Mbit/s)
+//   node: 1 robot, 2 wing, 3 uuv, 7 fixture (test system of the CAN machinery)
+//   msg : 0x00        SYNC    plant -> node  period index; the lockstep tick (CANopen-style)
+//         0x01..0x0F  sensor  plant -> node  one period's measurements (SensorMsg)
+//         0x10..0x17  command node  -> plant actuator commands (ActuatorMsg)
+//         0x18        STATUS  node  -> plant safe state + reason (fw::app::LoopReport)
+//         0x19        TIMING  node  -> plant loop time max/mean/p99 + overruns (fw::timing::Stats)
+//
+// Every message ends with a 4-bit rolling counter (top nibble of its last byte). Sensor,
+// SYNC and command frames of period k all carry k mod 16; STATUS and TIMING count their own
+// transmissions. Signals are little-endian scaled integers in the units of hal/units.hpp.
+// Ranges: each measured/commanded signal's accepted raw range is at most half of its field
+// (one spare bit), so an out-of-range value is representable on the wire and the codec can
+// reject it; the most negative raw value of such a signal is reserved "not available" (a
+// NaN never travels as a number).
+#pragma once
+
+#include <cstdint>
+
+#include "hal/can/signal.hpp"
+
+namespace hal::can {
+
+enum class Node : std::uint8_t { kRobot = 1, kWing = 2, kUuv = 3, kFixture = 7 };
+
+enum Msg : std::uint8_t {
+  kMsgSync = 0x00,
+  kMsgSensor0 = 0x01,
+  kMsgCommand0 = 0x10,
+  kMsgStatus = 0x18,
+  kMsgTiming = 0x19,
+};
+
+constexpr std::uint16_t make_id(Node n, std::uint8_t msg) {
+  return static_cast<std::uint16_t>((static_cast<unsigned>(n) << 5U) | (msg & 0x1FU));
+}
+constexpr std::uint8_t node_of(std::uint32_t id) { return static_cast<std::uint8_t>((id >> 5U) & 0x3FU); }
+constexpr std::uint8_t msg_of(std::uint32_t id) { return static_cast<std::uint8_t>(id & 0x1FU); }
+
+namespace detail {
+constexpr std::int32_t half_range(std::uint8_t len) { return static_cast<std::int32_t>((1LL << (len - 2U)) - 1LL); }
+/// Signed measurement/command: field of `len` bits, accepted |raw| < 2^(len-2), min raw = N/A.
+constexpr SignalDef meas(const char* name, std::uint8_t start, std::uint8_t len, double scale, const char* unit) {
+  return SignalDef{name, start, len, true, scale, 0.0, -half_range(len), half_range(len), unit, true};
+}
+constexpr SignalDef meas_lim(const char* name, std::uint8_t start, std::uint8_t len, double scale, std::int32_t lim,
+                             const char* unit) {
+  return SignalDef{name, start, len, true, scale, 0.0, -lim, lim, unit, true};
+}
+constexpr SignalDef flag(const char* name, std::uint8_t start) {
+  return SignalDef{name, start, 1, false, 1.0, 0.0, 0, 1, "", false};
+}
+constexpr SignalDef uns(const char* name, std::uint8_t start, std::uint8_t len, double scale, std::int32_t max,
+                        const char* unit) {
+  return SignalDef{name, start, len, false, scale, 0.0, 0, max, unit, false};
+}
+constexpr SignalDef counter(std::uint8_t start) { return SignalDef{"Counter", start, 4, false, 1.0, 0.0, 0, 15, "", false}; }
+}  // namespace detail
+
+// ---- common messages (every node) ------------------------------------------------------
+inline constexpr SignalDef kSyncSignals[] = {
+    detail::uns("Period", 0, 28, 1.0, 0x0FFFFFFF, "period"),
+    detail::counter(28),
+};
+inline constexpr SignalDef kStatusSignals[] = {
+    detail::flag("Safe", 0),
+    detail::uns("Reason", 1, 7, 1.0, 6, ""),          // fw::app::SafeReason
+    detail::uns("SensorStatus", 8, 4, 1.0, 4, ""),    // hal::Status
+    detail::uns("ActuatorStatus", 12, 4, 1.0, 4, ""), // hal::Status
+    detail::uns("Period", 16, 28, 1.0, 0x0FFFFFFF, "period"),
+    detail::uns("SafePeriods", 44, 16, 1.0, 0xFFFF, "period"),
+    detail::counter(60),
+};
+inline constexpr SignalDef kTimingSignals[] = {
+    detail::uns("LoopMax", 0, 16, 1e-6, 0xFFFF, "s"),
+    detail::uns("LoopMean", 16, 16, 1e-6, 0xFFFF, "s"),
+    detail::uns("LoopP99", 32, 16, 1e-6, 0xFFFF, "s"),
+    detail::uns("Overruns", 48, 12, 1.0, 0xFFF, ""),
+    detail::counter(60),
+};
+
+// ---- robot arm (node 1): 2 encoders, 2 joint torques, 1 kHz ----------------------------
+inline constexpr SignalDef kRobotEncSignals[] = {
+    detail::meas("Enc1", 0, 27, 1.0, "counts"),
+    detail::meas("Enc2", 27, 27, 1.0, "counts"),
+    detail::uns("Status1", 54, 3, 1.0, 4, ""),  // hal::Status of encoder 1 (RobotSensorMsg::encoder_status)
+    detail::uns("Status2", 57, 3, 1.0, 4, ""),
+    detail::counter(60),
+};
+inline constexpr SignalDef kRobotTorqueSignals[] = {
+    detail::meas_lim("Tau1", 0, 24, 1e-3, 100000, "Nm"),  // |tau| <= 100 N.m (node limits 40 / 20)
+    detail::meas_lim("Tau2", 24, 24, 1e-3, 100000, "Nm"),
+    detail::counter(52),
+};
+
+// ---- wing section (node 2): pitch, flap angle/rate, flap command -----------------------
+inline constexpr SignalDef kWingPitchSignals[] = {
+    detail::meas("Pitch", 0, 28, 1e-6, "rad"),
+    detail::flag("Valid", 28),
+    detail::counter(36),
+};
+inline constexpr SignalDef kWingFlapSignals[] = {
+    detail::meas("FlapAngle", 0, 28, 1e-6, "rad"),
+    detail::meas("FlapRate", 28, 28, 1e-5, "rad/s"),
+    detail::flag("Valid", 56),
+    detail::counter(60),
+};
+inline constexpr SignalDef kWingFlapCmdSignals[] = {
+    detail::meas("FlapCmd", 0, 28, 1e-6, "rad"),
+    detail::counter(28),
+};
+
+// ---- underwater vehicle (node 3): navigation solution (6 frames), thrust + 3 torques -----
+// 13 values at the units of hal/units.hpp need 333 bits: four frames pair one Q1.30
+// quaternion component (32 bit) with one 25-bit position; v and w take one frame each.
+inline constexpr SignalDef kUuvNavVSignals[] = {
+    detail::meas_lim("Vx", 0, 20, 1e-5, 500000, "m/s"),
+    detail::meas_lim("Vy", 20, 20, 1e-5, 500000, "m/s"),
+    detail::meas_lim("Vz", 40, 20, 1e-5, 500000, "m/s"),
+    detail::counter(60),
+};
+inline constexpr SignalDef kUuvNavWSignals[] = {
+    detail::meas_lim("Wx", 0, 20, 1e-5, 500000, "rad/s"),
+    detail::meas_lim("Wy", 20, 20, 1e-5, 500000, "rad/s"),
+    detail::meas_lim("Wz", 40, 20, 1e-5, 500000, "rad/s"),
+    detail::counter(60),
+};
+#define HAL_CAN_UUV_Q(NAME, QN, PN)                                              \
+  inline constexpr SignalDef NAME[] = {                                          \
+      detail::meas_lim(QN, 0, 32, 1.0 / 1073741824.0, 1073741824, ""),           \
+      detail::meas(PN, 32, 25, 1e-5, "m"),                                       \
+      detail::counter(60),                                                       \
+  };
+HAL_CAN_UUV_Q(kUuvNavQ0Signals, "Q0", "Px")
+HAL_CAN_UUV_Q(kUuvNavQ1Signals, "Q1", "Py")
+HAL_CAN_UUV_Q(kUuvNavQ2Signals, "Q2", "Pz")
+#undef HAL_CAN_UUV_Q
+inline constexpr SignalDef kUuvNavQ3Signals[] = {
+    detail::meas_lim("Q3", 0, 32, 1.0 / 1073741824.0, 1073741824, ""),
+    detail::uns("Valid", 32, 4, 1.0, 15, ""),  // hal::UuvNavValid bits
+    detail::counter(60),
+};
+inline constexpr SignalDef kUuvThrustSignals[] = {
+    detail::meas_lim("Thrust", 0, 16, 0.1, 20000, "N"),        // |u1| <= 2000 N
+    detail::meas_lim("TorqueX", 16, 18, 1e-2, 100000, "Nm"),   // |u2| <= 1000 N.m
+    detail::counter(36),
+};
+inline constexpr SignalDef kUuvTorqueSignals[] = {
+    detail::meas_lim("TorqueY", 0, 18, 1e-2, 100000, "Nm"),
+    detail::meas_lim("TorqueZ", 18, 18, 1e-2, 100000, "Nm"),
+    detail::counter(36),
+};
+
+// ---- fixture (node 7): 1-DOF inertia, one encoder, one torque (tests of the machinery) --
+inline constexpr SignalDef kFixEncSignals[] = {
+    detail::meas("Pos", 0, 28, 1.0, "counts"),
+    detail::flag("Valid", 28),
+    detail::counter(36),
+};
+inline constexpr SignalDef kFixTorqueSignals[] = {
+    detail::meas("Tau", 0, 24, 1e-3, "Nm"),
+    detail::counter(28),
+};
+
+#define HAL_CAN_N(a) static_cast<std::uint8_t>(sizeof(a) / sizeof(a[0]))
+#define HAL_CAN_COMMON(NODE, PFX, DBCNODE, PLANT, CYCLE_US)                                                   \
+  MessageDef{make_id(NODE, kMsgSync), PFX "_SYNC", 4, CYCLE_US, PLANT, DBCNODE, kSyncSignals,                \
+             HAL_CAN_N(kSyncSignals), 1, "lockstep tick: period index, sent after the sensor frames"},       \
+      MessageDef{make_id(NODE, kMsgStatus), PFX "_STATUS", 8, 10000, DBCNODE, PLANT, kStatusSignals,          \
+                 HAL_CAN_N(kStatusSignals), 6, "node safe state and reason; every 10 ms and on change"},      \
+      MessageDef{make_id(NODE, kMsgTiming), PFX "_TIMING", 8, 100000, DBCNODE, PLANT, kTimingSignals,         \
+                 HAL_CAN_N(kTimingSignals), 4, "loop time (read..write) max/mean/p99, overruns; every 100 ms"}
+
+inline constexpr MessageDef kMessages[] = {
+    HAL_CAN_COMMON(Node::kRobot, "ROBOT", "ROBOT_NODE", "ROBOT_PLANT", 1000),
+    MessageDef{make_id(Node::kRobot, kMsgSensor0), "ROBOT_ENC", 8, 1000, "ROBOT_PLANT", "ROBOT_NODE",
+               kRobotEncSignals, HAL_CAN_N(kRobotEncSignals), 4, "joint encoders, counts (4096/rev)"},
+    MessageDef{make_id(Node::kRobot, kMsgCommand0), "ROBOT_TORQUE", 7, 1000, "ROBOT_NODE", "ROBOT_PLANT",
+               kRobotTorqueSignals, HAL_CAN_N(kRobotTorqueSignals), 2, "joint torque commands, mN.m"},
+
+    HAL_CAN_COMMON(Node::kWing, "WING", "WING_NODE", "WING_PLANT", 1000),
+    MessageDef{make_id(Node::kWing, kMsgSensor0), "WING_PITCH", 5, 1000, "WING_PLANT", "WING_NODE",
+               kWingPitchSignals, HAL_CAN_N(kWingPitchSignals), 2, "pitch angle, urad"},
+    MessageDef{make_id(Node::kWing, kMsgSensor0 + 1), "WING_FLAP", 8, 1000, "WING_PLANT", "WING_NODE",
+               kWingFlapSignals, HAL_CAN_N(kWingFlapSignals), 3, "flap servo angle (urad) and rate (10 urad/s)"},
+    MessageDef{make_id(Node::kWing, kMsgCommand0), "WING_FLAP_CMD", 4, 1000, "WING_NODE", "WING_PLANT",
+               kWingFlapCmdSignals, HAL_CAN_N(kWingFlapCmdSignals), 1, "flap angle command, urad"},
+
+    HAL_CAN_COMMON(Node::kUuv, "UUV", "UUV_NODE", "UUV_PLANT", 500),
+    MessageDef{make_id(Node::kUuv, kMsgSensor0), "UUV_NAV_V", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavVSignals,
+               HAL_CAN_N(kUuvNavVSignals), 3, "body linear velocity, 1e-5 m/s"},
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 1), "UUV_NAV_W", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavWSignals,
+               HAL_CAN_N(kUuvNavWSignals), 3, "body angular velocity, 1e-5 rad/s"},
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 2), "UUV_NAV_Q0", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavQ0Signals,
+               HAL_CAN_N(kUuvNavQ0Signals), 2, "attitude q0 (Q1.30) + position x (10 um)"},
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 3), "UUV_NAV_Q1", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavQ1Signals,
+               HAL_CAN_N(kUuvNavQ1Signals), 2, "attitude q1 (Q1.30) + position y (10 um)"},
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 4), "UUV_NAV_Q2", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavQ2Signals,
+               HAL_CAN_N(kUuvNavQ2Signals), 2, "attitude q2 (Q1.30) + position z (10 um)"},
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 5), "UUV_NAV_Q3", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavQ3Signals,
+               HAL_CAN_N(kUuvNavQ3Signals), 2, "attitude q3 (Q1.30) + validity bits"},
+    MessageDef{make_id(Node::kUuv, kMsgCommand0), "UUV_THRUST", 5, 500, "UUV_NODE", "UUV_PLANT", kUuvThrustSignals,
+               HAL_CAN_N(kUuvThrustSignals), 2, "thrust u1 (0.1 N) + torque x (10 mN.m)"},
+    MessageDef{make_id(Node::kUuv, kMsgCommand0 + 1), "UUV_TORQUE", 5, 500, "UUV_NODE", "UUV_PLANT", kUuvTorqueSignals,
+               HAL_CAN_N(kUuvTorqueSignals), 2, "torques y, z (10 mN.m)"},
+
+    HAL_CAN_COMMON(Node::kFixture, "FIX", "FIX_NODE", "FIX_PLANT", 1000),
+    MessageDef{make_id(Node::kFixture, kMsgSensor0), "FIX_ENC", 5, 1000, "FIX_PLANT", "FIX_NODE", kFixEncSignals,
+               HAL_CAN_N(kFixEncSignals), 2, "fixture encoder, counts"},
+    MessageDef{make_id(Node::kFixture, kMsgCommand0), "FIX_TORQUE", 4, 1000, "FIX_NODE", "FIX_PLANT",
+               kFixTorqueSignals, HAL_CAN_N(kFixTorqueSignals), 1, "fixture torque command, mN.m"},
+};
+#undef HAL_CAN_COMMON
+
+inline constexpr int kNumMessages = HAL_CAN_N(kMessages);
+#undef HAL_CAN_N
+
+/// The message with this id, or nullptr.
+inline const MessageDef* find_message(std::uint32_t id) {
+  for (const auto& m : kMessages) {
+    if (m.id == id) return &m;
+  }
+  return nullptr;
+}
+
+inline int message_index(const MessageDef* m) { return static_cast<int>(m - kMessages); }
+
+}  // namespace hal::can

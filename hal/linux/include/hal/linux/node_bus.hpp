@@ -1,0 +1,100 @@
+// Firmware-node side of the CAN link (host only): the period tick from the plant's SYNC
+// frame, the receive path through the codec into one slot per sensor message (value, status,
+// age), the staged command frames sent once per period, and the node's STATUS / TIMING
+// frames. The HAL device implementations (hal/linux/can_devices.hpp) read and write slots.
+//
+// Per period k: frames arrive in the order [sensor frames of k][SYNC k]; wait() returns k
+// when SYNC k arrives. A sensor slot is kOk if a frame was accepted since the previous tick,
+// kInvalid if only rejected frames came (the codec says why; counted), kStale (age > 0) if
+// nothing came, kNoData before the first frame, kFault while the interface is down.
+// Without a SYNC for tick_timeout_us the node free-runs (period + 1) like its own timer
+// would, so a dead bus drives it to the safe state; after idle_exit_us, or on the end-of-run
+// SYNC (Period = kEndOfRun), wait() returns false. Before the first period the plant pings
+// (SYNC Period = kBootPing) until the node answers with its boot-up STATUS.
+#pragma once
+
+#include <cstdint>
+
+#include "hal/can/codec.hpp"
+#include "hal/devices.hpp"
+#include "hal/linux/socketcan.hpp"
+
+namespace hal::linux_can {
+
+constexpr std::uint32_t kEndOfRun = 0x0FFFFFFFU;
+/// SYNC with this period is the plant's boot-up ping: the node answers with a STATUS frame.
+constexpr std::uint32_t kBootPing = 0x0FFFFFFEU;
+
+struct NodeBusConfig {
+  hal::can::Node node = hal::can::Node::kFixture;
+  int tick_timeout_us = 1000000;   ///< free-run after this long without SYNC
+  int idle_exit_us = 10000000;     ///< give up after this long without SYNC
+  std::uint32_t status_every = 10; ///< STATUS every N periods (and on change)
+  std::uint32_t timing_every = 100;
+};
+
+struct SensorSlot {
+  hal::can::Decoded d{};
+  std::uint32_t age = 0;
+  hal::Status status = hal::Status::kNoData;
+  hal::can::Error last_error = hal::can::Error::kOk;
+  bool ever = false;
+  bool got_ok = false;   ///< since the last tick
+  bool got_bad = false;  ///< since the last tick
+};
+
+class NodeBus final : public hal::Tick {
+ public:
+  static constexpr int kSlots = 16;   ///< sensor messages 0x01..0x0F
+  static constexpr int kCmdSlots = 8; ///< command messages 0x10..0x17
+
+  NodeBus(SocketCan& port, const NodeBusConfig& cfg);
+
+  /// Kernel filter for this node's ids (plant -> node groups).
+  static Filter filter_for(hal::can::Node n) { return Filter{static_cast<std::uint32_t>(n) << 5U, 0x7E0U}; }
+
+  bool wait(std::uint32_t& period) override;
+
+  const SensorSlot& sensor(std::uint8_t msg) const { return slots_[msg & 0x0F]; }
+  /// Stage raw value `raw` of signal `sig` of command message `msg`; it is sent at flush().
+  hal::Status stage(std::uint8_t msg, int sig, std::int32_t raw);
+  /// Send the staged command frames of this period (counter = period mod 16).
+  hal::Status flush(std::uint32_t period);
+  void send_status(bool safe, std::uint8_t reason, std::uint8_t sensor, std::uint8_t actuator, std::uint32_t period,
+                   std::uint32_t safe_periods, bool force);
+  void send_timing(std::uint32_t max_us, std::uint32_t mean_us, std::uint32_t p99_us, std::uint32_t overruns,
+                   std::uint32_t period);
+
+  bool link_down() const { return down_; }
+  const hal::can::ErrorCounts& rx_counts() const { return dec_.counts(); }
+  std::uint32_t free_run_ticks() const { return free_run_; }
+  std::uint32_t frames_sent() const { return sent_; }
+  std::uint32_t send_failures() const { return send_fail_; }
+  std::uint32_t command_rejects() const { return cmd_reject_; }
+
+ private:
+  void on_frame(const hal::can::Frame& f);
+  void tick_slots();
+  hal::Status send(const hal::can::Frame& f);
+
+  SocketCan& port_;
+  NodeBusConfig cfg_;
+  hal::can::Decoder dec_;
+  SensorSlot slots_[kSlots];
+  std::int32_t cmd_raw_[kCmdSlots][hal::can::kMaxSignals] = {};
+  bool cmd_staged_[kCmdSlots] = {};
+  std::uint32_t period_ = 0;
+  bool started_ = false;
+  bool down_ = false;
+  std::uint32_t free_run_ = 0;
+  std::uint32_t sent_ = 0;
+  std::uint32_t send_fail_ = 0;
+  std::uint32_t cmd_reject_ = 0;
+  std::uint8_t status_ctr_ = 0;
+  std::uint8_t timing_ctr_ = 0;
+  bool last_safe_ = true;
+  std::uint8_t last_reason_ = 0xFF;
+  std::uint32_t idle_us_ = 0;
+};
+
+}  // namespace hal::linux_can

@@ -1,0 +1,71 @@
+// SocketCAN port (host only): an AF_CAN raw socket bound to one interface, with kernel
+// filters (only this node's ids reach user space), error frames enabled, non-blocking I/O
+// with explicit timeouts (poll), and interface down/up detection and control.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "hal/can/frame.hpp"
+
+namespace hal::linux_can {
+
+enum class Io : std::uint8_t {
+  kOk = 0,
+  kTimeout = 1,   ///< nothing within the timeout
+  kDown = 2,      ///< interface down (ENETDOWN / !IFF_UP)
+  kError = 3,     ///< other socket error (errno kept in last_errno())
+};
+const char* to_string(Io io);
+
+struct Filter {
+  std::uint32_t id;
+  std::uint32_t mask;
+};
+
+class SocketCan {
+ public:
+  SocketCan() = default;
+  SocketCan(const SocketCan&) = delete;
+  SocketCan& operator=(const SocketCan&) = delete;
+  ~SocketCan();
+
+  /// Open and bind. `filters` (base-frame ids only; extended/RTR frames are filtered out by
+  /// the kernel) may be empty = everything. Error frames (CAN_ERR_MASK) are always received
+  /// and returned as frames with kFlagErr. Returns false with a message in error().
+  bool open(const std::string& ifname, const Filter* filters, int n_filters, bool receive_own = false);
+  void close();
+  bool is_open() const { return fd_ >= 0; }
+
+  /// Send one frame, waiting up to timeout_us for buffer space (ENOBUFS).
+  Io send(const hal::can::Frame& f, int timeout_us);
+  /// Receive one frame within timeout_us (0 = poll once). ts_ns: kernel receive time.
+  Io recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns = nullptr);
+
+  /// Interface flags through SIOCGIFFLAGS.
+  bool link_up() const;
+  const std::string& ifname() const { return ifname_; }
+  int last_errno() const { return errno_; }
+  const std::string& error() const { return error_; }
+  std::uint32_t error_frames() const { return error_frames_; }
+  std::uint32_t tx_dropped() const { return tx_dropped_; }
+
+  /// Interface control (needs CAP_NET_ADMIN): bring `ifname` up or down (SIOCSIFFLAGS).
+  static bool set_link(const std::string& ifname, bool up, std::string* err = nullptr);
+  /// Whether an interface of that name exists and is a CAN device (ARPHRD_CAN).
+  static bool is_can_interface(const std::string& ifname);
+  /// Create a vcan interface through rtnetlink (RTM_NEWLINK, kind "vcan"), like
+  /// `ip link add dev NAME type vcan`; needs CAP_NET_ADMIN and the vcan module. Used in the
+  /// VM guest, whose busybox `ip` cannot add links.
+  static bool create_vcan(const std::string& ifname, std::string* err = nullptr);
+
+ private:
+  int fd_ = -1;
+  std::string ifname_;
+  std::string error_;
+  int errno_ = 0;
+  std::uint32_t error_frames_ = 0;
+  std::uint32_t tx_dropped_ = 0;
+};
+
+}  // namespace hal::linux_can

@@ -1,0 +1,263 @@
+#include "hal/linux/socketcan.hpp"
+
+#include <net/if.h>  // before the linux/ headers (libc-compat)
+#include <fcntl.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <linux/if_arp.h>
+#include <linux/if_link.h>
+#include <linux/netlink.h>
+#include <linux/rtnetlink.h>
+
+#include <poll.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+
+namespace hal::linux_can {
+
+const char* to_string(Io io) {
+  switch (io) {
+    case Io::kOk: return "ok";
+    case Io::kTimeout: return "timeout";
+    case Io::kDown: return "down";
+    case Io::kError: return "error";
+  }
+  return "?";
+}
+
+SocketCan::~SocketCan() { close(); }
+
+void SocketCan::close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+bool SocketCan::open(const std::string& ifname, const Filter* filters, int n_filters, bool receive_own) {
+  close();
+  ifname_ = ifname;
+  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd < 0) {
+    errno_ = errno;
+    error_ = std::string("socket(PF_CAN): ") + std::strerror(errno_);
+    return false;
+  }
+  const unsigned idx = if_nametoindex(ifname.c_str());
+  if (idx == 0U) {
+    errno_ = errno;
+    error_ = "no interface " + ifname + ": " + std::strerror(errno_);
+    ::close(fd);
+    return false;
+  }
+  if (n_filters > 0) {
+    can_filter f[32];
+    if (n_filters > 32) n_filters = 32;
+    for (int i = 0; i < n_filters; ++i) {
+      f[i].can_id = filters[i].id & CAN_SFF_MASK;
+      // match base frames only, data frames only
+      f[i].can_mask = (filters[i].mask & CAN_SFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;
+    }
+    setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, f, static_cast<socklen_t>(sizeof(can_filter) * static_cast<unsigned>(n_filters)));
+  }
+  const can_err_mask_t err_mask = CAN_ERR_MASK;
+  setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask);
+  const int own = receive_own ? 1 : 0;
+  setsockopt(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &own, sizeof own);
+  const int on = 1;
+  setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = static_cast<int>(idx);
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) {
+    errno_ = errno;
+    error_ = "bind " + ifname + ": " + std::strerror(errno_);
+    ::close(fd);
+    return false;
+  }
+  fd_ = fd;
+  return true;
+}
+
+namespace {
+int wait_fd(int fd, short ev, int timeout_us) {
+  pollfd p{fd, ev, 0};
+  const int ms = timeout_us <= 0 ? 0 : (timeout_us + 999) / 1000;
+  int r;
+  do {
+    r = ::poll(&p, 1, ms);
+  } while (r < 0 && errno == EINTR);
+  if (r > 0 && (p.revents & POLLERR) != 0) return -2;
+  return r;
+}
+}  // namespace
+
+Io SocketCan::send(const hal::can::Frame& f, int timeout_us) {
+  if (fd_ < 0) return Io::kError;
+  can_frame cf{};
+  cf.can_id = f.id & CAN_SFF_MASK;
+  if ((f.flags & hal::can::kFlagRtr) != 0U) cf.can_id |= CAN_RTR_FLAG;
+  cf.can_dlc = f.dlc > 8U ? 8U : f.dlc;
+  std::memcpy(cf.data, f.data, 8);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const ssize_t n = ::write(fd_, &cf, sizeof cf);
+    if (n == static_cast<ssize_t>(sizeof cf)) return Io::kOk;
+    errno_ = errno;
+    if (errno_ == ENETDOWN || errno_ == ENXIO) return Io::kDown;
+    if (errno_ != ENOBUFS && errno_ != EAGAIN) return Io::kError;
+    if (attempt == 0 && wait_fd(fd_, POLLOUT, timeout_us) <= 0) break;
+  }
+  ++tx_dropped_;
+  return Io::kTimeout;
+}
+
+Io SocketCan::recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns) {
+  if (fd_ < 0) return Io::kError;
+  for (;;) {
+    can_frame cf{};
+    iovec iov{&cf, sizeof cf};
+    alignas(cmsghdr) char ctrl[CMSG_SPACE(sizeof(timespec))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = ctrl;
+    msg.msg_controllen = sizeof ctrl;
+    const ssize_t n = ::recvmsg(fd_, &msg, 0);
+    if (n == static_cast<ssize_t>(sizeof cf)) {
+      f = hal::can::Frame{};
+      if ((cf.can_id & CAN_ERR_FLAG) != 0U) {
+        f.flags = hal::can::kFlagErr;
+        f.id = cf.can_id & CAN_ERR_MASK;
+        ++error_frames_;
+      } else {
+        f.id = cf.can_id & ((cf.can_id & CAN_EFF_FLAG) != 0U ? CAN_EFF_MASK : CAN_SFF_MASK);
+        if ((cf.can_id & CAN_EFF_FLAG) != 0U) f.flags |= hal::can::kFlagExt;
+        if ((cf.can_id & CAN_RTR_FLAG) != 0U) f.flags |= hal::can::kFlagRtr;
+      }
+      f.dlc = cf.can_dlc > 8U ? 8U : cf.can_dlc;
+      std::memcpy(f.data, cf.data, 8);
+      if (ts_ns != nullptr) {
+        *ts_ns = 0;
+        for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+          if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS) {
+            timespec ts{};
+            std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+            *ts_ns = static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ULL + static_cast<std::uint64_t>(ts.tv_nsec);
+          }
+        }
+      }
+      return Io::kOk;
+    }
+    if (n >= 0) continue;  // short read: not a classical frame, ignore
+    errno_ = errno;
+    if (errno_ == EINTR) continue;
+    if (errno_ == ENETDOWN || errno_ == ENXIO) return Io::kDown;
+    if (errno_ != EAGAIN && errno_ != EWOULDBLOCK) return Io::kError;
+    if (timeout_us <= 0) return Io::kTimeout;
+    const int w = wait_fd(fd_, POLLIN, timeout_us);
+    if (w == 0) return Io::kTimeout;
+    if (w == -2) {  // pending socket error (ENETDOWN after the link went down)
+      int err = 0;
+      socklen_t len = sizeof err;
+      getsockopt(fd_, SOL_SOCKET, SO_ERROR, &err, &len);
+      errno_ = err;
+      return err == ENETDOWN ? Io::kDown : Io::kError;
+    }
+    if (w < 0) return Io::kError;
+    timeout_us = 0;  // data ready: one more non-blocking read
+  }
+}
+
+bool SocketCan::link_up() const {
+  const int s = ::socket(AF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
+  if (s < 0) return false;
+  ifreq ifr{};
+  std::strncpy(ifr.ifr_name, ifname_.c_str(), IFNAMSIZ - 1);
+  const bool ok = ::ioctl(s, SIOCGIFFLAGS, &ifr) == 0 && (ifr.ifr_flags & IFF_UP) != 0;
+  ::close(s);
+  return ok;
+}
+
+bool SocketCan::set_link(const std::string& ifname, bool up, std::string* err) {
+  const int s = ::socket(AF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
+  if (s < 0) {
+    if (err) *err = std::strerror(errno);
+    return false;
+  }
+  ifreq ifr{};
+  std::strncpy(ifr.ifr_name, ifname.c_str(), IFNAMSIZ - 1);
+  bool ok = ::ioctl(s, SIOCGIFFLAGS, &ifr) == 0;
+  if (ok) {
+    if (up) ifr.ifr_flags = static_cast<short>(ifr.ifr_flags | IFF_UP);
+    else ifr.ifr_flags = static_cast<short>(ifr.ifr_flags & ~IFF_UP);
+    ok = ::ioctl(s, SIOCSIFFLAGS, &ifr) == 0;
+  }
+  if (!ok && err) *err = std::strerror(errno);
+  ::close(s);
+  return ok;
+}
+
+bool SocketCan::is_can_interface(const std::string& ifname) {
+  const int s = ::socket(AF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
+  if (s < 0) return false;
+  ifreq ifr{};
+  std::strncpy(ifr.ifr_name, ifname.c_str(), IFNAMSIZ - 1);
+  const bool ok = ::ioctl(s, SIOCGIFHWADDR, &ifr) == 0 && ifr.ifr_hwaddr.sa_family == ARPHRD_CAN;
+  ::close(s);
+  return ok;
+}
+
+bool SocketCan::create_vcan(const std::string& ifname, std::string* err) {
+  const int s = ::socket(AF_NETLINK, SOCK_RAW | SOCK_CLOEXEC, NETLINK_ROUTE);
+  if (s < 0) {
+    if (err) *err = std::strerror(errno);
+    return false;
+  }
+  struct {
+    nlmsghdr nh;
+    ifinfomsg ifi;
+    char attrs[256];
+  } req{};
+  req.nh.nlmsg_len = NLMSG_LENGTH(sizeof(ifinfomsg));
+  req.nh.nlmsg_type = RTM_NEWLINK;
+  req.nh.nlmsg_flags = NLM_F_REQUEST | NLM_F_CREATE | NLM_F_EXCL | NLM_F_ACK;
+  req.ifi.ifi_family = AF_UNSPEC;
+  auto add_attr = [&req](unsigned short type, const void* data, std::size_t len) -> rtattr* {
+    rtattr* a = reinterpret_cast<rtattr*>(reinterpret_cast<char*>(&req) + NLMSG_ALIGN(req.nh.nlmsg_len));
+    a->rta_type = type;
+    a->rta_len = static_cast<unsigned short>(RTA_LENGTH(len));
+    if (len > 0) std::memcpy(RTA_DATA(a), data, len);
+    req.nh.nlmsg_len = static_cast<unsigned>(NLMSG_ALIGN(req.nh.nlmsg_len) + RTA_ALIGN(a->rta_len));
+    return a;
+  };
+  add_attr(IFLA_IFNAME, ifname.c_str(), ifname.size() + 1);
+  rtattr* info = add_attr(IFLA_LINKINFO, nullptr, 0);
+  add_attr(IFLA_INFO_KIND, "vcan", 5);
+  info->rta_len = static_cast<unsigned short>(reinterpret_cast<char*>(&req) + req.nh.nlmsg_len - reinterpret_cast<char*>(info));
+  sockaddr_nl sa{};
+  sa.nl_family = AF_NETLINK;
+  bool ok = ::sendto(s, &req, req.nh.nlmsg_len, 0, reinterpret_cast<sockaddr*>(&sa), sizeof sa) >= 0;
+  if (ok) {
+    char buf[1024];
+    const ssize_t n = ::recv(s, buf, sizeof buf, 0);
+    const nlmsghdr* h = reinterpret_cast<const nlmsghdr*>(buf);
+    ok = n >= static_cast<ssize_t>(sizeof(nlmsghdr));
+    if (ok && h->nlmsg_type == NLMSG_ERROR) {
+      const nlmsgerr* e = static_cast<const nlmsgerr*>(NLMSG_DATA(h));
+      if (e->error != 0) {
+        ok = false;
+        if (err) *err = std::strerror(-e->error);
+      }
+    }
+  } else if (err) {
+    *err = std::strerror(errno);
+  }
+  ::close(s);
+  return ok && set_link(ifname, true, err);
+}
+
+}  // namespace hal::linux_can

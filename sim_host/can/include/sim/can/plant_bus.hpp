@@ -1,0 +1,87 @@
+// Plant side of a CAN run: owns physical time. Per period k it puts the sensor frames of k
+// (through the fault injector) and SYNC k on the bus, then waits for the node's command
+// frames of k (counter k mod 16), collecting STATUS / TIMING frames on the way.
+//  lockstep : wait as long as needed (reply_timeout_us, then the period counts as missed);
+//  realtime : periods paced by an absolute 1 kHz (1/dt) clock; a reply later than the next
+//             period start is a missed deadline.
+// A missing command is held for `hold_periods` periods, then the actuator's own watchdog
+// zeroes it (the drive side of a real CAN actuator).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hal/can/codec.hpp"
+#include "hal/linux/socketcan.hpp"
+#include "sim/can/canlog.hpp"
+#include "sim/can/fault.hpp"
+
+namespace sim::can {
+
+struct PlantBusConfig {
+  hal::can::Node node = hal::can::Node::kFixture;
+  std::string ifname = "vcan0";
+  bool realtime = false;
+  double dt = 1e-3;
+  int reply_timeout_us = 2000000;  ///< lockstep: give up waiting for a period's commands
+  int boot_timeout_us = 20000000;  ///< wait for the node's boot-up STATUS
+  int down_period_us = 20000;      ///< wall time per period while the link is down (node free-runs)
+  std::uint32_t hold_periods = 3;
+  std::vector<std::uint8_t> command_msgs;  ///< command message numbers expected every period
+};
+
+/// What the plant saw of the node per period (for the fault-matrix checks and the trace).
+struct NodeView {
+  bool have_status = false;
+  bool safe = true;
+  std::uint8_t reason = 0;
+  std::uint32_t status_period = 0;
+  std::uint32_t loop_max_us = 0, loop_mean_us = 0, loop_p99_us = 0, overruns = 0;
+};
+
+class PlantBus {
+ public:
+  PlantBus(hal::linux_can::SocketCan& port, const PlantBusConfig& cfg, FaultInjector& faults, CanLog& log);
+
+  /// Wait for the node's boot-up STATUS frame. false on timeout.
+  bool wait_boot();
+  /// One exchange. cmd[i] receives the decoded frame of command_msgs[i]; returns true when all
+  /// arrived (otherwise `got[i]` says which). Never throws.
+  bool exchange(std::uint32_t k, const std::vector<hal::can::Frame>& sensor, hal::can::Decoded* cmd, bool* got);
+  /// End-of-run SYNC so the node exits.
+  void finish(std::uint32_t k);
+
+  const NodeView& node() const { return view_; }
+  std::uint64_t frames_tx() const { return tx_; }
+  std::uint64_t frames_rx() const { return rx_; }
+  std::uint64_t bits_tx_rx() const { return bits_; }
+  std::uint32_t missed() const { return missed_; }        ///< periods whose commands did not arrive in time
+  std::uint32_t late() const { return late_; }            ///< command frames of an earlier period
+  const hal::can::ErrorCounts& rx_counts() const { return dec_.counts(); }
+  /// Command frames received whose values the codec rejected (must stay 0: never NaN/out of range).
+  std::uint32_t bad_commands() const { return bad_cmd_; }
+  std::uint32_t status_frames() const { return status_frames_; }
+
+ private:
+  void log(const hal::can::Frame& f, std::uint64_t wall_ns);
+  bool send(const hal::can::Frame& f);
+  void on_rx(const hal::can::Frame& f, std::uint32_t k, hal::can::Decoded* cmd, bool* got, std::uint64_t ts);
+  std::uint64_t now_ns() const;
+
+  hal::linux_can::SocketCan& port_;
+  PlantBusConfig cfg_;
+  FaultInjector& faults_;
+  CanLog& log_;
+  hal::can::Decoder dec_;
+  NodeView view_;
+  std::vector<hal::can::Frame> out_;
+  std::uint64_t t0_ns_ = 0;
+  std::uint64_t sim_us_ = 0;  ///< log time of the next frame in lockstep
+  std::uint32_t k_ = 0;
+  std::uint64_t tx_ = 0, rx_ = 0, bits_ = 0;
+  std::uint32_t missed_ = 0, late_ = 0, bad_cmd_ = 0, status_frames_ = 0;
+  bool link_is_down_ = false;
+};
+
+}  // namespace sim::can

@@ -1,0 +1,171 @@
+// The two processes of a CAN run and their orchestration.
+//   can_hil node  <scenario> --if IF --out DIR [...]   firmware node (HAL over SocketCAN)
+//   can_hil plant <scenario> --if IF --out DIR [...]   plant simulator (owns time)
+//   can_hil run   <scenario> --bus vcan:IF|vm|auto ... both, then DIR/trace.csv
+// Each system contributes a CanScenario (sim_host/can/src/sys_<sys>.cpp): its plant-side
+// loop (the in-process scenario loop with the exchange over the bus) and its node-side loop
+// (the node unchanged, on hal/linux CAN devices). The plant writes DIR/plant.csv, the node
+// DIR/node.csv (node internals, keyed by period); merge_trace() joins them into DIR/trace.csv
+// in the in-process runner's column order, so the two traces can be compared byte for byte.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fw/app/loop.hpp"
+#include "fw/timing/host_clock.hpp"
+#include "fw/timing/stats.hpp"
+#include "hal/linux/node_bus.hpp"
+#include "hal/linux/socketcan.hpp"
+#include "sim/can/canlog.hpp"
+#include "sim/can/fault.hpp"
+#include "sim/can/plant_bus.hpp"
+
+namespace sim::can {
+
+struct CanArgs {
+  std::string scenario;
+  std::string out = "out";
+  std::string bus = "auto";  ///< run: vcan:IF | vm | auto
+  std::string ifname = "vcan0";
+  std::string mode = "lockstep";
+  std::string scalar = "double";
+  std::string fault;
+  double duration = -1.0;
+  int tick_timeout_ms = -1;  ///< node free-run timeout (default: 1000 lockstep, 3 realtime)
+  bool plots = true;
+  std::vector<std::string> extra;  ///< scenario --key=value options
+  bool realtime() const { return mode == "realtime"; }
+  std::vector<std::string> to_argv() const;
+  static CanArgs parse(const std::vector<std::string>& a, std::size_t i);
+};
+
+/// Key/value result files (result.txt of the plant, node_result.txt of the node).
+struct KvFile {
+  std::string headline;
+  bool ok = false;
+  std::map<std::string, double> values;
+  bool load(const std::string& path);
+  void save(const std::string& path) const;
+};
+
+/// Column-named CSV rows written with %.17g (plant.csv / node.csv).
+class Csv {
+ public:
+  bool open(const std::string& path, const std::vector<std::string>& cols);
+  void row(const std::vector<double>& v);
+  ~Csv();
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::size_t n_ = 0;
+};
+
+/// trace.csv = columns `order`, each taken from plant.csv or node.csv (joined on column "k";
+/// a period without a node row gets nan). Returns false on a missing column.
+bool merge_trace(const std::string& dir, const std::vector<std::string>& order, std::string* err);
+
+// ---- plant process ---------------------------------------------------------------------
+class PlantSide {
+ public:
+  PlantSide(const CanArgs& a, hal::can::Node node, double dt, std::vector<std::uint8_t> command_msgs);
+  bool start();  ///< open the port + can.log, wait for the node's boot-up
+  bool exchange(std::uint32_t k, const std::vector<hal::can::Frame>& sensor, hal::can::Decoded* cmd, bool* got) {
+    return bus_->exchange(k, sensor, cmd, got);
+  }
+  /// Send end-of-run, write the bus figures into `kv` and DIR/result.txt.
+  void finish(std::uint32_t periods, KvFile& kv);
+  PlantBus& bus() { return *bus_; }
+  const FaultSpec& faults() const { return spec_; }
+  /// Drive watchdog: true while the applied command should be the held one (missing
+  /// commands for <= hold periods), false when it must be zeroed.
+  bool hold_ok(bool got_all);
+
+ private:
+  CanArgs a_;
+  PlantBusConfig cfg_;
+  FaultSpec spec_;
+  hal::linux_can::SocketCan port_;
+  CanLog log_;
+  std::unique_ptr<FaultInjector> inj_;
+  std::unique_ptr<PlantBus> bus_;
+  std::uint32_t missing_run_ = 0;
+};
+
+// ---- node process ----------------------------------------------------------------------
+class NodeSide {
+ public:
+  NodeSide(const CanArgs& a, hal::can::Node node);
+  bool start();  ///< open the port (kernel filter for this node), send the boot-up STATUS
+  hal::linux_can::NodeBus& bus() { return *bus_; }
+  /// The loop's clock: NullClock in lockstep (deterministic decisions and frames), the host
+  /// clock in realtime. Wall time of each run_once is measured separately (timing.json).
+  fw::timing::Clock& clock() { return a_.realtime() ? static_cast<fw::timing::Clock&>(host_) : static_cast<fw::timing::Clock&>(null_); }
+
+  /// One period of the node: run_once, then STATUS/TIMING, then the command frames.
+  template <class Loop>
+  fw::app::LoopReport period(Loop& loop, std::uint32_t k) {
+    const std::uint32_t t0 = host_.now();
+    const fw::app::LoopReport rep = loop.run_once(k);
+    wall_.add(host_.now() - t0);
+    const fw::timing::Stats& st = loop.stats(fw::app::kPhaseTotal);
+    const auto tt = fw::timing::TimingTelemetry::from(st);
+    bus_->send_status(rep.safe, static_cast<std::uint8_t>(rep.reason), static_cast<std::uint8_t>(rep.sensor),
+                      static_cast<std::uint8_t>(rep.actuator), k, loop.safe_periods(), false);
+    bus_->send_timing(tt.max_us, tt.mean_us, tt.p99_us, tt.overruns, k);
+    bus_->flush(k);
+    if (rep.safe) ++safe_;
+    ++periods_;
+    return rep;
+  }
+  /// timing.json + node_result.txt.
+  template <class Loop>
+  void finish(const Loop& loop) {
+    finish_impl(loop.stats(fw::app::kPhaseRead), loop.stats(fw::app::kPhaseStep), loop.stats(fw::app::kPhaseWrite),
+                loop.stats(fw::app::kPhaseTotal));
+  }
+
+ private:
+  void finish_impl(const fw::timing::Stats& r, const fw::timing::Stats& s, const fw::timing::Stats& w,
+                   const fw::timing::Stats& t);
+  CanArgs a_;
+  hal::linux_can::NodeBusConfig cfg_;
+  hal::linux_can::SocketCan port_;
+  std::unique_ptr<hal::linux_can::NodeBus> bus_;
+  fw::timing::HostClock host_;
+  fw::timing::NullClock null_;
+  fw::timing::Stats wall_{1000000U};
+  std::uint32_t safe_ = 0, periods_ = 0;
+};
+
+// ---- scenarios -------------------------------------------------------------------------
+struct CanScenario {
+  std::string name;
+  std::string system;
+  std::function<int(const CanArgs&)> plant;
+  std::function<int(const CanArgs&)> node;
+  std::vector<std::string> trace_columns;  ///< the in-process trace.csv header
+  std::function<int(const CanArgs&)> inproc;  ///< own in-process runner (fixture only), else empty
+};
+
+std::vector<CanScenario>& can_scenarios();
+const CanScenario* find_can_scenario(const std::string& name);
+
+/// Orchestration. `bus` = vcan:IF | vm | auto. Writes DIR/{trace.csv,can.log,timing.json,
+/// plant.csv,node.csv,result.txt,node_result.txt,bus.txt}; returns the plant's result merged
+/// with the bus figures (frames, load, missed, rejections, loop time).
+KvFile run(const CanArgs& a, const std::string& self_exe);
+/// "vcan:IF" when the kernel has vcan (an existing CAN interface or one we can create),
+/// else "vm"; `why` says which and why.
+std::string resolve_auto(const std::string& ifname, std::string* why);
+
+/// The VM path: boot sim_host/vm/run_vm.sh with the static can_hil and run the listed
+/// guest command lines; results unpack into out_dir/<i>/... as the guest wrote them.
+bool run_in_vm(const std::vector<std::vector<std::string>>& guest_cmds, const std::string& out_dir,
+               const std::string& self_exe, std::string* err);
+
+}  // namespace sim::can

@@ -1,0 +1,11 @@
+// Registration of the CAN scenarios of every configured system (sim_host/can/src/sys_*.cpp).
+#pragma once
+
+namespace sim::can {
+void register_fixture();
+void register_robot();
+void register_wing();
+void register_uuv();
+/// All of the above that are compiled in (SIM_CAN_HAS_<SYS>).
+void register_all();
+}  // namespace sim::can

@@ -1,0 +1,119 @@
+#include "sim/can/fault.hpp"
+
+#include <cstdlib>
+#include <sstream>
+#include <stdexcept>
+
+#include "hal/can/protocol.hpp"
+
+namespace sim::can {
+
+namespace {
+Window parse_window(const std::string& v) {
+  Window w;
+  const auto c = v.find(':');
+  w.start = std::stoll(v.substr(0, c));
+  w.len = c == std::string::npos ? 10 : std::stoll(v.substr(c + 1));
+  if (w.start < 0 || w.len <= 0) throw std::runtime_error("fault window must be K[:L] with K >= 0, L > 0");
+  return w;
+}
+}  // namespace
+
+FaultSpec FaultSpec::parse(const std::string& spec) {
+  FaultSpec s;
+  std::stringstream ss(spec);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw std::runtime_error("fault '" + item + "': expected key=value");
+    const std::string k = item.substr(0, eq), v = item.substr(eq + 1);
+    if (k == "drop") s.drop = std::stod(v);
+    else if (k == "dup") s.dup = std::stod(v);
+    else if (k == "burst") s.burst = parse_window(v);
+    else if (k == "dlc") s.dlc = parse_window(v);
+    else if (k == "unknown") s.unknown = parse_window(v);
+    else if (k == "stale") s.stale = parse_window(v);
+    else if (k == "range") s.range = parse_window(v);
+    else if (k == "nan") s.nan = parse_window(v);
+    else if (k == "ifdown") s.ifdown = parse_window(v);
+    else if (k == "seed") s.seed = std::stoull(v);
+    else throw std::runtime_error("unknown fault '" + k + "' (drop dup burst dlc unknown stale range nan ifdown seed)");
+    if ((k == "drop" || k == "dup") && (s.drop < 0 || s.drop > 1 || s.dup < 0 || s.dup > 1))
+      throw std::runtime_error("fault probability must be in [0, 1]");
+  }
+  return s;
+}
+
+Window FaultSpec::window() const {
+  for (const Window* w : {&burst, &dlc, &unknown, &stale, &range, &nan, &ifdown}) {
+    if (w->on()) return *w;
+  }
+  return Window{};
+}
+
+std::string FaultSpec::describe() const {
+  std::ostringstream o;
+  if (drop > 0) o << "drop=" << drop << ' ';
+  if (dup > 0) o << "dup=" << dup << ' ';
+  const std::pair<const char*, const Window*> ws[] = {{"burst", &burst}, {"dlc", &dlc},     {"unknown", &unknown},
+                                                      {"stale", &stale}, {"range", &range}, {"nan", &nan},
+                                                      {"ifdown", &ifdown}};
+  for (const auto& [n, w] : ws) {
+    if (w->on()) o << n << '=' << w->start << ':' << w->len << ' ';
+  }
+  std::string r = o.str();
+  if (!r.empty()) r.pop_back();
+  return r.empty() ? "none" : r;
+}
+
+double FaultInjector::uniform() {
+  // xorshift64*: deterministic for a seed, independent of libc
+  rng_ ^= rng_ >> 12U;
+  rng_ ^= rng_ << 25U;
+  rng_ ^= rng_ >> 27U;
+  const std::uint64_t r = rng_ * 2685821657736338717ULL;
+  return static_cast<double>(r >> 11U) * (1.0 / 9007199254740992.0);
+}
+
+void FaultInjector::apply(std::uint32_t k, const std::vector<hal::can::Frame>& in, std::vector<hal::can::Frame>& out) {
+  out.clear();
+  const bool stale = spec_.stale.active(k) && !prev_.empty();
+  const std::vector<hal::can::Frame>& src = stale ? prev_ : in;
+  if (stale) injected_ += static_cast<std::uint32_t>(src.size());
+  for (hal::can::Frame f : src) {
+    if (spec_.burst.active(k)) {
+      ++injected_;
+      continue;
+    }
+    if (spec_.drop > 0 && uniform() < spec_.drop) {
+      ++injected_;
+      continue;
+    }
+    if (spec_.unknown.active(k)) {
+      hal::can::Frame u;
+      u.id = (f.id & 0x7E0U) | 0x0FU;  // this node's range, no such message
+      u.dlc = 8;
+      out.push_back(u);
+      ++injected_;
+    }
+    const hal::can::MessageDef* m = hal::can::find_message(f.id);
+    if (m != nullptr && (spec_.range.active(k) || spec_.nan.active(k))) {
+      const hal::can::SignalDef& s = m->signals[0];  // first measured signal of every sensor message
+      hal::can::set_raw(f, s, spec_.nan.active(k) ? hal::can::na_raw(s) : s.max_raw + 1);
+      ++injected_;
+    }
+    if (spec_.dlc.active(k)) {
+      f.dlc = static_cast<std::uint8_t>(f.dlc > 0 ? f.dlc - 1 : 1);
+      ++injected_;
+    }
+    out.push_back(f);
+    if (spec_.dup > 0 && uniform() < spec_.dup) {
+      out.push_back(f);
+      ++injected_;
+    }
+  }
+  if (!stale) prev_ = in;
+}
+
+}  // namespace sim::can

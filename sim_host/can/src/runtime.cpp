@@ -1,0 +1,488 @@
+#include "sim/can/runtime.hpp"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "hal/can/protocol.hpp"
+
+#ifndef SIM_SOURCE_DIR
+#define SIM_SOURCE_DIR "."
+#endif
+#ifndef SIM_VM_CACHE
+#define SIM_VM_CACHE "build/vmcache"
+#endif
+
+namespace sim::can {
+
+namespace fs = std::filesystem;
+
+// ---- args ------------------------------------------------------------------------------
+std::vector<std::string> CanArgs::to_argv() const {
+  std::vector<std::string> v = {scenario, "--out", out, "--if", ifname, "--mode", mode, "--scalar", scalar};
+  if (!fault.empty()) v.insert(v.end(), {"--fault", fault});
+  if (duration >= 0) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.17g", duration);
+    v.insert(v.end(), {"--duration", b});
+  }
+  if (tick_timeout_ms > 0) v.insert(v.end(), {"--tick-timeout-ms", std::to_string(tick_timeout_ms)});
+  if (!plots) v.push_back("--no-plots");
+  for (const auto& e : extra) v.push_back("--" + e);
+  return v;
+}
+
+CanArgs CanArgs::parse(const std::vector<std::string>& a, std::size_t i) {
+  CanArgs c;
+  if (i < a.size() && a[i].rfind("--", 0) != 0) c.scenario = a[i++];
+  for (; i < a.size(); ++i) {
+    const std::string& k = a[i];
+    auto need = [&]() -> const std::string& {
+      if (i + 1 >= a.size()) throw std::runtime_error("missing value for " + k);
+      return a[++i];
+    };
+    if (k == "--out") c.out = need();
+    else if (k == "--bus") c.bus = need();
+    else if (k == "--if") c.ifname = need();
+    else if (k == "--mode") c.mode = need();
+    else if (k == "--scalar") c.scalar = need();
+    else if (k == "--fault") c.fault = need();
+    else if (k == "--duration") c.duration = std::stod(need());
+    else if (k == "--tick-timeout-ms") c.tick_timeout_ms = std::stoi(need());
+    else if (k == "--no-plots") c.plots = false;
+    else if (k.rfind("--", 0) == 0 && k.find('=') != std::string::npos) c.extra.push_back(k.substr(2));
+    else throw std::runtime_error("unknown option " + k);
+  }
+  if (c.mode != "lockstep" && c.mode != "realtime") throw std::runtime_error("--mode lockstep|realtime");
+  if (c.bus.rfind("vcan:", 0) == 0) c.ifname = c.bus.substr(5);
+  return c;
+}
+
+// ---- files -----------------------------------------------------------------------------
+bool KvFile::load(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return false;
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("headline ", 0) == 0) {
+      headline = line.substr(9);
+    } else if (line.rfind("ok ", 0) == 0) {
+      ok = line.substr(3) == "1";
+    } else {
+      std::istringstream ls(line);
+      std::string k;
+      std::string v;
+      if (ls >> k >> v) values[k] = std::strtod(v.c_str(), nullptr);
+    }
+  }
+  return true;
+}
+
+void KvFile::save(const std::string& path) const {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return;
+  std::fprintf(f, "ok %d\nheadline %s\n", ok ? 1 : 0, headline.c_str());
+  for (const auto& [k, v] : values) std::fprintf(f, "%s %.17g\n", k.c_str(), v);
+  std::fclose(f);
+}
+
+bool Csv::open(const std::string& path, const std::vector<std::string>& cols) {
+  f_ = std::fopen(path.c_str(), "w");
+  if (f_ == nullptr) return false;
+  n_ = cols.size();
+  for (std::size_t i = 0; i < cols.size(); ++i) std::fprintf(f_, "%s%s", i ? "," : "", cols[i].c_str());
+  std::fputc('\n', f_);
+  return true;
+}
+void Csv::row(const std::vector<double>& v) {
+  if (f_ == nullptr) return;
+  if (v.size() != n_) throw std::logic_error("csv row has wrong column count");
+  for (std::size_t i = 0; i < v.size(); ++i) std::fprintf(f_, "%s%.17g", i ? "," : "", v[i]);
+  std::fputc('\n', f_);
+}
+Csv::~Csv() {
+  if (f_ != nullptr) std::fclose(f_);
+}
+
+namespace {
+struct Table {
+  std::vector<std::string> cols;
+  std::vector<std::vector<std::string>> rows;
+};
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+bool load_table(const std::string& path, Table& t) {
+  std::ifstream f(path);
+  if (!f) return false;
+  std::string line;
+  if (!std::getline(f, line)) return false;
+  t.cols = split(line);
+  while (std::getline(f, line)) {
+    if (!line.empty()) t.rows.push_back(split(line));
+  }
+  return true;
+}
+int col(const Table& t, const std::string& c) {
+  for (std::size_t i = 0; i < t.cols.size(); ++i)
+    if (t.cols[i] == c) return static_cast<int>(i);
+  return -1;
+}
+}  // namespace
+
+bool merge_trace(const std::string& dir, const std::vector<std::string>& order, std::string* err) {
+  Table p, n;
+  if (!load_table(dir + "/plant.csv", p)) {
+    if (err) *err = "no plant.csv";
+    return false;
+  }
+  load_table(dir + "/node.csv", n);  // may be empty
+  const int pk = col(p, "k"), nk = col(n, "k");
+  std::map<std::string, std::size_t> node_row;
+  if (nk >= 0) {
+    for (std::size_t i = 0; i < n.rows.size(); ++i) node_row[n.rows[i][static_cast<std::size_t>(nk)]] = i;  // last wins
+  }
+  std::vector<std::pair<int, int>> src;  // (0 plant / 1 node, column)
+  for (const auto& c : order) {
+    const int a = col(p, c), b = col(n, c);
+    if (a >= 0) src.emplace_back(0, a);
+    else if (b >= 0) src.emplace_back(1, b);
+    else {
+      if (err) *err = "trace column '" + c + "' in neither plant.csv nor node.csv";
+      return false;
+    }
+  }
+  std::FILE* f = std::fopen((dir + "/trace.csv").c_str(), "w");
+  if (f == nullptr) return false;
+  for (std::size_t i = 0; i < order.size(); ++i) std::fprintf(f, "%s%s", i ? "," : "", order[i].c_str());
+  std::fputc('\n', f);
+  for (const auto& r : p.rows) {
+    const std::vector<std::string>* nr = nullptr;
+    if (pk >= 0) {
+      auto it = node_row.find(r[static_cast<std::size_t>(pk)]);
+      if (it != node_row.end()) nr = &n.rows[it->second];
+    }
+    for (std::size_t i = 0; i < src.size(); ++i) {
+      const auto [which, c] = src[i];
+      const std::string& v = which == 0 ? r[static_cast<std::size_t>(c)] : (nr ? (*nr)[static_cast<std::size_t>(c)] : std::string("nan"));
+      std::fprintf(f, "%s%s", i ? "," : "", v.c_str());
+    }
+    std::fputc('\n', f);
+  }
+  std::fclose(f);
+  return true;
+}
+
+// ---- plant side ------------------------------------------------------------------------
+PlantSide::PlantSide(const CanArgs& a, hal::can::Node node, double dt, std::vector<std::uint8_t> command_msgs) : a_(a) {
+  cfg_.node = node;
+  cfg_.ifname = a.ifname;
+  cfg_.realtime = a.realtime();
+  cfg_.dt = dt;
+  cfg_.command_msgs = std::move(command_msgs);
+  const int tick_ms = a.tick_timeout_ms > 0 ? a.tick_timeout_ms : (a.realtime() ? 3 : 1000);
+  cfg_.down_period_us = tick_ms * 1000 + 2000;
+  spec_ = FaultSpec::parse(a.fault);
+  inj_ = std::make_unique<FaultInjector>(spec_);
+}
+
+bool PlantSide::start() {
+  fs::create_directories(a_.out);
+  const hal::linux_can::Filter flt{static_cast<std::uint32_t>(cfg_.node) << 5U, 0x7E0U};
+  if (!port_.open(a_.ifname, &flt, 1)) {
+    std::fprintf(stderr, "can_plant: %s\n", port_.error().c_str());
+    return false;
+  }
+  log_.open(a_.out + "/can.log", a_.ifname);
+  bus_ = std::make_unique<PlantBus>(port_, cfg_, *inj_, log_);
+  if (!bus_->wait_boot()) {
+    std::fprintf(stderr, "can_plant: no boot-up STATUS from the node on %s\n", a_.ifname.c_str());
+    return false;
+  }
+  return true;
+}
+
+bool PlantSide::hold_ok(bool got_all) {
+  missing_run_ = got_all ? 0U : missing_run_ + 1U;
+  return missing_run_ <= cfg_.hold_periods;
+}
+
+void PlantSide::finish(std::uint32_t periods, KvFile& kv) {
+  bus_->finish(periods);
+  const double sim_s = static_cast<double>(periods) * cfg_.dt;
+  kv.values["can_frames_tx"] = static_cast<double>(bus_->frames_tx());
+  kv.values["can_frames_rx"] = static_cast<double>(bus_->frames_rx());
+  kv.values["can_frames"] = static_cast<double>(bus_->frames_tx() + bus_->frames_rx());
+  kv.values["bus_load_pct"] = sim_s > 0 ? 100.0 * static_cast<double>(bus_->bits_tx_rx()) / (sim_s * 1e6) : 0.0;
+  kv.values["missed_periods"] = bus_->missed();
+  kv.values["late_frames"] = bus_->late();
+  kv.values["bad_commands"] = bus_->bad_commands();
+  kv.values["status_frames"] = bus_->status_frames();
+  kv.values["faults_injected"] = inj_->injected();
+  kv.values["periods"] = periods;
+  for (int e = 1; e < hal::can::kNumErrors; ++e)
+    kv.values[std::string("plant_rx_") + hal::can::to_string(static_cast<hal::can::Error>(e))] =
+        bus_->rx_counts().n[e];
+  kv.save(a_.out + "/result.txt");
+}
+
+// ---- node side -------------------------------------------------------------------------
+NodeSide::NodeSide(const CanArgs& a, hal::can::Node node) : a_(a) {
+  cfg_.node = node;
+  const int tick_ms = a.tick_timeout_ms > 0 ? a.tick_timeout_ms : (a.realtime() ? 3 : 1000);
+  cfg_.tick_timeout_us = tick_ms * 1000;
+  cfg_.idle_exit_us = 20000000;
+}
+
+bool NodeSide::start() {
+  fs::create_directories(a_.out);
+  const hal::linux_can::Filter flt = hal::linux_can::NodeBus::filter_for(cfg_.node);
+  if (!port_.open(a_.ifname, &flt, 1)) {
+    std::fprintf(stderr, "can_node: %s\n", port_.error().c_str());
+    return false;
+  }
+  bus_ = std::make_unique<hal::linux_can::NodeBus>(port_, cfg_);
+  bus_->send_status(true, static_cast<std::uint8_t>(fw::app::SafeReason::kStartup),
+                    static_cast<std::uint8_t>(hal::Status::kNoData), 0, 0, 0, true);  // boot-up
+  return true;
+}
+
+void NodeSide::finish_impl(const fw::timing::Stats& r, const fw::timing::Stats& s, const fw::timing::Stats& w,
+                           const fw::timing::Stats& t) {
+  std::FILE* f = std::fopen((a_.out + "/timing.json").c_str(), "w");
+  if (f != nullptr) {
+    auto st = [f](const char* name, const fw::timing::Stats& x, bool last) {
+      std::fprintf(f,
+                   "    \"%s\": {\"count\": %u, \"min_ns\": %u, \"max_ns\": %u, \"mean_ns\": %.1f, \"p99_ns\": %u, "
+                   "\"overruns\": %u, \"budget_ns\": %u}%s\n",
+                   name, x.count(), x.min(), x.max(), x.mean(), x.p99(), x.overruns(), x.budget(), last ? "" : ",");
+    };
+    std::fprintf(f, "{\n  \"mode\": \"%s\",\n  \"clock\": \"%s\",\n  \"loop_phases\": {\n", a_.mode.c_str(),
+                 a_.realtime() ? "host steady_clock" : "null (lockstep: deterministic, see loop_wall)");
+    st("read", r, false);
+    st("step", s, false);
+    st("write", w, false);
+    st("total", t, true);
+    std::fprintf(f, "  },\n  \"loop_wall\": {\n");
+    st("run_once", wall_, true);
+    std::fprintf(f, "  },\n  \"node\": {\"periods\": %u, \"safe_periods\": %u, \"free_run_ticks\": %u, \"frames_sent\": %u, "
+                 "\"send_failures\": %u, \"command_rejects\": %u},\n  \"rx\": {", periods_, safe_, bus_->free_run_ticks(),
+                 bus_->frames_sent(), bus_->send_failures(), bus_->command_rejects());
+    for (int e = 0; e < hal::can::kNumErrors; ++e)
+      std::fprintf(f, "%s\"%s\": %u", e ? ", " : "", hal::can::to_string(static_cast<hal::can::Error>(e)),
+                   bus_->rx_counts().n[e]);
+    std::fprintf(f, "}\n}\n");
+    std::fclose(f);
+  }
+  KvFile kv;
+  kv.ok = true;
+  kv.values["node_periods"] = periods_;
+  kv.values["node_safe_periods"] = safe_;
+  kv.values["node_free_run"] = bus_->free_run_ticks();
+  kv.values["node_frames_sent"] = bus_->frames_sent();
+  kv.values["node_send_failures"] = bus_->send_failures();
+  kv.values["node_command_rejects"] = bus_->command_rejects();
+  kv.values["loop_wall_max_us"] = wall_.max() / 1000.0;
+  kv.values["loop_wall_mean_us"] = wall_.mean() / 1000.0;
+  kv.values["loop_wall_p99_us"] = wall_.p99() / 1000.0;
+  kv.values["loop_max_us"] = t.max() / 1000.0;
+  kv.values["loop_overruns"] = t.overruns();
+  for (int e = 1; e < hal::can::kNumErrors; ++e)
+    kv.values[std::string("node_rx_") + hal::can::to_string(static_cast<hal::can::Error>(e))] = bus_->rx_counts().n[e];
+  kv.save(a_.out + "/node_result.txt");
+}
+
+// ---- registry --------------------------------------------------------------------------
+std::vector<CanScenario>& can_scenarios() {
+  static std::vector<CanScenario> v;
+  return v;
+}
+const CanScenario* find_can_scenario(const std::string& name) {
+  for (const auto& s : can_scenarios())
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+// ---- orchestration ---------------------------------------------------------------------
+namespace {
+pid_t spawn(const std::string& exe, const std::string& sub, const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> all = {exe, sub};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& s : all) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::FILE* f = std::freopen(log.c_str(), "w", stderr);
+    (void)f;
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int wait_for(pid_t pid, double timeout_s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    int st = 0;
+    const pid_t r = waitpid(pid, &st, WNOHANG);
+    if (r == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &st, 0);
+      return 124;
+    }
+    timespec ts{0, 2000000};
+    nanosleep(&ts, nullptr);
+  }
+}
+
+std::string slurp(const std::string& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+std::string resolve_auto(const std::string& ifname, std::string* why) {
+  if (hal::linux_can::SocketCan::is_can_interface(ifname)) {
+    if (why) *why = "native vcan: interface " + ifname + " exists";
+    return "vcan:" + ifname;
+  }
+  std::string err;
+  if (std::system("modprobe vcan >/dev/null 2>&1") == 0 || true) {
+    if (hal::linux_can::SocketCan::create_vcan(ifname, &err)) {
+      if (why) *why = "native vcan: created " + ifname;
+      return "vcan:" + ifname;
+    }
+  }
+  if (why) *why = "VM: this kernel has no vcan (" + (err.empty() ? std::string("no CAN support") : err) + ")";
+  return "vm";
+}
+
+KvFile run(const CanArgs& a0, const std::string& self_exe) {
+  CanArgs a = a0;
+  KvFile kv;
+  const CanScenario* sc = find_can_scenario(a.scenario);
+  if (sc == nullptr) {
+    kv.headline = "no CAN backend for scenario " + a.scenario;
+    return kv;
+  }
+  fs::create_directories(a.out);
+  std::string bus = a.bus;
+  if (bus == "auto") {
+    std::string why;
+    bus = resolve_auto(a.ifname, &why);
+    std::printf("hil: --bus auto -> %s (%s)\n", bus.c_str(), why.c_str());
+    std::fflush(stdout);
+  }
+  if (bus == "vm") {
+    CanArgs g = a;
+    g.bus = "vcan:vcan0";
+    g.ifname = "vcan0";
+    g.out = "/out/run";
+    g.plots = false;
+    std::vector<std::string> cmd = {"can_hil", "run"};
+    for (const auto& s : g.to_argv()) cmd.push_back(s);
+    cmd.insert(cmd.end(), {"--bus", "vcan:vcan0"});
+    std::string err;
+    const std::string tmp = a.out + "/.vm";
+    fs::remove_all(tmp);
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = run_in_vm({cmd}, tmp, self_exe, &err);
+    const double vm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (fs::exists(tmp + "/run")) {
+      for (const auto& e : fs::directory_iterator(tmp + "/run"))
+        fs::copy(e.path(), a.out + "/" + e.path().filename().string(), fs::copy_options::overwrite_existing | fs::copy_options::recursive);
+    }
+    for (const char* f : {"guest.log", "vm-console.txt"})
+      if (fs::exists(tmp + "/" + f)) fs::copy_file(tmp + "/" + f, a.out + "/" + f, fs::copy_options::overwrite_existing);
+    fs::remove_all(tmp);
+    kv.load(a.out + "/summary_can.txt");
+    kv.values["vm_wall_s"] = vm_s;
+    kv.values["bus_vm"] = 1;
+    if (!ok && kv.headline.empty()) kv.headline = "VM run failed: " + err;
+    if (!ok) kv.ok = false;
+    return kv;
+  }
+  if (bus.rfind("vcan:", 0) != 0) {
+    kv.headline = "unknown --bus " + bus;
+    return kv;
+  }
+  a.ifname = bus.substr(5);
+  if (!hal::linux_can::SocketCan::is_can_interface(a.ifname)) {
+    kv.headline = "no CAN interface " + a.ifname + " (sim_host/can/vcan-up.sh " + a.ifname + ")";
+    return kv;
+  }
+  for (const char* f : {"result.txt", "node_result.txt", "trace.csv", "plant.csv", "node.csv", "can.log"})
+    fs::remove(a.out + "/" + f);
+  const auto args = a.to_argv();
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t node = spawn(self_exe, "node", args, a.out + "/node.stderr");
+  const pid_t plant = spawn(self_exe, "plant", args, a.out + "/plant.stderr");
+  const int rp = wait_for(plant, 1800.0);
+  const int rn = wait_for(node, rp == 0 ? 30.0 : 5.0);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  kv.load(a.out + "/result.txt");
+  KvFile nk;
+  nk.load(a.out + "/node_result.txt");
+  for (const auto& [k, v] : nk.values) kv.values[k] = v;
+  std::string err;
+  const bool merged = merge_trace(a.out, sc->trace_columns, &err);
+  const double sim_s = kv.values.count("sim_time_s") ? kv.values["sim_time_s"] : 0.0;
+  kv.values["wall_s"] = wall;
+  kv.values["x_realtime"] = wall > 0 ? sim_s / wall : 0.0;
+  if (rp != 0 || rn != 0 || !merged) {
+    kv.ok = false;
+    kv.headline = "CAN run failed (plant rc " + std::to_string(rp) + ", node rc " + std::to_string(rn) + (merged ? "" : ", " + err) +
+                  "): " + slurp(a.out + "/plant.stderr").substr(0, 300) + slurp(a.out + "/node.stderr").substr(0, 300);
+  }
+  kv.values["bus_vcan"] = 1;
+  kv.save(a.out + "/summary_can.txt");
+  return kv;
+}
+
+bool run_in_vm(const std::vector<std::vector<std::string>>& guest_cmds, const std::string& out_dir,
+               const std::string& self_exe, std::string* err) {
+  fs::create_directories(out_dir);
+  const std::string script = out_dir + "/guest.sh";
+  {
+    std::ofstream s(script);
+    s << "set -u\nrc=0\n";
+    for (std::size_t i = 0; i < guest_cmds.size(); ++i) {
+      for (const auto& w : guest_cmds[i]) s << "'" << w << "' ";
+      s << "|| rc=1\n";
+    }
+    s << "exit $rc\n";
+  }
+  const std::string cmd = std::string("'") + SIM_SOURCE_DIR + "/sim_host/vm/run_vm.sh' '" + SIM_VM_CACHE + "' '" + out_dir +
+                          "' '" + script + "' '" + self_exe + "' 2>'" + out_dir + "/vm.stderr'";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0 && err) *err = "run_vm.sh failed (" + std::to_string(rc) + "): " + slurp(out_dir + "/vm.stderr");
+  return rc == 0;
+}
+
+}  // namespace sim::can
