@@ -15,6 +15,11 @@ foreach(sys IN LISTS FW_ALL_SYSTEMS)
   endif()
 endforeach()
 
+# CAN host-in-the-loop (issue 6): plant/firmware node executables, vcan/VM orchestration.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/can/CMakeLists.txt)
+  add_subdirectory(can)
+endif()
+
 add_subdirectory(hil)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/timing/CMakeLists.txt)
   add_subdirectory(timing)  # issue 7: timing_record (target replay recordings)
