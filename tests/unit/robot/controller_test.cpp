@@ -1,0 +1,196 @@
+// Adaptive VFC (2.9)-(2.10) and adaptive NF (2.31)-(2.32) controllers: the laws as written,
+// the trapezoidal update (bit-identical to fw::Trapezoid), no heap in step(), statuses
+// instead of NaN, and the Params/State contract. Host GoogleTest.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+#include "fw/control/robot/adaptive_navigation.hpp"
+#include "fw/control/robot/adaptive_velocity_field.hpp"
+#include "fw/core/integrators.hpp"
+#include "robot_test_util.hpp"
+
+namespace {
+using D2 = fw::Vec2<double>;
+using Vfc = fw::robot::AdaptiveVelocityField<double>;
+using Nf = fw::robot::AdaptiveNavigation<double>;
+using fw::robot::Status;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+}  // namespace
+
+static_assert(std::is_trivially_copyable_v<Vfc::State>, "VFC state must be trivially copyable");
+static_assert(std::is_trivially_copyable_v<Nf::State>, "NF state must be trivially copyable");
+static_assert(std::is_trivially_copyable_v<fw::robot::AdaptiveVelocityField<float>::State>, "");
+static_assert(std::is_trivially_copyable_v<fw::robot::AdaptiveNavigation<float>::State>, "");
+// Params are literal types with the thesis defaults (usable in constant expressions).
+constexpr Vfc::Params kVfcDefaults{};
+constexpr Nf::Params kNfDefaults{};
+static_assert(kVfcDefaults.k1 == 25.0 && kVfcDefaults.k2 == 15.0, "K = diag(25, 15)");
+static_assert(kVfcDefaults.gamma[0] == 3.0 && kVfcDefaults.gamma[1] == 1.0 && kVfcDefaults.gamma[2] == 5.0, "Γ1");
+static_assert(kNfDefaults.k == 45.0 && kNfDefaults.world.kappa == 14.0, "k = 45, κ = 14");
+static_assert(kNfDefaults.gamma[0] == 0.02 && kNfDefaults.gamma[1] == 0.01 && kNfDefaults.gamma[2] == 0.01, "Γ2");
+static_assert(kNfDefaults.lyap_gamma * kNfDefaults.k > 0.5, "(2.39): k > 1/(2γ)");
+
+// (2.9) and (2.10) recomputed from the pieces, including the trapezoid on the second step.
+TEST(AdaptiveVfc, LawMatchesEquations) {
+  Vfc c;
+  const Vfc::Params& p = c.params();
+  const D2 q(0.1, 1.2), qd(0.3, -0.4);
+  fw::robot::Theta<double> th;
+  for (int i = 0; i < 5; ++i) th(i) = p.theta0[i];
+  fw::robot::Theta<double> prev_rate = fw::robot::Theta<double>::Zero();
+  const double dt = 1e-3;
+  for (int k = 0; k < 2; ++k) {
+    fw::robot::JointField<double> jf;
+    ASSERT_EQ(fw::robot::contour_field_joint(p.geometry, p.field, q, p.min_abs_det, jf), Status::kOk);
+    const D2 eta = qd - jf.v;
+    const fw::robot::Regressor<double> y = fw::robot::regressor(q, qd, D2(jf.dv_dq * qd), jf.v, qd);
+    fw::robot::Theta<double> rate = -(y.transpose() * eta);
+    for (int i = 0; i < 5; ++i) rate(i) *= p.gamma[i];
+    th += k == 0 ? fw::robot::Theta<double>(rate * dt) : fw::robot::Theta<double>((rate + prev_rate) * (dt / 2));
+    prev_rate = rate;
+    const double gn = 4.0 * q.squaredNorm() * p.rho;
+    D2 tau = y * th;
+    tau(0) -= (p.k1 + gn) * eta(0);
+    tau(1) -= (p.k2 + gn) * eta(1);
+    const Vfc::Output o = c.step({q, qd}, dt);
+    ASSERT_EQ(o.status, Status::kOk);
+    EXPECT_LT((o.tau - tau).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((o.theta_hat - th).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_LT((o.eta - eta).cwiseAbs().maxCoeff(), 1e-15);
+  }
+}
+
+// (2.31), (2.32) in the task-space form: τ = Jᵀ(−k ηs − Ys θ̂), θ̂̇ = Γ2 Ysᵀ ηs.
+TEST(AdaptiveNf, LawMatchesEquations) {
+  Nf c;
+  const Nf::Params& p = c.params();
+  const D2 q(58.84 * kDeg, -140.72 * kDeg), qd(0.2, -0.1);
+  Nf::Terms t;
+  ASSERT_EQ(Nf::terms(p, q, qd, t), Status::kOk);
+  const fw::robot::Regressor<double> ys = t.jinv.transpose() * t.yq;
+  fw::robot::Theta<double> th;
+  for (int i = 0; i < 5; ++i) th(i) = p.theta0[i];
+  fw::robot::Theta<double> rate = ys.transpose() * t.eta;
+  for (int i = 0; i < 5; ++i) rate(i) *= p.gamma[i];
+  th += rate * 1e-3;
+  const D2 tau = t.j.transpose() * (-p.k * t.eta - ys * th);
+  const Nf::Output o = c.step({q, qd}, 1e-3);
+  ASSERT_EQ(o.status, Status::kOk);
+  EXPECT_LT((o.tau - tau).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((o.theta_hat - th).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((o.eta - (t.j * qd + t.grad)).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+// The update law's integration is exactly fw::Trapezoid's rule (bit-identical, float).
+TEST(AdaptiveVfc, TrapezoidBitIdenticalToCore) {
+  fw::Trapezoid<float, 5> ref;
+  fw::Vec<float, 5> x0;
+  x0 << 0.5f, -0.5f, 0.5f, 5.0f, 5.0f;
+  ref.reset(x0);
+  float x[5], prev[5] = {0, 0, 0, 0, 0};
+  for (int i = 0; i < 5; ++i) x[i] = x0(i);
+  bool primed = false;
+  robot_test::Lcg r(7);
+  for (int k = 0; k < 1000; ++k) {
+    fw::Vec<float, 5> xd;
+    for (int i = 0; i < 5; ++i) xd(i) = static_cast<float>(r.uniform(-3.0, 3.0));
+    ref.step(xd, 1e-3f);
+    fw::robot::detail::trapezoid_update(x, prev, primed, xd, 1e-3f);
+    for (int i = 0; i < 5; ++i) ASSERT_EQ(x[i], ref.value()(i));
+  }
+}
+
+// step() of both controllers, float and double, runs with Eigen's allocation switched off.
+template <typename S>
+void run_without_malloc() {
+  fw::robot::AdaptiveVelocityField<S> v;
+  fw::robot::AdaptiveNavigation<S> n;
+  typename fw::robot::AdaptiveVelocityField<S>::Input vi;
+  vi.q << S(0.0), S(1.0471976);
+  vi.qd << S(0.1), S(-0.2);
+  typename fw::robot::AdaptiveNavigation<S>::Input ni;
+  ni.q << S(1.0269591), S(-2.4560274);
+  ni.qd << S(0.1), S(0.1);
+  Eigen::internal::set_is_malloc_allowed(false);
+  S sum = S(0);
+  for (int k = 0; k < 100; ++k) {
+    sum += v.step(vi, S(0.001)).tau.sum();
+    sum += n.step(ni, S(0.001)).tau.sum();
+    sum += v.lyapunov(vi.q, vi.qd, robot_test::theta_true().cast<S>());
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_TRUE(std::isfinite(static_cast<double>(sum)));
+}
+TEST(RobotControllers, StepDoesNotAllocate) {
+  run_without_malloc<double>();
+  run_without_malloc<float>();
+}
+
+// Singular Jacobian (q2 = 0: stretched arm) -> status, zero torque, estimates untouched, no NaN.
+TEST(RobotControllers, SingularJacobianIsAStatus) {
+  Vfc v;
+  Nf n;
+  const fw::robot::Theta<double> v0 = v.theta_hat(), n0 = n.theta_hat();
+  const D2 q(0.2, 0.0), qd(0.1, 0.1);
+  const Vfc::Output vo = v.step({q, qd}, 1e-3);
+  EXPECT_EQ(vo.status, Status::kSingularJacobian);
+  EXPECT_EQ(vo.tau.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((v.theta_hat() - v0).cwiseAbs().maxCoeff(), 0.0);
+  const Nf::Output no = n.step({q, qd}, 1e-3);
+  EXPECT_EQ(no.status, Status::kSingularJacobian);
+  EXPECT_EQ(no.tau.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((n.theta_hat() - n0).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_TRUE(fw::all_finite(no.tau) && fw::all_finite(vo.tau));
+}
+
+// NaN / Inf input and dt <= 0 -> kBadInput; NF outside the free space -> kOutsideFreeSpace;
+// VFC at the contour centre -> kFieldSingular. Zero torque every time.
+TEST(RobotControllers, BadInputsAreStatuses) {
+  Vfc v;
+  Nf n;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(v.step({D2(nan, 0.1), D2(0, 0)}, 1e-3).status, Status::kBadInput);
+  EXPECT_EQ(v.step({D2(0.1, 1.0), D2(inf, 0)}, 1e-3).status, Status::kBadInput);
+  EXPECT_EQ(v.step({D2(0.1, 1.0), D2(0, 0)}, 0.0).status, Status::kBadInput);
+  EXPECT_EQ(n.step({D2(0.1, nan), D2(0, 0)}, 1e-3).status, Status::kBadInput);
+  // q = (0, 30°): x = (0.810, 0.146) is outside the workspace disc (0.5064, 0.0275), r0 = 0.28.
+  const Nf::Output o = n.step({D2(0.0, 30 * kDeg), D2(0, 0)}, 1e-3);
+  EXPECT_EQ(o.status, Status::kOutsideFreeSpace);
+  EXPECT_EQ(o.tau.cwiseAbs().maxCoeff(), 0.0);
+  // Inverse kinematics of the contour centre (elbow q2 > 0).
+  const fw::robot::ArmGeometry<double> g;
+  const fw::robot::ContourFieldParams<double> f;
+  const double r2 = f.xc1 * f.xc1 + f.xc2 * f.xc2;
+  const double q2 = std::acos((r2 - g.l1 * g.l1 - g.l2 * g.l2) / (2 * g.l1 * g.l2));
+  const double q1 = std::atan2(f.xc2, f.xc1) - std::atan2(g.l2 * std::sin(q2), g.l1 + g.l2 * std::cos(q2));
+  const Vfc::Output vo = v.step({D2(q1, q2), D2(0, 0)}, 1e-3);
+  EXPECT_EQ(vo.status, Status::kFieldSingular);
+  EXPECT_EQ(vo.tau.cwiseAbs().maxCoeff(), 0.0);
+}
+
+// V1 (2.21) and V2 (2.36) as exposed equal their definitions.
+TEST(RobotControllers, LyapunovFunctionsMatchDefinitions) {
+  const fw::robot::Theta<double> th = robot_test::theta_true();
+  Vfc v;
+  const D2 q(0.1, 1.1), qd(0.2, 0.3);
+  fw::robot::JointField<double> jf;
+  fw::robot::contour_field_joint(v.params().geometry, v.params().field, q, 1e-3, jf);
+  const D2 eta = qd - jf.v;
+  double v1 = 0.5 * eta.dot(fw::robot::mass_matrix(th, q) * eta);
+  for (int i = 0; i < 5; ++i) v1 += 0.5 * std::pow(th(i) - v.params().theta0[i], 2) / v.params().gamma[i];
+  EXPECT_NEAR(v.lyapunov(q, qd, th), v1, 1e-12);
+
+  Nf n;
+  const D2 qn(58.84 * kDeg, -140.72 * kDeg);
+  Nf::Terms t;
+  Nf::terms(n.params(), qn, qd, t);
+  const fw::Mat2<double> mx = t.jinv.transpose() * fw::robot::mass_matrix(th, qn) * t.jinv;
+  double inner = 0.5 * t.eta.dot(mx * t.eta);
+  for (int i = 0; i < 5; ++i) inner += 0.5 * std::pow(th(i) - n.params().theta0[i], 2) / n.params().gamma[i];
+  EXPECT_NEAR(n.lyapunov(qn, qd, th), t.phi + n.params().lyap_gamma * inner, 1e-12);
+}
