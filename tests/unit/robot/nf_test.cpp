@@ -157,7 +157,7 @@ TEST(NavigationFunction, TendsToOneOnBoundaries) {
 }
 
 // Float (the M4F scalar) against the double reference over the whole free space: φ to 2e-6
-// absolute, ∇φ and H to 1e-4 / 1e-3 relative to (1 + max |·|), and full relative accuracy
+// absolute, ∇φ and H to 1e-4 / 2e-4 relative to (1 + max |·|), and full relative accuracy
 // next to x*, where γd^κ is far below the float range.
 TEST(NavigationFunction, FloatMatchesDoubleReference) {
   const fw::robot::SphereWorld<float> wf = to_float(World{});
@@ -194,7 +194,7 @@ TEST(NavigationFunction, FloatMatchesDoubleReference) {
   EXPECT_GT(inside, 3000);
   EXPECT_LT(e_phi, 2e-6);
   EXPECT_LT(e_grad, 1e-4);
-  EXPECT_LT(e_hess, 1e-3);
+  EXPECT_LT(e_hess, 2e-4);
   // At 1 mm from x* (γd^κ ~1e-84, below float range) φ keeps full relative accuracy.
   const Vec2<float> xg(static_cast<float>(w.goal1) + 1e-3f, static_cast<float>(w.goal2));
   fw::robot::NavValue<float> vf;
