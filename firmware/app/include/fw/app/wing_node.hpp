@@ -1,0 +1,84 @@
+// Wing node: pitch sensor -> FlutterController<S>::step -> flap servo command, run by
+// fw::app::ControlLoop (Node concept in fw/app/loop.hpp). Safe command: flap neutral (0).
+//  - read(): pitch (hal::PitchSensor, µrad) and the servo's measured flap angle/rate
+//    (hal::FlapActuator::read); the worst status of the two.
+//  - step(): range checks (|alpha| <= 1 rad, |beta| <= 0.5 rad, |beta'| <= 50 rad/s: outside
+//    is a failed step -> safe this period), controller step, travel limit, µrad rounding.
+//  - on_recover(): the K-filters restart from the new measurement (their stored history is
+//    stale after an outage); the parameter estimates are kept.
+//  - set_control_enabled(): the scenario's switch-on (the U = 15 run starts open loop; the
+//    filters run anyway).
+#pragma once
+
+#include <cstdint>
+
+#include "fw/control/wing/flutter_controller.hpp"
+#include "fw/core/saturation.hpp"
+#include "hal/devices.hpp"
+#include "hal/status.hpp"
+#include "hal/units.hpp"
+
+namespace fw::app {
+
+template <typename S>
+class WingNode {
+ public:
+  using Controller = fw::wing::FlutterController<S>;
+
+  struct Measurement {
+    hal::Sample<std::int32_t> pitch{};
+    hal::Sample<hal::FlapState> flap{};
+  };
+  struct Command {
+    std::int32_t flap_urad = 0;
+  };
+
+  WingNode(hal::PitchSensor& pitch, hal::FlapActuator& flap, const typename Controller::Params& p, S dt)
+      : pitch_(pitch), flap_(flap), ctl_(p), dt_(dt) {}
+
+  hal::Status read(Measurement& m) {
+    m.pitch = pitch_.read();
+    m.flap = flap_.read();
+    if (!m.pitch.ok()) return m.pitch.status;
+    return m.flap.status;
+  }
+
+  bool step(const Measurement& m, Command& cmd) {
+    const S y = S(static_cast<float>(m.pitch.value)) * S(hal::units::kPitchPerLsb);
+    const S beta = S(static_cast<float>(m.flap.value.angle_urad)) * S(hal::units::kFlapAnglePerLsb);
+    const S beta_dot = S(static_cast<float>(m.flap.value.rate_10urad_s)) * S(hal::units::kFlapRatePerLsb);
+    if (!(fw::abs(y) <= S(1)) || !(fw::abs(beta) <= S(0.5)) || !(fw::abs(beta_dot) <= S(50))) return false;
+    typename Controller::Input in;
+    in.y = y;
+    in.beta = beta;
+    in.beta_dot = beta_dot;
+    in.control_on = control_on_;
+    last_ = ctl_.step(in, dt_);
+    if (!last_.ok) return false;
+    const S limit = S(ctl_.params().travel);
+    const S u = saturate(last_.flap_cmd, limit);
+    cmd.flap_urad = static_cast<std::int32_t>(u * S(1e6) + (u >= S(0) ? S(0.5) : S(-0.5)));
+    return true;
+  }
+
+  Command safe_command() const { return Command{}; }
+
+  hal::Status write(const Command& cmd) { return flap_.command(cmd.flap_urad); }
+
+  void on_recover(const Measurement&) { ctl_.backstepping().reset_filters(); }
+
+  void set_control_enabled(bool on) { control_on_ = on; }
+  bool control_enabled() const { return control_on_; }
+  const Controller& controller() const { return ctl_; }
+  const typename Controller::Output& last_output() const { return last_; }
+
+ private:
+  hal::PitchSensor& pitch_;
+  hal::FlapActuator& flap_;
+  Controller ctl_;
+  S dt_;
+  bool control_on_ = true;
+  typename Controller::Output last_{};
+};
+
+}  // namespace fw::app

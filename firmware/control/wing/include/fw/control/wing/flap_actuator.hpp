@@ -1,0 +1,140 @@
+// Flap actuator dynamics in the controller, thesis (3.44)-(3.48).
+// Servo model (3.44): beta'' + p1 beta' + p2 beta = p2 u (p1, p2: the servo the plant has;
+// the thesis assumes them known).
+// The designed flap angle beta_d = u_beta / U^2 of (3.39) goes through a critically damped
+// second-order command filter (wf, zeta_f) that supplies beta_c, beta_c', beta_c'' exactly
+// (the thesis needs beta_d' and beta_d'' but never says how to get them; differentiating
+// (3.39) twice would need unmeasured states -- command filtering is the standard remedy and a
+// choice of this project). Then, with beta~ = beta_c - beta (measured flap angle and rate):
+//  - kCascade (3.45): u = (beta_c'' + p1 beta_c' + p2 beta_c) / p2, the servo inverted along
+//    the command; valid when the servo is fast.
+//  - kInterconnected (3.47)-(3.48): r = beta~' + lambda beta~ (the thesis has lambda = 1),
+//    u = (beta_c'' + p1 beta' + p2 beta + lambda beta~' + ku r - mu U^2 e2) / p2, which gives
+//    r' = -ku r + mu U^2 e2 (thesis: mu = 1). The mu U^2 e2 term is the interconnection:
+//    with V3 = V2 + r^2 / (2 mu) it cancels the U^2 e2 r cross term that the flap tracking
+//    error leaves in e2' (3.46). mu = 1 would put an e2 feedback of gain ~U^4/ku = 3200 1/s
+//    into the loop at U = 20 -- beyond a 1 kHz loop -- so mu is a gain here, default
+//    mu = lambda_e2 ku / U^4 (lambda_e2 = the extra e2 damping it adds at low frequency).
+//  - kNone: u = beta_d (no actuator model, the thesis's first design).
+#pragma once
+
+#include <cstdint>
+
+#include "fw/control/wing/k_filters.hpp"
+#include "fw/core/eigen.hpp"
+#include "fw/core/saturation.hpp"
+
+namespace fw::wing {
+
+enum class ActuatorMode : std::uint8_t { kNone = 0, kCascade = 1, kInterconnected = 2 };
+
+inline const char* to_string(ActuatorMode m) {
+  switch (m) {
+    case ActuatorMode::kNone: return "none";
+    case ActuatorMode::kCascade: return "cascade";
+    case ActuatorMode::kInterconnected: return "interconnected";
+  }
+  return "?";
+}
+
+struct FlapActuatorParams {
+  ActuatorMode mode = ActuatorMode::kInterconnected;
+  double p1 = 140.0;       ///< servo 2 zeta wn (wn = 100 rad/s, zeta = 0.7)
+  double p2 = 10000.0;     ///< servo wn^2
+  double wf = 300.0;       ///< command filter natural frequency [rad/s]
+  double zeta_f = 1.0;     ///< command filter damping (critically damped: no overshoot)
+  double lambda = 100.0;   ///< r = beta~' + lambda beta~ [1/s]
+  double ku = 100.0;       ///< r' = -ku r + ... [1/s]
+  double lambda_e2 = 2.0;  ///< extra low-frequency e2 damping of the interconnection [1/s]
+  double U = 20.0;         ///< freestream [m/s] (for mu)
+  double travel = 0.26;    ///< |beta_d| limit before the command filter [rad]
+  double dt = 1e-3;
+};
+
+template <typename S>
+class FlapActuatorControl {
+ public:
+  using Params = FlapActuatorParams;
+
+  /// Trivially copyable.
+  struct State {
+    S bc = S(0);   ///< beta_c
+    S bcd = S(0);  ///< beta_c'
+  };
+
+  struct Output {
+    S u = S(0);       ///< servo command [rad]
+    S beta_c = S(0), beta_c_dot = S(0), beta_c_ddot = S(0), r = S(0);
+  };
+
+  FlapActuatorControl() { configure(Params{}); }
+  explicit FlapActuatorControl(const Params& p) { configure(p); }
+
+  void configure(const Params& p) {
+    p_ = p;
+    // exact ZOH discretisation of x = [bc, bcd]: x' = [[0, 1], [-wf^2, -2 z wf]] x + [0; wf^2] bd
+    Mat<double, 3, 3> M = Mat<double, 3, 3>::Zero();
+    M(0, 1) = 1.0;
+    M(1, 0) = -p.wf * p.wf;
+    M(1, 1) = -2.0 * p.zeta_f * p.wf;
+    M(1, 2) = p.wf * p.wf;
+    const Mat<double, 3, 3> E = expm<3>(Mat<double, 3, 3>(M * p.dt));
+    phi_ = E.template block<2, 2>(0, 0).template cast<S>();
+    gam_ = E.template block<2, 1>(0, 2).template cast<S>();
+    const double mu = p.lambda_e2 * p.ku / (p.U * p.U * p.U * p.U);
+    mu_u2_ = S(mu * p.U * p.U);
+    inv_p2_ = S(1.0 / p.p2);
+  }
+
+  void reset(S beta) {
+    s_.bc = beta;
+    s_.bcd = S(0);
+  }
+
+  /// One period: beta_d designed, measured flap angle/rate, e2 of (3.21).
+  Output step(S beta_d, S beta, S beta_dot, S e2) {
+    Output o;
+    const S bd = saturate(beta_d, S(p_.travel));
+    if (p_.mode == ActuatorMode::kNone) {
+      o.u = bd;
+      o.beta_c = bd;
+      s_.bc = bd;
+      s_.bcd = S(0);
+      return o;
+    }
+    const S wf = S(p_.wf);
+    const S bcdd = wf * wf * (bd - s_.bc) - S(2) * S(p_.zeta_f) * wf * s_.bcd;
+    o.beta_c = s_.bc;
+    o.beta_c_dot = s_.bcd;
+    o.beta_c_ddot = bcdd;
+    const S p1 = S(p_.p1), p2 = S(p_.p2);
+    if (p_.mode == ActuatorMode::kCascade) {
+      o.u = (bcdd + p1 * s_.bcd + p2 * s_.bc) * inv_p2_;
+    } else {
+      const S bt = s_.bc - beta;
+      const S btd = s_.bcd - beta_dot;
+      const S lam = S(p_.lambda);
+      o.r = btd + lam * bt;
+      o.u = (bcdd + p1 * beta_dot + p2 * beta + lam * btd + S(p_.ku) * o.r - mu_u2_ * e2) * inv_p2_;
+    }
+    // advance the command filter to the next period (beta_d held)
+    const S b0 = s_.bc, b1 = s_.bcd;
+    s_.bc = phi_(0, 0) * b0 + phi_(0, 1) * b1 + gam_(0) * bd;
+    s_.bcd = phi_(1, 0) * b0 + phi_(1, 1) * b1 + gam_(1) * bd;
+    return o;
+  }
+
+  const Params& params() const { return p_; }
+  const State& state() const { return s_; }
+  void set_state(const State& s) { s_ = s; }
+  double mu() const { return p_.lambda_e2 * p_.ku / (p_.U * p_.U * p_.U * p_.U); }
+
+ private:
+  Params p_{};
+  State s_{};
+  Mat2<S> phi_;
+  Vec2<S> gam_;
+  S mu_u2_ = S(0), inv_p2_ = S(0);
+};
+
+}  // namespace fw::wing

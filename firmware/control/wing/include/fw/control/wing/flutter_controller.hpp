@@ -1,0 +1,122 @@
+// The wing node's controller: adaptive output-feedback backstepping (3.13)-(3.43) on the
+// pitch measurement, plus the flap actuator extension (3.44)-(3.48).
+//   filters run every period (also with control off, as in the thesis's U = 15 run);
+//   update laws and the flap command only while control_on.
+// The v filters are driven by u_beta = U^2 beta_measured (the flap angle the wing actually
+// sees), so the filter identity (3.17)-(3.18) holds with a servo in between and while the
+// command is limited.
+#pragma once
+
+#include "fw/control/wing/adaptive_backstepping.hpp"
+#include "fw/control/wing/flap_actuator.hpp"
+#include "fw/core/saturation.hpp"
+
+namespace fw::wing {
+
+struct FlutterParams {
+  BacksteppingParams ab{};
+  FlapActuatorParams act{};
+  double travel = 0.26;  ///< flap command limit [rad] (= the plant's flap travel)
+  /// Freeze the update laws in a period that follows a saturated flap command (anti-windup;
+  /// not in the thesis, whose Lyapunov argument assumes the designed u_beta is applied).
+  bool freeze_on_saturation = true;
+};
+
+template <typename S>
+class FlutterController {
+ public:
+  using Backstepping = AdaptiveBackstepping<S>;
+  using Actuator = FlapActuatorControl<S>;
+
+  using Params = FlutterParams;
+
+  struct State {
+    typename Backstepping::State ab{};
+    typename Actuator::State act{};
+    bool was_on = false;
+    bool saturated = false;
+  };
+
+  struct Input {
+    S y = S(0);         ///< pitch [rad]
+    S beta = S(0);      ///< measured flap angle [rad]
+    S beta_dot = S(0);  ///< measured flap rate [rad/s]
+    bool control_on = true;
+  };
+
+  struct Output {
+    S flap_cmd = S(0);  ///< servo command [rad], within +-travel
+    S beta_d = S(0);    ///< designed flap angle u_beta / U^2 (3.39)
+    typename Backstepping::Output ab{};
+    typename Actuator::Output act{};
+    bool ok = false;
+  };
+
+  FlutterController() { configure(Params{}); }
+  explicit FlutterController(const Params& p) { configure(p); }
+
+  void configure(Params p) {
+    p.act.U = p.ab.U;
+    p.act.dt = p.ab.dt;
+    p.act.travel = p.travel;
+    p_ = p;
+    ab_.configure(p.ab);
+    act_.configure(p.act);
+    u2_ = S(p.ab.U * p.ab.U);
+    inv_u2_ = S(1.0 / (p.ab.U * p.ab.U));
+    was_on_ = false;
+  }
+
+  void reset() {
+    ab_.reset();
+    act_.reset(S(0));
+    was_on_ = false;
+    saturated_ = false;
+  }
+
+  Output step(const Input& in, S dt) {
+    Output o;
+    if (!fw::isfinite(in.beta) || !fw::isfinite(in.beta_dot)) return o;
+    typename Backstepping::Input bi;
+    bi.y = in.y;
+    bi.u_beta = u2_ * in.beta;
+    bi.adapt = in.control_on && !(p_.freeze_on_saturation && saturated_);
+    o.ab = ab_.step(bi, dt);
+    if (!o.ab.ok) return o;
+    if (in.control_on) {
+      if (!was_on_) act_.reset(in.beta);
+      o.beta_d = o.ab.u_beta * inv_u2_;
+      o.act = act_.step(o.beta_d, in.beta, in.beta_dot, o.ab.e2);
+      o.flap_cmd = saturate(o.act.u, S(p_.travel));
+      saturated_ = !(fw::abs(o.act.u) < S(p_.travel)) || !(fw::abs(o.beta_d) < S(p_.travel));
+    } else {
+      o.flap_cmd = S(0);
+      saturated_ = false;
+    }
+    was_on_ = in.control_on;
+    o.ok = fw::isfinite(o.act.u);
+    return o;
+  }
+
+  State state() const { return State{ab_.state(), act_.state(), was_on_, saturated_}; }
+  void set_state(const State& s) {
+    ab_.set_state(s.ab);
+    act_.set_state(s.act);
+    was_on_ = s.was_on;
+    saturated_ = s.saturated;
+  }
+  const Params& params() const { return p_; }
+  const Backstepping& backstepping() const { return ab_; }
+  Backstepping& backstepping() { return ab_; }
+  const Actuator& actuator() const { return act_; }
+
+ private:
+  Params p_{};
+  Backstepping ab_{};
+  Actuator act_{};
+  S u2_ = S(0), inv_u2_ = S(0);
+  bool was_on_ = false;
+  bool saturated_ = false;
+};
+
+}  // namespace fw::wing

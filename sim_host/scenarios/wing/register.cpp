@@ -1,0 +1,93 @@
+// Wing scenarios and analysis for the hil runner.
+#include <cstdio>
+#include <string>
+
+#include "registry.hpp"
+#include "run_support.hpp"
+#include "wing_analysis.hpp"
+#include "wing_scenario.hpp"
+
+namespace sim::wing {
+
+namespace {
+
+hil::RunResult run_named(const std::string& name, const hil::RunOptions& o) {
+  ScenarioConfig c = make_config(name);
+  if (o.duration_s > 0) c.duration = o.duration_s;
+  for (const auto& kv : o.extra) {
+    const auto eq = kv.find('=');
+    const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+    if (k == "init-fraction") c.ctl.ab.initial_fraction = std::stod(v);
+    else if (k == "actuator") {
+      c.ctl.act.mode = v == "cascade" ? fw::wing::ActuatorMode::kCascade
+                       : v == "none"  ? fw::wing::ActuatorMode::kNone
+                                      : fw::wing::ActuatorMode::kInterconnected;
+    } else if (k == "gamma") {
+      c.ctl.ab.gamma1 = std::stod(v);
+      c.ctl.ab.gamma2 = std::stod(v);
+    } else if (k == "servo") {
+      c.plant.servo = v != "0";
+    } else if (k == "freeze") {
+      c.ctl.freeze_on_saturation = v != "0";
+    } else if (k == "servo-wn") {
+      c.plant.servo_wn = std::stod(v);
+      c.ctl.act.p1 = c.plant.p1();
+      c.ctl.act.p2 = c.plant.p2();
+    } else if (k == "freeze-e2") {
+      c.ctl.ab.adapt_e2_max = std::stod(v);
+    } else if (k == "ku") {
+      c.ctl.act.ku = std::stod(v);
+    } else if (k == "lambda") {
+      c.ctl.act.lambda = std::stod(v);
+    } else if (k == "d22") {
+      c.ctl.ab.d22 = std::stod(v);
+    } else if (k == "c22") {
+      c.ctl.ab.c22 = std::stod(v);
+    } else if (k == "c11") {
+      c.ctl.ab.c11 = std::stod(v);
+    } else if (k == "lambda-e2") {
+      c.ctl.act.lambda_e2 = std::stod(v);
+    } else if (k == "wf") {
+      c.ctl.act.wf = std::stod(v);
+    } else if (k == "filter-pole") {
+      c.ctl.ab.filter_pole = std::stod(v);
+    } else {
+      std::fprintf(stderr, "wing: unknown option --%s (init-fraction, actuator, gamma)\n", kv.c_str());
+    }
+  }
+  const RunOutput r = run_scenario(c, o.scalar, o.out_dir);
+  hil::make_plots("plot_wing.py", o.out_dir, o);
+  hil::RunResult res;
+  const Metrics& m = r.m;
+  res.ok = m.ok;
+  char buf[256];
+  if (c.control_on_time > 0) {
+    std::snprintf(buf, sizeof buf, "LCO %.3f rad @ %.2f Hz; suppressed to |alpha|<%.0e in %.2f s, max|beta| %.3f rad",
+                  m.lco_amp, m.lco_freq, c.settle_tol, m.suppress_time, m.max_abs_beta);
+  } else {
+    std::snprintf(buf, sizeof buf, "|alpha|<%.0e after %.2f s, |h|<1e-3 after %.2f s, max|beta| %.3f rad", c.settle_tol,
+                  m.settle_alpha, m.settle_h, m.max_abs_beta);
+  }
+  res.headline = buf;
+  res.metrics = {{"settle_alpha_s", m.settle_alpha}, {"settle_h_s", m.settle_h},
+                 {"max_abs_beta_rad", m.max_abs_beta}, {"max_abs_u_rad", m.max_abs_u},
+                 {"max_flap_rate_rad_s", m.max_flap_rate}, {"final_alpha_rad", m.final_alpha},
+                 {"final_h_m", m.final_h}, {"lco_amplitude_rad", m.lco_amp}, {"lco_mean_rad", m.lco_mean},
+                 {"lco_frequency_hz", m.lco_freq}, {"suppression_time_s", m.suppress_time},
+                 {"v2_start", m.v2_start}, {"v2_end", m.v2_end}, {"v2_max_rise", m.v2_max_rise},
+                 {"v2_rel_rise", m.v2_rel_rise}, {"theta_norm_max", m.theta_norm_max},
+                 {"safe_periods", static_cast<double>(m.safe_periods)}};
+  return res;
+}
+
+}  // namespace
+
+void register_scenarios(hil::Registry& reg) {
+  reg.add({"wing-u20", "wing", "U = 20 m/s, control on at t = 0, alpha(0) = 0.1 rad (thesis fig 3.2)",
+           [](const hil::RunOptions& o) { return run_named("wing-u20", o); }});
+  reg.add({"wing-u15-lco", "wing", "U = 15 m/s, open loop 15 s (LCO), then control (figs 3.3-3.4)",
+           [](const hil::RunOptions& o) { return run_named("wing-u15-lco", o); }});
+  reg.add_analysis("wing", [](const std::vector<std::string>& a) { return analyze(a); });
+}
+
+}  // namespace sim::wing

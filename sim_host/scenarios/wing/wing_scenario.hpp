@@ -1,0 +1,63 @@
+// Wing scenarios (thesis 3.51, figs 3.2-3.4): config (serialised whole into scenario.json),
+// the lockstep in-process run, and the measured figures.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fw/control/wing/flutter_controller.hpp"
+#include "wing_plant.hpp"
+
+namespace sim::wing {
+
+struct ScenarioConfig {
+  std::string name = "wing-u20";
+  double U = 20.0;
+  double duration = 20.0;        ///< [s]
+  double control_on_time = 0.0;  ///< control (flap + update laws) from this time on [s]
+  double dt = 1e-3;              ///< loop period [s] (1 kHz)
+  double settle_tol = 1e-3;      ///< |alpha| band for the settling time [rad]
+  PlantConfig plant{};
+  fw::wing::FlutterController<double>::Params ctl{};  ///< gains (cast to the run's scalar)
+};
+
+/// wing-u20 / wing-u15-lco with the project's chosen values.
+ScenarioConfig make_config(const std::string& name);
+
+struct Series {
+  std::vector<double> t, h, alpha, beta, u, v2, e1, e2, th_norm;
+};
+
+struct Metrics {
+  bool ok = false;
+  double settle_alpha = -1;   ///< first time after which |alpha| < tol for good [s] (-1: never)
+  double settle_h = -1;       ///< same for |h| < 1e-3 m
+  double max_abs_beta = 0;    ///< max |flap angle| while control on [rad]
+  double max_abs_u = 0;       ///< max |flap command| [rad]
+  double max_flap_rate = 0;
+  double final_alpha = 0, final_h = 0;  ///< max |.| over the last second
+  double lco_amp = 0;         ///< open-loop phase: (max - min)/2 of alpha over [5 s, t_on]
+  double lco_mean = 0;
+  double lco_freq = 0;        ///< [Hz] from upward mean crossings
+  double suppress_time = -1;  ///< settle_alpha - control_on_time
+  double v2_max_rise = 0;     ///< max over k of V2(k) - min_{j<=k} V2(j) while control on
+  double v2_rel_rise = 0;     ///< v2_max_rise / V2(t_on)
+  double v2_start = 0, v2_end = 0;
+  double theta_norm_max = 0;  ///< max of the normalised estimate norm
+  int safe_periods = 0;
+  bool finite = true;
+};
+
+struct RunOutput {
+  Metrics m;
+  Series s;
+};
+
+/// Run a scenario with scalar S ("double"|"float"); writes DIR/trace.csv and scenario.json
+/// when out_dir is non-empty.
+RunOutput run_scenario(const ScenarioConfig& c, const std::string& scalar, const std::string& out_dir);
+
+/// scenario.json text.
+std::string config_json(const ScenarioConfig& c, const std::string& scalar);
+
+}  // namespace sim::wing
