@@ -35,6 +35,30 @@ namespace fixed_detail {
 /// does not feed back into any computation).
 inline std::uint32_t g_saturations = 0;
 
+// Host-only profile of every arithmetic result (FW_FIXED_PROFILE, on by default off-target):
+// the largest magnitude produced (before saturation, in raw LSB) and the number of products
+// of non-zero operands that rounded to 0 (resolution loss). It reads what the Q-format
+// choice needs from a whole closed-loop run; it never changes a result. Off on the target.
+#ifndef FW_FIXED_PROFILE
+#if defined(__arm__)
+#define FW_FIXED_PROFILE 0
+#else
+#define FW_FIXED_PROFILE 1
+#endif
+#endif
+struct Profile {
+  std::int64_t peak_raw = 0;         ///< max |result| in LSB, before saturation
+  std::uint64_t mul_underflows = 0;  ///< a*b with a, b != 0 that rounded to 0
+  std::uint64_t results = 0;         ///< results seen
+};
+inline Profile g_profile{};
+inline void profile_result(std::int64_t r) {
+  const std::int64_t a = r < 0 ? -r : r;
+  if (a > g_profile.peak_raw) g_profile.peak_raw = a;
+  ++g_profile.results;
+}
+inline void profile_underflow() { ++g_profile.mul_underflows; }
+
 /// Not constexpr on purpose: a saturating constant expression (e.g. a constexpr S(1e9) that
 /// does not fit the format) is a compile-time error instead of a silent clamp.
 inline void note_saturation() { ++g_saturations; }
@@ -137,6 +161,9 @@ inline std::int64_t atan_unit_w(std::int64_t t) {
 /// Number of saturations / domain errors since the last reset (sticky).
 inline std::uint32_t fixed_saturation_count() { return fixed_detail::g_saturations; }
 inline void fixed_reset_saturation_count() { fixed_detail::g_saturations = 0; }
+/// Host profile (see FW_FIXED_PROFILE); zeros on the target.
+inline fixed_detail::Profile fixed_profile() { return fixed_detail::g_profile; }
+inline void fixed_reset_profile() { fixed_detail::g_profile = fixed_detail::Profile{}; }
 
 template <int F>
 class Fixed {
@@ -158,7 +185,12 @@ class Fixed {
   template <int G, std::enable_if_t<G != F, int> = 0>
   explicit constexpr Fixed(Fixed<G> o) : raw_(convert<G>(o.raw())) {}
 
-  static constexpr Fixed from_raw(std::int64_t r) { return Fixed(RawTag{}, fixed_detail::sat32(r)); }
+  static constexpr Fixed from_raw(std::int64_t r) {
+#if FW_FIXED_PROFILE
+    if (!__builtin_is_constant_evaluated()) fixed_detail::profile_result(r);
+#endif
+    return Fixed(RawTag{}, fixed_detail::sat32(r));
+  }
   constexpr Raw raw() const { return raw_; }
 
   constexpr double to_double() const { return static_cast<double>(raw_) * kLsb; }
@@ -190,6 +222,11 @@ class Fixed {
   }
   friend constexpr Fixed operator*(Fixed a, Fixed b) {
     const std::int64_t p = static_cast<std::int64_t>(a.raw_) * b.raw_;
+#if FW_FIXED_PROFILE
+    if (!__builtin_is_constant_evaluated() && p != 0 && fixed_detail::rshift_round(p, F) == 0) {
+      fixed_detail::profile_underflow();
+    }
+#endif
     return from_raw(fixed_detail::rshift_round(p, F));
   }
   friend constexpr Fixed operator/(Fixed a, Fixed b) { return from_raw(div_raw(a.raw_, b.raw_)); }

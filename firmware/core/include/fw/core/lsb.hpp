@@ -80,6 +80,29 @@ struct LsbConv<Fixed<F>> {
   }
 };
 
+/// A scale chosen at run time (e.g. the loop period), converted once: operator() has no
+/// double arithmetic for any S (the constructor has; call it outside the step).
+template <typename S>
+class LsbScale {
+ public:
+  explicit LsbScale(double unit_per_lsb = 1.0) : k_(S(unit_per_lsb)) {}
+  S operator()(std::int32_t n) const { return S(n) * k_; }
+
+ private:
+  S k_;
+};
+
+template <int F>
+class LsbScale<Fixed<F>> {
+ public:
+  explicit LsbScale(double unit_per_lsb = 1.0)
+      : ms_(lsb_detail::mant_shift(unit_per_lsb * static_cast<double>(std::int64_t{1} << F))) {}
+  Fixed<F> operator()(std::int32_t n) const { return Fixed<F>::from_raw(lsb_detail::scale(n, ms_)); }
+
+ private:
+  lsb_detail::MantShift ms_;
+};
+
 template <typename S>
 inline S from_lsb(std::int32_t n, double unit_per_lsb) {
   return LsbConv<S>::from(n, unit_per_lsb);
