@@ -12,6 +12,7 @@
 
 #include "fw/control/uuv/robust_tracking.hpp"
 #include "fw/control/uuv/trajectory.hpp"
+#include "fw/core/lsb.hpp"
 #include "hal/devices.hpp"
 #include "hal/status.hpp"
 #include "hal/units.hpp"
@@ -31,9 +32,13 @@ class UuvNode {
   };
   using Command = hal::ThrustCommand;
 
+  /// period_s: the period in seconds for the reference time t = k period_s; < 0 takes
+  /// static_cast<double>(dt) (exact for double/float; a fixed-point dt is quantised, e.g.
+  /// 0.001 s in Q19.12 is 2.3 % short, so the fixed-point build passes the period).
   UuvNode(hal::NavSensor& nav, hal::Thrusters& thrusters, const Params& params, S dt,
-          const fw::uuv::SoftStartSine<S>& traj = fw::uuv::SoftStartSine<S>{})
-      : nav_(nav), thr_(thrusters), ctl_(params), dt_(dt), traj_(traj) {}
+          const fw::uuv::SoftStartSine<S>& traj = fw::uuv::SoftStartSine<S>{}, double period_s = -1.0)
+      : nav_(nav), thr_(thrusters), ctl_(params), dt_(dt), traj_(traj),
+        time_of_period_(period_s > 0.0 ? period_s : static_cast<double>(dt)) {}
 
   hal::Status read(Measurement& m) {
     const hal::Sample<hal::NavState> s = nav_.read();
@@ -45,17 +50,20 @@ class UuvNode {
   bool step(const Measurement& m, Command& cmd) {
     typename Controller::Input in;
     for (int i = 0; i < 3; ++i) {
-      in.p(i) = S(m.nav.p[i]) * S(hal::units::kPositionPerLsb);
-      in.v(i) = S(m.nav.v[i]) * S(hal::units::kVelocityPerLsb);
-      in.w(i) = S(m.nav.w[i]) * S(hal::units::kAngularRatePerLsb);
+      // fw::from_lsb: S(n) * S(lsb) for float/double (unchanged); exact in fixed point.
+      in.p(i) = fw::from_lsb<S>(m.nav.p[i], hal::units::kPositionPerLsb);
+      in.v(i) = fw::from_lsb<S>(m.nav.v[i], hal::units::kVelocityPerLsb);
+      in.w(i) = fw::from_lsb<S>(m.nav.w[i], hal::units::kAngularRatePerLsb);
     }
-    in.q = Quat<S>::from(S(m.nav.q[0]) * S(hal::units::kQuatPerLsb), S(m.nav.q[1]) * S(hal::units::kQuatPerLsb),
-                         S(m.nav.q[2]) * S(hal::units::kQuatPerLsb), S(m.nav.q[3]) * S(hal::units::kQuatPerLsb));
-    in.ref = traj_.at(S(m.period) * dt_);
+    in.q = Quat<S>::from(fw::from_lsb<S>(m.nav.q[0], hal::units::kQuatPerLsb),
+                         fw::from_lsb<S>(m.nav.q[1], hal::units::kQuatPerLsb),
+                         fw::from_lsb<S>(m.nav.q[2], hal::units::kQuatPerLsb),
+                         fw::from_lsb<S>(m.nav.q[3], hal::units::kQuatPerLsb));
+    in.ref = traj_.at(time_of_period_(static_cast<std::int32_t>(m.period)));  // S(k) * dt for float/double
     out_ = ctl_.step(in, dt_);
     if (!out_.ok) return false;
-    cmd.thrust_dN = to_lsb(out_.u1, S(1.0 / hal::units::kThrustPerLsb));
-    for (int i = 0; i < 3; ++i) cmd.torque_cNm[i] = to_lsb(out_.u2(i), S(1.0 / hal::units::kBodyTorquePerLsb));
+    cmd.thrust_dN = fw::to_lsb<S>(out_.u1, hal::units::kThrustPerLsb);
+    for (int i = 0; i < 3; ++i) cmd.torque_cNm[i] = fw::to_lsb<S>(out_.u2(i), hal::units::kBodyTorquePerLsb);
     return true;
   }
 
@@ -68,21 +76,12 @@ class UuvNode {
   S dt() const { return dt_; }
 
  private:
-  /// x * lsb_per_unit rounded to the nearest integer; x is already within the actuator
-  /// limits, the clamp only guards the integer range.
-  static std::int32_t to_lsb(S x, S lsb_per_unit) {
-    S n = x * lsb_per_unit;
-    const S lim = S(2.0e9);
-    if (n > lim) n = lim;
-    if (n < -lim) n = -lim;
-    return static_cast<std::int32_t>(n >= S(0) ? n + S(0.5) : n - S(0.5));
-  }
-
   hal::NavSensor& nav_;
   hal::Thrusters& thr_;
   Controller ctl_;
   S dt_;
   fw::uuv::SoftStartSine<S> traj_;
+  fw::LsbScale<S> time_of_period_;  ///< k -> t = k period_s
   Output out_{};
   std::uint32_t period_ = 0;
 };
