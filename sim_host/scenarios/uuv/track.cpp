@@ -101,7 +101,7 @@ TrackSummary run_impl(const TrackConfig& c, const std::string& out_dir, std::vec
   Plant plant(c.plant, x0);
   InprocNav nav;
   InprocThrusters thr;
-  fw::app::UuvNode<S> node(nav, thr, controller_params<S>(c), S(dt));
+  fw::app::UuvNode<S> node(nav, thr, controller_params<S>(c), S(dt), fw::uuv::SoftStartSine<S>{}, dt);
   fw::timing::NullClock clock;
   fw::app::LoopConfig lc;
   lc.period_ns = static_cast<std::uint32_t>(std::lround(dt * 1e9));
@@ -234,6 +234,7 @@ double num(const std::string& key, const std::string& v) {
 TrackSummary run_track(const TrackConfig& cfg, const std::string& out_dir, std::vector<TrackRow>* rows) {
   if (cfg.scalar == "double") return run_impl<double>(cfg, out_dir, rows);
   if (cfg.scalar == "float") return run_impl<float>(cfg, out_dir, rows);
+  if (cfg.scalar == "fixed") return run_impl<fw::UuvFixed>(cfg, out_dir, rows);  // issue 8
   throw std::runtime_error("uuv: --scalar " + cfg.scalar + " not supported (double|float)");
 }
 
