@@ -96,3 +96,40 @@ TEST(TimingStats, TelemetryRoundTrip) {
   EXPECT_EQ(u.p99_us, t.p99_us);
   EXPECT_EQ(u.overruns, t.overruns);
 }
+
+TEST(TimingStats, BlockWelfordExactAcrossBlocksAndOutliers) {
+  // Values spanning block boundaries (64), outliers beyond 2^24 from the block reference, and
+  // a large common offset (variance small against mean^2): compare with a two-pass reference.
+  static std::uint32_t xs[1000];
+  std::uint32_t seed = 11U;
+  fw::timing::Stats s(1000000U);
+  for (int i = 0; i < 1000; ++i) {
+    std::uint32_t x = 3000000000U + lcg(seed) % 1000U;
+    if (i % 97 == 5) x = 20000U;          // outlier: > 2^24 away
+    xs[i] = x;
+    s.add(x);
+    if (i == 10 || i == 63 || i == 64 || i == 500) {
+      double sum = 0.0;
+      for (int j = 0; j <= i; ++j) sum += static_cast<double>(xs[j]);
+      const double mean = sum / static_cast<double>(i + 1);
+      double ss = 0.0;
+      for (int j = 0; j <= i; ++j) ss += (static_cast<double>(xs[j]) - mean) * (static_cast<double>(xs[j]) - mean);
+      EXPECT_NEAR(s.mean(), mean, 1e-6 * mean);
+      EXPECT_NEAR(s.variance(), ss / static_cast<double>(i), 1e-9 * ss / static_cast<double>(i) + 1e-6);
+    }
+  }
+  double sum = 0.0;
+  for (auto x : xs) sum += static_cast<double>(x);
+  const double mean = sum / 1000.0;
+  double ss = 0.0;
+  for (auto x : xs) ss += (static_cast<double>(x) - mean) * (static_cast<double>(x) - mean);
+  EXPECT_NEAR(s.mean(), mean, 1e-9 * mean);
+  EXPECT_NEAR(s.variance(), ss / 999.0, 1e-9 * ss / 999.0);
+}
+
+TEST(TimingStats, ConstantInputHasZeroVariance) {
+  fw::timing::Stats s(1000U);
+  for (int i = 0; i < 300; ++i) s.add(480U);
+  EXPECT_NEAR(s.mean(), 480.0, 0.0);
+  EXPECT_NEAR(s.variance(), 0.0, 0.0);
+}

@@ -64,6 +64,16 @@ std::int32_t g_out[RigT::kOut];
 std::int32_t g_maxdiff[RigT::kOut];
 std::uint32_t g_maxat[RigT::kOut];
 
+// One period, kept out of line: toolchain/timing/profile_replay.py counts the instructions
+// executed between entering this function and returning to main (the loop pass, nothing of
+// the harness's printing).
+__attribute__((noinline)) fw::app::LoopReport replay_period(std::uint32_t k) {
+  g_rig.set_input(&kReplayIn[k * static_cast<std::uint32_t>(RigT::kIn)]);
+  const auto rep = g_rig.run(k);
+  g_rig.output(g_out);
+  return rep;
+}
+
 }  // namespace
 
 int main() {
@@ -92,9 +102,7 @@ int main() {
 
   std::uint32_t mismatches = 0;
   for (std::uint32_t k = 0; k < kReplaySteps; ++k) {
-    g_rig.set_input(&kReplayIn[k * static_cast<std::uint32_t>(RigT::kIn)]);
-    const auto rep = g_rig.run(k);
-    g_rig.output(g_out);
+    const auto rep = replay_period(k);
     const auto& loop = g_rig.loop();
     put("S");
     put_int(k);

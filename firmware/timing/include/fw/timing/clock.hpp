@@ -14,9 +14,18 @@ class Clock {
   virtual std::uint32_t now() = 0;                      ///< free-running tick counter
   virtual std::uint32_t ticks_per_second() const = 0;
 
-  /// Tick difference to nanoseconds (64-bit intermediate, saturating at 2^32-1 ns).
+  /// Tick difference to nanoseconds (saturating at 2^32-1 ns). When the tick rate divides
+  /// 1 GHz (1 GHz host clock, 25 MHz SysTick: 40 ns/tick) this is one 32-bit divide and one
+  /// 32x32->64 multiply; otherwise a 64-bit division (__aeabi_uldivmod on Cortex-M, ~100+
+  /// instructions, measured in the target replay).
   std::uint32_t to_ns(std::uint32_t ticks) const {
-    const std::uint64_t ns = static_cast<std::uint64_t>(ticks) * 1000000000ULL / ticks_per_second();
+    const std::uint32_t tps = ticks_per_second();
+    std::uint64_t ns;
+    if (tps != 0U && 1000000000U % tps == 0U) {
+      ns = static_cast<std::uint64_t>(ticks) * (1000000000U / tps);
+    } else {
+      ns = static_cast<std::uint64_t>(ticks) * 1000000000ULL / (tps != 0U ? tps : 1U);
+    }
     return ns > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(ns);
   }
 
