@@ -60,7 +60,7 @@ hil::RunResult run_sweep_scenario(const hil::RunOptions& o) {
   r.ok = true;
   std::string head;
   std::FILE* f = std::fopen((o.out_dir + "/sweep.csv").c_str(), "w");
-  if (f != nullptr) std::fprintf(f, "mu,ss_max_ep_m,ss_rms_ep_m,predicted_ep_m,entry_s,max_u1_N,max_u2_Nm,ss_max_u1_N,ss_max_u2_Nm,sat_u2_s\n");
+  if (f != nullptr) std::fprintf(f, "mu,ss_max_ep_m,ss_rms_ep_m,predicted_ep_m,entry_s,max_u1_N,max_u2_Nm,ss_max_u1_N,ss_max_u2_Nm,ss_rms_u2_Nm,sat_u2_s\n");
   double prev = 1e9;
   for (double mu : mus) {
     TrackConfig c;
@@ -72,8 +72,9 @@ hil::RunResult run_sweep_scenario(const hil::RunOptions& o) {
     const TrackSummary s = run_track(c, "");
     add_metrics(r, s, "mu" + std::to_string(static_cast<int>(mu)) + ".");
     if (f != nullptr)
-      std::fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", mu, s.ss_max_ep, s.ss_rms_ep,
-                   s.predicted_ep, s.entry_s, s.max_u1, s.max_u2, s.ss_max_u1, s.ss_max_u2, s.sat_u2_s);
+      std::fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", mu, s.ss_max_ep,
+                   s.ss_rms_ep, s.predicted_ep, s.entry_s, s.max_u1, s.max_u2, s.ss_max_u1, s.ss_max_u2, s.ss_rms_u2,
+                   s.sat_u2_s);
     char buf[128];
     std::snprintf(buf, sizeof buf, "%smu=%.0f: %.1f mm", head.empty() ? "" : ", ", mu, s.ss_max_ep * 1e3);
     head += buf;

@@ -18,13 +18,14 @@ struct Case {
 };
 
 // |fd - ad| relative to the size of the derivative.
-double check_rate(const sim::uuv::TrackConfig& cfg, double t, const PlantState& x, bool true_model) {
+double check_rate(const sim::uuv::TrackConfig& cfg, double t, const PlantState& x, bool true_model,
+                  bool true_flow_only = false) {
   Ctl::Params P = uuvtest::params_of(cfg);
   const fw::Quat<double> q = x.q;
   const Ctl::Input in = uuvtest::input_of(x, t);
   // Derivative seeds: the model drift the controller uses, or the plant's true drift.
   fw::Vec3<double> drift = Ctl::v_dot_drift_model(P, x.v, x.w);
-  if (true_model) {
+  if (true_model && !true_flow_only) {
     const fw::Vec<double, 13> d0 = Plant::deriv(cfg.plant, x.pack(), 0.0, fw::Vec3<double>::Zero());
     drift = d0.segment<3>(3);
   }
@@ -34,7 +35,7 @@ double check_rate(const sim::uuv::TrackConfig& cfg, double t, const PlantState& 
   // Held inputs: u1 as above, u2 arbitrary (u_bar1 does not depend on w_dot).
   fw::Vec3<double> u2(30.0, -20.0, 10.0);
   sim::uuv::PlantParams pp = cfg.plant;
-  if (!true_model) {
+  if (!true_model && !true_flow_only) {
     for (int i = 0; i < 6; ++i) pp.h[i] = cfg.guess * cfg.plant.h[i];  // the flow of the controller's model
   }
   const double h = 1e-5;
@@ -62,6 +63,13 @@ TEST(UuvUbar1Rate, MatchesFiniteDifferenceAlongTrajectory) {
     for (const auto& row : rows) {
       EXPECT_LT(check_rate(cfg, row.t, row.x, false), 1e-5) << "model flow, guess " << g << " t " << row.t;
       EXPECT_LT(check_rate(cfg, row.t, row.x, true), 1e-5) << "true flow, guess " << g << " t " << row.t;
+    }
+    if (g == 0.5) {
+      // The test can fail: the model-seeded rate is NOT the derivative along the true plant
+      // when th1_hat != th1 (the mismatch d u_bar1/dv M^-1 Y1 th1_tilde of the header).
+      double worst = 0.0;
+      for (const auto& row : rows) worst = std::max(worst, check_rate(cfg, row.t, row.x, false, true));
+      EXPECT_GT(worst, 1e-3);
     }
   }
 }
