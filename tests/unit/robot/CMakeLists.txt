@@ -8,3 +8,8 @@ if(NOT FW_TARGET)
   fw_add_host_test(robot_controller_test SOURCES controller_test.cpp LIBS fw_control_robot)
   fw_add_host_test(robot_node_test SOURCES node_test.cpp LIBS fw_app_robot fw_timing)
 endif()
+
+if(NOT FW_TARGET)
+  fw_add_host_test(robot_target_reference_test SOURCES target_reference_test.cpp LIBS fw_control_robot)
+  target_include_directories(robot_target_reference_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/target/robot)
+endif()

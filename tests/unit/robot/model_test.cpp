@@ -104,7 +104,7 @@ TEST(RobotModel, Y2ThetaEqualsTaskSpaceModelAndSkew) {
     // Ṁx along the motion by central differences.
     const double h = 1e-6;
     auto mx_at = [&](const D2& qq) {
-      Mat2<double> ji;
+      Mat2<double> ji = Mat2<double>::Identity();
       fw::inverse2(fw::robot::jacobian(p.geometry, qq), ji, 0.0);
       return Mat2<double>(ji.transpose() * fw::robot::mass_matrix(th, qq) * ji);
     };
