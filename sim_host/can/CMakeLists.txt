@@ -30,3 +30,10 @@ set(SIM_CAN_HIL_EXE $<TARGET_FILE:can_hil> CACHE INTERNAL "")
 # The DBC generated from the protocol table.
 add_custom_target(can_dbc COMMAND can_hil dbc > ${CMAKE_CURRENT_BINARY_DIR}/lonkar.dbc
                   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/lonkar.dbc)
+
+# Bridge for the hil runner (sim_host/hil links it when present: `--bus vcan:IF|vm|auto`).
+add_library(sim_can_hil STATIC src/hil_bridge.cpp)
+target_include_directories(sim_can_hil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/sim_host/hil)
+target_link_libraries(sim_can_hil PUBLIC sim_can PRIVATE fw_warnings)
+target_compile_definitions(sim_can_hil PRIVATE SIM_CAN_HIL_EXE="$<TARGET_FILE:can_hil>"
+                           SIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SIM_PYTHON="${FW_PYTHON}")

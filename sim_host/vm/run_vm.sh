@@ -11,13 +11,17 @@ mkdir -p "$OUT"
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 "$HERE/mkinitramfs.sh" "$CACHE" "$WORK/initrd.cpio" "$SCRIPT" "$@"
-ACCEL="-accel tcg"
+# The guest CPU must offer the host's FMA/AVX2 or not, exactly: glibc's libm picks its
+# sin/cos/exp/... variant by CPU feature (IFUNC), and the FMA variants round differently in
+# the last bit, so the VM's plant would otherwise drift from the in-process trace.
+if grep -qw fma /proc/cpuinfo && grep -qw avx2 /proc/cpuinfo; then TCG_CPU=max; else TCG_CPU=qemu64; fi
+ACCEL="-accel tcg -cpu ${VM_CPU:-$TCG_CPU}"
 if [ -r /dev/kvm ] && [ -w /dev/kvm ]; then ACCEL="-accel kvm -cpu host"; fi
 echo "vm: booting $(cat "$CACHE/kernel.version") ($ACCEL)" >&2
 T0=$(date +%s.%N)
-timeout "${VM_TIMEOUT:-900}" qemu-system-x86_64 $ACCEL -m 512 -smp 2 -nographic -no-reboot \
+timeout "${VM_TIMEOUT:-900}" qemu-system-x86_64 $ACCEL -m 512 -smp "${VM_SMP:-1}" -nographic -no-reboot \
   -kernel "$CACHE/vmlinuz" -initrd "$WORK/initrd.cpio" \
-  -append "console=ttyS0 quiet loglevel=3 panic=-1 rdinit=/init" \
+  -append "console=ttyS0 quiet loglevel=3 panic=-1 rdinit=/init mitigations=off nopti ${VM_APPEND:-}" \
   -serial file:"$WORK/console.txt" -serial file:"$WORK/results.txt" -monitor none \
   -nic none >/dev/null 2>"$WORK/qemu.err" || echo "vm: qemu exited with $?" >&2
 T1=$(date +%s.%N)

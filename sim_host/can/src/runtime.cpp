@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -152,7 +153,8 @@ int col(const Table& t, const std::string& c) {
 }
 }  // namespace
 
-bool merge_trace(const std::string& dir, const std::vector<std::string>& order, std::string* err) {
+bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& args, std::string* err) {
+  const std::vector<std::string>& order = sc.trace_columns;
   Table p, n;
   if (!load_table(dir + "/plant.csv", p)) {
     if (err) *err = "no plant.csv";
@@ -164,30 +166,59 @@ bool merge_trace(const std::string& dir, const std::vector<std::string>& order, 
   if (nk >= 0) {
     for (std::size_t i = 0; i < n.rows.size(); ++i) node_row[n.rows[i][static_cast<std::size_t>(nk)]] = i;  // last wins
   }
-  std::vector<std::pair<int, int>> src;  // (0 plant / 1 node, column)
+  std::vector<std::pair<int, int>> src;  // (0 plant / 1 node / 2 derived, column)
   for (const auto& c : order) {
     const int a = col(p, c), b = col(n, c);
+    int d = -1;
+    for (std::size_t i = 0; i < sc.derived.size(); ++i)
+      if (sc.derived[i] == c) d = static_cast<int>(i);
     if (a >= 0) src.emplace_back(0, a);
     else if (b >= 0) src.emplace_back(1, b);
+    else if (d >= 0) src.emplace_back(2, d);
     else {
       if (err) *err = "trace column '" + c + "' in neither plant.csv nor node.csv";
       return false;
     }
   }
+  CanScenario::Deriver deriver;
+  if (!sc.derived.empty() && sc.make_deriver) deriver = sc.make_deriver(args);
   std::FILE* f = std::fopen((dir + "/trace.csv").c_str(), "w");
   if (f == nullptr) return false;
   for (std::size_t i = 0; i < order.size(); ++i) std::fprintf(f, "%s%s", i ? "," : "", order[i].c_str());
   std::fputc('\n', f);
+  const std::string nan = "nan";
   for (const auto& r : p.rows) {
     const std::vector<std::string>* nr = nullptr;
     if (pk >= 0) {
       auto it = node_row.find(r[static_cast<std::size_t>(pk)]);
       if (it != node_row.end()) nr = &n.rows[it->second];
     }
+    std::vector<double> dv;
+    if (deriver) {
+      const CanScenario::Getter g = [&](const std::string& name) {
+        const int a = col(p, name);
+        if (a >= 0) return std::strtod(r[static_cast<std::size_t>(a)].c_str(), nullptr);
+        const int b = col(n, name);
+        if (b >= 0 && nr != nullptr) return std::strtod((*nr)[static_cast<std::size_t>(b)].c_str(), nullptr);
+        return std::numeric_limits<double>::quiet_NaN();
+      };
+      dv = deriver(g);
+    }
     for (std::size_t i = 0; i < src.size(); ++i) {
       const auto [which, c] = src[i];
-      const std::string& v = which == 0 ? r[static_cast<std::size_t>(c)] : (nr ? (*nr)[static_cast<std::size_t>(c)] : std::string("nan"));
-      std::fprintf(f, "%s%s", i ? "," : "", v.c_str());
+      char buf[40];
+      const std::string* v = &nan;
+      std::string tmp;
+      if (which == 0) {
+        v = &r[static_cast<std::size_t>(c)];
+      } else if (which == 1) {
+        if (nr != nullptr) v = &(*nr)[static_cast<std::size_t>(c)];
+      } else if (static_cast<std::size_t>(c) < dv.size()) {
+        std::snprintf(buf, sizeof buf, "%.17g", dv[static_cast<std::size_t>(c)]);
+        tmp = buf;
+        v = &tmp;
+      }
+      std::fprintf(f, "%s%s", i ? "," : "", v->c_str());
     }
     std::fputc('\n', f);
   }
@@ -451,7 +482,7 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
   nk.load(a.out + "/node_result.txt");
   for (const auto& [k, v] : nk.values) kv.values[k] = v;
   std::string err;
-  const bool merged = merge_trace(a.out, sc->trace_columns, &err);
+  const bool merged = merge_trace(a.out, *sc, a, &err);
   const double sim_s = kv.values.count("sim_time_s") ? kv.values["sim_time_s"] : 0.0;
   kv.values["wall_s"] = wall;
   kv.values["x_realtime"] = wall > 0 ? sim_s / wall : 0.0;

@@ -67,7 +67,8 @@ class Csv {
 
 /// trace.csv = columns `order`, each taken from plant.csv or node.csv (joined on column "k";
 /// a period without a node row gets nan). Returns false on a missing column.
-bool merge_trace(const std::string& dir, const std::vector<std::string>& order, std::string* err);
+struct CanScenario;
+bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& a, std::string* err);
 
 // ---- plant process ---------------------------------------------------------------------
 class PlantSide {
@@ -150,6 +151,12 @@ struct CanScenario {
   std::function<int(const CanArgs&)> node;
   std::vector<std::string> trace_columns;  ///< the in-process trace.csv header
   std::function<int(const CanArgs&)> inproc;  ///< own in-process runner (fixture only), else empty
+  /// Trace columns that need both sides (e.g. a Lyapunov function of true state and
+  /// estimates), computed at the merge from the joined row.
+  using Getter = std::function<double(const std::string&)>;
+  using Deriver = std::function<std::vector<double>(const Getter&)>;
+  std::vector<std::string> derived;
+  std::function<Deriver(const CanArgs&)> make_deriver;
 };
 
 std::vector<CanScenario>& can_scenarios();
