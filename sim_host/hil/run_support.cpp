@@ -8,6 +8,9 @@
 #include <vector>
 
 #include "sim/json.hpp"
+#ifdef SIM_HAS_CAN
+#include "sim/can/hil_bridge.hpp"
+#endif
 
 #ifndef SIM_SOURCE_DIR
 #define SIM_SOURCE_DIR "."
@@ -18,10 +21,24 @@
 
 namespace sim::hil {
 
+namespace {
+// --bus inproc runs the scenario's own runner; every other bus goes through sim_host/can.
+RunResult run_scenario(const Scenario& s, const RunOptions& opts) {
+  if (opts.bus == "inproc") return s.run(opts);
+#ifdef SIM_HAS_CAN
+  return sim::can::run_hil(s, opts);
+#else
+  RunResult r;
+  r.headline = "--bus " + opts.bus + ": this build has no CAN support (sim_host/can)";
+  return r;
+#endif
+}
+}  // namespace
+
 RunResult run_one(const Scenario& s, const RunOptions& opts) {
   std::filesystem::create_directories(opts.out_dir);
   const auto t0 = std::chrono::steady_clock::now();
-  RunResult r = s.run(opts);
+  RunResult r = run_scenario(s, opts);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   Json j;
   j.begin_object();
@@ -50,10 +67,28 @@ int run_demo(const Registry& reg, const RunOptions& opts) {
     o.out_dir = opts.out_dir + "/" + s.name;
     rows.push_back({s.name, run_one(s, o)});
   }
-  std::printf("\n%-16s %-6s %s\n", "scenario", "result", "headline");
+  // CAN figures (sim_host/can, issue 6): frames on the bus, worst-case bus load, loop time
+  // max (wall time of the node's read-step-write), and where it ran. "-" for inproc runs.
+  auto metric = [](const RunResult& r, const char* k, const char* fmt) {
+    auto it = r.metrics.find(k);
+    if (it == r.metrics.end()) return std::string("-");
+    char b[32];
+    std::snprintf(b, sizeof b, fmt, it->second);
+    return std::string(b);
+  };
+  auto bus_of = [](const RunResult& r, const std::string& asked) {
+    if (r.metrics.count("bus_vm")) return std::string("vm");
+    if (r.metrics.count("bus_vcan")) return std::string("vcan");
+    return asked;
+  };
+  std::printf("\n%-16s %-6s %-6s %9s %8s %11s  %s\n", "scenario", "result", "bus", "frames", "load %", "loop max us",
+              "headline");
   int failures = 0;
   for (const auto& row : rows) {
-    std::printf("%-16s %-6s %s\n", row.name.c_str(), row.r.ok ? "PASS" : "FAIL", row.r.headline.c_str());
+    std::printf("%-16s %-6s %-6s %9s %8s %11s  %s\n", row.name.c_str(), row.r.ok ? "PASS" : "FAIL",
+                bus_of(row.r, opts.bus).c_str(), metric(row.r, "can_frames", "%.0f").c_str(),
+                metric(row.r, "bus_load_pct", "%.1f").c_str(), metric(row.r, "loop_wall_max_us", "%.1f").c_str(),
+                row.r.headline.c_str());
     if (!row.r.ok) ++failures;
   }
   std::printf("outputs: %s/<scenario>/{trace.csv,scenario.json,summary.json,*.png}\n", opts.out_dir.c_str());
