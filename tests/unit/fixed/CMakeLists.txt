@@ -1,3 +1,30 @@
 # Fixed-point scalar (issue 8): dual tests, GoogleTest on host and the same source under QEMU
 # on the target board (mps2-an385 = Cortex-M3 without FPU is the one that matters).
-fw_add_dual_test(fixed_test SOURCES fixed_test.cpp LIBS fw_core)
+fw_add_dual_test(fixed_test SOURCES fixed_test.cpp LIBS fw_core fw_timing)
+
+# Host closed loops, fixed-point controller vs double plant, per landed system.
+if(NOT FW_TARGET)
+  set(_cl_defs "")
+  set(_cl_libs fw_core)
+  foreach(sys robot wing uuv)
+    if(TARGET sim_scen_${sys})
+      string(TOUPPER ${sys} _SYS)
+      list(APPEND _cl_defs FIXED_CL_${_SYS})
+      list(APPEND _cl_libs sim_scen_${sys})
+    endif()
+  endforeach()
+  if(_cl_defs)
+    fw_add_host_test(fixed_closed_loop_test SOURCES closed_loop_fixed_test.cpp LIBS ${_cl_libs} LABELS closed_loop)
+    target_compile_definitions(fixed_closed_loop_test PRIVATE ${_cl_defs})
+  endif()
+endif()
+
+# Robot node replay bench (host: fixed and float vs double; target: BENCH_SCALAR + SysTick
+# instruction counts). Fixed point on the Cortex-M3, float on the Cortex-M4F.
+if(TARGET fw_app_robot)
+  fw_add_dual_test(fixed_bench_robot_test SOURCES bench_robot_test.cpp LIBS fw_app_robot)
+  target_include_directories(fixed_bench_robot_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(FW_TARGET AND FW_BOARD STREQUAL "mps2-an386")
+    target_compile_definitions(fixed_bench_robot_test PRIVATE BENCH_SCALAR=float)
+  endif()
+endif()

@@ -394,3 +394,50 @@ TEST(FixedLsb, FromAndToProtocolUnits) {
   EXPECT_EQ(static_cast<std::int32_t>(Q16(-2.75)), -2);
   EXPECT_EQ(static_cast<std::int32_t>(Q16(2.75)), 2);
 }
+
+#ifdef FWTEST_TARGET
+#include "board/clocks.hpp"
+// Instructions per call on the target (SysTick under QEMU -icount, 40 instructions per tick;
+// the mean over 64 calls with varying arguments, loop and clock overhead subtracted).
+namespace {
+volatile std::int32_t g_sink = 0;
+template <typename Fn>
+std::uint32_t cost(Fn fn) {
+  board::systick_start();
+  const std::uint32_t a0 = board::systick_raw();
+  for (int i = 0; i < 64; ++i) g_sink = g_sink + i;
+  const std::uint32_t a1 = board::systick_raw();
+  for (int i = 0; i < 64; ++i) g_sink = g_sink + fn(i).raw();
+  const std::uint32_t a2 = board::systick_raw();
+  const std::uint32_t base = board::systick_elapsed(a0, a1), t = board::systick_elapsed(a1, a2);
+  return (t > base ? t - base : 0U) * board::kInsnPerSysTick / 64U;
+}
+}  // namespace
+
+TEST(FixedCost, InstructionsPerCallOnTarget) {
+  const Q16 a(1.2345), b(0.3);
+  struct Row {
+    const char* name;
+    std::uint32_t n;
+  };
+  const Row rows[] = {
+      {"mul", cost([&](int i) { return a * Q16::from_raw(b.raw() + i); })},
+      {"div", cost([&](int i) { return a / Q16::from_raw(b.raw() + i); })},
+      {"div_big", cost([&](int i) { return Q16(3000.0) / Q16::from_raw(b.raw() + i); })},
+      {"sqrt", cost([&](int i) { return fw::sqrt(Q16::from_raw(a.raw() + 977 * i)); })},
+      {"sin", cost([&](int i) { return fw::sin(Q16::from_raw(a.raw() + 977 * i)); })},
+      {"exp", cost([&](int i) { return fw::exp(Q16::from_raw(-a.raw() + 977 * i)); })},
+      {"log", cost([&](int i) { return fw::log(Q16::from_raw(a.raw() + 977 * i)); })},
+      {"atan2", cost([&](int i) { return fw::atan2(Q16::from_raw(a.raw() - 977 * i), b); })},
+      {"tanh", cost([&](int i) { return fw::tanh(Q16::from_raw(a.raw() - 977 * i)); })},
+  };
+  for (const Row& r : rows) {
+    fwtest::write("[fixed-cost] Q15.16 ");
+    fwtest::write(r.name);
+    fwtest::write(" ");
+    fwtest::write_int(r.n);
+    fwtest::write(" instructions/call\n");
+    EXPECT_LT(r.n, 2000U);
+  }
+}
+#endif

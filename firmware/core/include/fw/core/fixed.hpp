@@ -23,6 +23,7 @@
 //  - No exceptions, no heap, no floating point except in the explicit conversions.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
@@ -109,37 +110,56 @@ constexpr std::int64_t kSqrtHalfW = q30(0.70710678118654752440);
 /// 2^32 / (2 pi): radians (Q0 scale) -> turns in Q32.
 constexpr std::int64_t kInv2PiQ32 = 683565276;  // round(2^32 / (2 pi)) = 683565275.58
 
-/// 2^f for f in [0, 1) given in Q30; result in Q30, in [2^30, 2^31).
-/// Taylor series of exp(f ln2) to degree 10, Horner in Q30 (truncation < 4e-10).
-inline std::int64_t exp2_frac_w(std::int64_t f) {
-  const std::int64_t z = mulw(f, kLn2W);  // [0, ln2)
-  std::int64_t p = kOneW;
-  for (int k = 10; k >= 1; --k) p = kOneW + mulw(z, p) / k;
+// Polynomial kernels: Horner in Q30 on int64 with constant coefficient tables (no division
+// in the loops: on the M3 a 64-bit division is a library call of ~100+ instructions).
+constexpr double kFact[] = {1.0, 1.0, 2.0, 6.0, 24.0, 120.0, 720.0, 5040.0, 40320.0, 362880.0, 3628800.0,
+                            39916800.0, 479001600.0, 6227020800.0, 87178291200.0};
+/// exp(z) = sum z^k / k!, k = 0..10.
+constexpr std::int64_t kExpC[11] = {q30(1.0 / kFact[0]), q30(1.0 / kFact[1]), q30(1.0 / kFact[2]),
+                                    q30(1.0 / kFact[3]), q30(1.0 / kFact[4]), q30(1.0 / kFact[5]),
+                                    q30(1.0 / kFact[6]), q30(1.0 / kFact[7]), q30(1.0 / kFact[8]),
+                                    q30(1.0 / kFact[9]), q30(1.0 / kFact[10])};
+/// sin t = t sum (-1)^n z^n / (2n+1)!, z = t^2, n = 0..6; cos t = sum (-1)^n z^n / (2n)!, n = 0..7.
+constexpr std::int64_t kSinC[7] = {q30(1.0 / kFact[1]),  q30(-1.0 / kFact[3]), q30(1.0 / kFact[5]),
+                                   q30(-1.0 / kFact[7]), q30(1.0 / kFact[9]),  q30(-1.0 / kFact[11]),
+                                   q30(1.0 / kFact[13])};
+constexpr std::int64_t kCosC[8] = {q30(1.0 / kFact[0]),  q30(-1.0 / kFact[2]),  q30(1.0 / kFact[4]),
+                                   q30(-1.0 / kFact[6]), q30(1.0 / kFact[8]),   q30(-1.0 / kFact[10]),
+                                   q30(1.0 / kFact[12]), q30(-1.0 / kFact[14])};
+/// 2 atanh(s) = 2 sum s^(2n+1) / (2n+1), n = 0..5; atan t = sum (-1)^n t^(2n+1) / (2n+1), n = 0..6.
+constexpr std::int64_t kAtanhC[6] = {q30(1.0), q30(1.0 / 3), q30(1.0 / 5), q30(1.0 / 7), q30(1.0 / 9), q30(1.0 / 11)};
+constexpr std::int64_t kAtanC[7] = {q30(1.0),      q30(-1.0 / 3), q30(1.0 / 5),  q30(-1.0 / 7),
+                                    q30(1.0 / 9),  q30(-1.0 / 11), q30(1.0 / 13)};
+
+template <std::size_t N>
+inline std::int64_t horner_w(const std::int64_t (&c)[N], std::int64_t z) {
+  std::int64_t p = c[N - 1];
+  for (std::size_t k = N - 1; k-- > 0;) p = c[k] + mulw(z, p);
   return p;
 }
+
+/// 2^f for f in [0, 1) given in Q30; result in Q30, in [2^30, 2^31).
+/// Taylor series of exp(f ln2) to degree 10 (truncation < 4e-10).
+inline std::int64_t exp2_frac_w(std::int64_t f) { return horner_w(kExpC, mulw(f, kLn2W)); }
 
 /// log(m) for m in [sqrt(1/2), sqrt(2)] given in Q30; result in Q30.
 /// 2 atanh(s), s = (m-1)/(m+1) in [-0.172, 0.172], odd series to s^11 (truncation < 2e-10).
 inline std::int64_t log_mant_w(std::int64_t m) {
   const std::int64_t s = ((m - kOneW) * kOneW) / (m + kOneW);
-  const std::int64_t s2 = mulw(s, s);
-  std::int64_t p = kOneW / 11;
-  for (int k = 9; k >= 1; k -= 2) p = kOneW / k + mulw(s2, p);
-  return 2 * mulw(s, p);
+  return 2 * mulw(s, horner_w(kAtanhC, mulw(s, s)));
 }
 
-/// sin and cos of theta in [0, pi/2] (Q30); Taylor to degree 13 / 14 (truncation < 7e-10).
+/// sin and cos of theta in [0, pi/2] (Q30): the Taylor series run on [0, pi/4] only (the
+/// other octant through sin t = cos(pi/2 - t)), where degree 13 / 14 truncates below 1e-12
+/// and the tiny top coefficients' rounding does not matter (z = t^2 <= 0.62).
+inline std::int64_t sin_oct_w(std::int64_t t) { return mulw(t, horner_w(kSinC, mulw(t, t))); }
+inline std::int64_t cos_oct_w(std::int64_t t) { return horner_w(kCosC, mulw(t, t)); }
+constexpr std::int64_t kQuarterPiW = q30(0.78539816339744830962);
 inline std::int64_t sin_quarter_w(std::int64_t t) {
-  const std::int64_t z = mulw(t, t);
-  std::int64_t p = kOneW;
-  for (int k = 13; k >= 3; k -= 2) p = kOneW - mulw(z, p) / (k * (k - 1));
-  return mulw(t, p);
+  return t <= kQuarterPiW ? sin_oct_w(t) : cos_oct_w(kHalfPiW - t);
 }
 inline std::int64_t cos_quarter_w(std::int64_t t) {
-  const std::int64_t z = mulw(t, t);
-  std::int64_t p = kOneW;
-  for (int k = 14; k >= 2; k -= 2) p = kOneW - mulw(z, p) / (k * (k - 1));
-  return p;
+  return t <= kQuarterPiW ? cos_oct_w(t) : sin_oct_w(kHalfPiW - t);
 }
 
 /// atan(t) for t in [0, 1] (Q30). One argument reduction by pi/6 above tan(pi/12), then the
@@ -150,10 +170,7 @@ inline std::int64_t atan_unit_w(std::int64_t t) {
     t = ((mulw(kSqrt3W, t) - kOneW) * kOneW) / (kSqrt3W + t);
     base = kSixthPiW;
   }
-  const std::int64_t z = mulw(t, t);
-  std::int64_t p = kOneW / 13;
-  for (int k = 11; k >= 1; k -= 2) p = kOneW / k - mulw(z, p);
-  return base + mulw(t, p);
+  return base + mulw(t, horner_w(kAtanC, mulw(t, t)));
 }
 
 }  // namespace fixed_detail
