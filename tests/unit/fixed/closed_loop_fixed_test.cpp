@@ -75,10 +75,12 @@ void print_profile(const char* scen, double lsb) {
 
 #ifdef FIXED_CL_ROBOT
 namespace {
-void robot_case(const sim::robot::ScenarioConfig& cfg, const char* metric, double metric_tol, double tau_tol) {
+void robot_case(const sim::robot::ScenarioConfig& cfg, const char* metric, double metric_tol) {
   const std::string dd = std::string("cl_") + cfg.name + "_double";
+  const std::string dl = std::string("cl_") + cfg.name + "_float";
   const std::string df = std::string("cl_") + cfg.name + "_fixed";
   const auto md = sim::robot::run_scenario<double>(cfg, dd);
+  const auto ml = sim::robot::run_scenario<float>(cfg, dl);
   fw::fixed_reset_saturation_count();
   fw::fixed_reset_profile();
   const auto mf = sim::robot::run_scenario<fw::RobotFixed>(cfg, df);
@@ -86,20 +88,24 @@ void robot_case(const sim::robot::ScenarioConfig& cfg, const char* metric, doubl
   EXPECT_EQ(fw::fixed_saturation_count(), 0U);
   EXPECT_TRUE(mf.ok) << mf.headline;
   ASSERT_TRUE(md.values.count(metric) == 1 && mf.values.count(metric) == 1) << metric;
-  std::printf("[fixed-cl] %s %s double %.6g fixed %.6g\n", cfg.name.c_str(), metric, md.values.at(metric),
-              mf.values.at(metric));
+  std::printf("[fixed-cl] %s %s double %.6g float %.6g fixed %.6g\n", cfg.name.c_str(), metric, md.values.at(metric),
+              ml.values.at(metric), mf.values.at(metric));
   EXPECT_NEAR(mf.values.at(metric), md.values.at(metric), metric_tol);
-  const Csv a = read_csv(dd + "/trace.csv"), b = read_csv(df + "/trace.csv");
-  for (const char* c : {"tau1", "tau2"}) {
-    const double d = max_dev(a, b, c);
-    std::printf("[fixed-cl] %s max |%s fixed - double| = %.6g N m over %zu periods\n", cfg.name.c_str(), c, d,
-                a.rows.size());
+  // Closed-loop command deviation: the runs diverge at the encoder-count level (one count is
+  // 1.5 mrad, 1.5 rad/s through the velocity filter), so float shows the same kind of
+  // deviation; the bound is relative to float's. The arithmetic alone is measured open loop
+  // (same inputs) by fixed_bench_robot_test.
+  const Csv a = read_csv(dd + "/trace.csv"), b = read_csv(df + "/trace.csv"), c = read_csv(dl + "/trace.csv");
+  for (const char* col : {"tau1", "tau2"}) {
+    const double d = max_dev(a, b, col), dfl = max_dev(a, c, col);
+    std::printf("[fixed-cl] %s max |%s - double| over %zu periods: fixed %.4g N m, float %.4g N m\n", cfg.name.c_str(),
+                col, a.rows.size(), d, dfl);
     EXPECT_GE(d, 0.0);
-    EXPECT_LE(d, tau_tol);
+    EXPECT_LE(d, std::fmax(3.0 * dfl, 1.0));
   }
 }
 }  // namespace
 
-TEST(FixedClosedLoop, RobotVfc) { robot_case(sim::robot::vfc_config(), "contour_err_max_last_window_m", 0.3e-3, 1.0); }
-TEST(FixedClosedLoop, RobotNf) { robot_case(sim::robot::nf_config(), "final_error_m", 0.3e-3, 5.0); }
+TEST(FixedClosedLoop, RobotVfc) { robot_case(sim::robot::vfc_config(), "contour_err_max_last_window_m", 0.3e-3); }
+TEST(FixedClosedLoop, RobotNf) { robot_case(sim::robot::nf_config(), "final_error_m", 0.3e-3); }
 #endif
