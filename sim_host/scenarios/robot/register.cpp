@@ -17,6 +17,21 @@ hil::RunResult run(ScenarioConfig cfg, const hil::RunOptions& opts) {
     return r;
   }
   if (opts.duration_s > 0.0) cfg.duration_s = opts.duration_s;
+  // Scenario-specific options: --velocity_hz=F (velocity filter corner), --goal=X,Y (NF goal).
+  for (const std::string& e : opts.extra) {
+    const auto eq = e.find('=');
+    const std::string k = e.substr(0, eq), v = e.substr(eq + 1);
+    if (k == "velocity_hz") {
+      cfg.node.velocity_wn_rad_s = 2.0 * 3.14159265358979323846 * std::stod(v);
+    } else if (k == "goal") {
+      const auto c = v.find(',');
+      cfg.node.nf.world.goal1 = std::stod(v.substr(0, c));
+      cfg.node.nf.world.goal2 = std::stod(v.substr(c + 1));
+    } else {
+      r.headline = "unknown robot option --" + e + " (velocity_hz=F, goal=X,Y)";
+      return r;
+    }
+  }
   if (cfg.metrics_window_s > cfg.duration_s) cfg.metrics_window_s = cfg.duration_s;
   Metrics m;
   if (opts.scalar == "double") {
