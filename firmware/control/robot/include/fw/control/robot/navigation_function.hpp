@@ -75,6 +75,34 @@ S softplus(S l) {
 }
 }  // namespace detail
 
+/// The scalars of the stable form as functions of γd and ln β only (φ = γd D). Exposed so a
+/// test can take the limit ln β → −∞ (the boundary) that no representable x reaches.
+template <typename S>
+struct NavScalars {
+  S w = S(0);            ///< γd^κ / T
+  S one_minus_w = S(1);  ///< β / T
+  S omega = S(0);        ///< w / γd
+  S d = S(0);            ///< T^(−1/κ)
+  S phi = S(0);          ///< γd D
+};
+
+template <typename S>
+NavScalars<S> nav_scalars(S gd, S ln_beta, S kappa) {
+  NavScalars<S> r;
+  S ln_t = ln_beta;  // ln T
+  if (gd > S(0)) {
+    const S ln_gd = fw::log(gd);
+    const S l = kappa * ln_gd - ln_beta;
+    r.w = detail::logistic(l);
+    r.one_minus_w = detail::logistic(-l);
+    ln_t = ln_beta + detail::softplus(l);
+    r.omega = fw::exp((kappa - S(1)) * ln_gd - ln_t);
+  }
+  r.d = fw::exp(-ln_t / kappa);
+  r.phi = gd * r.d;
+  return r;
+}
+
 /// φ, ∇φ, ∇²φ at task-space point x (stable form above).
 template <typename S>
 Status navigation_function(const SphereWorld<S>& w, const Vec2<S>& x, NavValue<S>& out) {
@@ -132,25 +160,17 @@ Status navigation_function(const SphereWorld<S>& w, const Vec2<S>& x, NavValue<S
   const Vec2<S> dgd = ed * S(2);
   const S kappa = w.kappa;
 
-  S wgt = S(0);      // w = γd^κ / T
-  S one_m_w = S(1);  // 1 − w = β / T
-  S omega = S(0);    // w / γd
-  S ln_t = ln_beta;  // ln T
-  if (gd > S(0)) {
-    const S ln_gd = fw::log(gd);
-    const S l = kappa * ln_gd - ln_beta;
-    wgt = detail::logistic(l);
-    one_m_w = detail::logistic(-l);
-    ln_t = ln_beta + detail::softplus(l);
-    omega = fw::exp((kappa - S(1)) * ln_gd - ln_t);
-  }
-  const S d = fw::exp(-ln_t / kappa);
+  const NavScalars<S> sc = nav_scalars(gd, ln_beta, kappa);
+  const S wgt = sc.w;
+  const S one_m_w = sc.one_minus_w;
+  const S omega = sc.omega;
+  const S d = sc.d;
   const S a = d * one_m_w;
   const Vec2<S> u = dgd - g * (gd / kappa);
   const Vec2<S> da_over_a = dgd * (-(kappa + S(1)) * omega) + g * (wgt - one_m_w / kappa);
   const Mat2<S> du = Mat2<S>::Identity() * S(2) - (g * dgd.transpose() + dg * gd) / kappa;
 
-  out.phi = gd * d;
+  out.phi = sc.phi;
   out.grad = u * a;
   out.hess = (u * da_over_a.transpose() + du) * a;
   // Symmetrise (exact in exact arithmetic; removes rounding asymmetry).

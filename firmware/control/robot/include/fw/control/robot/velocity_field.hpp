@@ -28,7 +28,7 @@ template <typename S>
 struct ContourFieldParams {
   S xc1 = S(0.54155);   ///< circle centre [m] (2.49); the sign of xc2 is as printed (+)
   S xc2 = S(0.044075);
-  S r0 = S(0.2);        ///< contour radius [m] (the thesis says "diameter"; 0.2 m is the radius of its figure 2.2)
+  S r0 = S(0.2);        ///< contour radius [m] (the text calls r0 the "diameter", but f = ‖e‖² − r0² makes it the radius)
   S eps = S(0.005);     ///< ε [m³]
   S mu = S(20.0);       ///< μ [1/m]
   S k0 = S(0.25);       ///< normal convergence speed [m/s]
