@@ -1,0 +1,4 @@
+# UUV closed-loop tests: the thesis scenario through plant, HAL backends, node and loop.
+fw_add_host_test(uuv_closed_loop_test SOURCES closed_loop_test.cpp
+  LIBS fw_control_uuv fw_app_uuv sim_plant_uuv sim_scen_uuv LABELS closed_loop TIMEOUT 900)
+target_include_directories(uuv_closed_loop_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/uuv)
