@@ -2,7 +2,7 @@
 # the target presets as an ExternalProject (tests/target/common/CMakeLists.txt) so that the
 # Cortex-M build can generate its replay recordings at build time.
 set(_rec_sources record_main.cpp fixture_record.cpp)
-set(_rec_libs sim_common fw_app fw_timing fw_core hal_if)
+set(_rec_libs sim_common fw_app fw_timing fw_core hal_if hal_can)
 foreach(sys IN LISTS FW_ALL_SYSTEMS)
   if(TARGET sim_scen_${sys} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sys}_record.cpp)
     list(APPEND _rec_sources ${sys}_record.cpp)

@@ -10,15 +10,24 @@
 #include <string>
 #include <vector>
 
-#include "../../tests/target/common/replay/fixture_rig.hpp"
 #include "record_registry.hpp"
 
 namespace {
 std::vector<sim::timing::Recorder> recorders() {
   using namespace sim::timing;
   std::vector<Recorder> r;
-  r.push_back({"fixture", record_fixture, host_replay<replay::FixtureRig>});
-#include "record_systems.inc"
+  r.push_back({"fixture", record_fixture, replay_fixture});
+#ifdef SIM_TIMING_HAS_ROBOT
+  r.push_back({"robot-vfc", record_robot_vfc, replay_robot_vfc});
+  r.push_back({"robot-nf", record_robot_nf, replay_robot_nf});
+#endif
+#ifdef SIM_TIMING_HAS_WING
+  r.push_back({"wing-u20", record_wing_u20, replay_wing});
+  r.push_back({"wing-u15-lco", record_wing_u15_lco, replay_wing});
+#endif
+#ifdef SIM_TIMING_HAS_UUV
+  r.push_back({"uuv-track", record_uuv_track, replay_uuv});
+#endif
   return r;
 }
 }  // namespace

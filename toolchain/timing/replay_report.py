@@ -16,6 +16,7 @@ import subprocess
 import sys
 
 PHASES = ("read", "step", "write", "total")
+CODEC = ("codec_rx", "codec_tx")
 
 
 def run_once(runner, board, elf, extra=()):
@@ -35,7 +36,7 @@ def parse(text):
         elif f[0] == "O":
             out["overhead"] = (int(f[1]), int(f[2]))
         elif f[0] == "S":
-            out["steps"].append(tuple(int(x) for x in f[1:7]))
+            out["steps"].append(tuple(int(x) for x in f[1:9]))
         elif f[0] == "D":
             out["diff"].append({"channel": int(f[1]), "max_abs_diff_lsb": int(f[2]), "at_period": int(f[3]),
                                 "tolerance_lsb": int(f[4])})
@@ -101,6 +102,9 @@ def main():
         print(f"{a.runs} replays: identical instruction counts in every period")
 
     cols = {p: [s[i + 1] for s in r["steps"]] for i, p in enumerate(PHASES)}
+    cols["codec_rx"] = [s[6] for s in r["steps"]]
+    cols["codec_tx"] = [s[7] for s in r["steps"]]
+    cols["period"] = [s[4] + s[6] + s[7] for s in r["steps"]]
     safe = sum(s[5] for s in r["steps"])
     cost = {
         "scenario": a.scenario,
@@ -111,14 +115,16 @@ def main():
         "resolution_instructions": r["header"]["insn_per_tick"],
         "clock_read_overhead_instructions": {"min": r["overhead"][0], "max": r["overhead"][1]},
         "note": "QEMU models no cycles: counts are instructions. 'step' is the controller step "
-                "(node.step incl. saturation); 'read'/'write' the HAL (+codec) phases; 'total' read..write.",
+                "(node.step incl. saturation); 'read'/'write' the HAL (+codec) phases; 'total' read..write; "
+                "'codec_rx'/'codec_tx' the CAN codec's decode of the sensor frames / encode of the command frames; "
+                "'period' = codec_rx + total + codec_tx (each with one clock-read overhead).",
         "identical_runs": identical,
         "runs": a.runs,
         "safe_periods": safe,
         "outputs_vs_host": r["diff"],
         "outputs_within_tolerance": r["end"][0] == "ok",
     }
-    for p in PHASES:
+    for p in PHASES + CODEC + ("period",):
         cost[p] = phase_stats(cols[p])
     # Headline fields (issue 7): the controller step.
     cost["max_instructions"] = cost["step"]["max"]

@@ -8,10 +8,15 @@
 //     static constexpr const char* kName;            // scenario name in step_cost.json
 //     static constexpr int kIn, kOut;                 // int32 words per period (sensor/actuator)
 //     static constexpr std::int32_t kTol[kOut];       // float-vs-double tolerance, output LSB
-//     template <typename S> class Rig {               // node + in-memory HAL + ControlLoop
-//       void set_input(const std::int32_t* w);       // sensor words of period k
+//     struct Config;                                  // scenario parameters of the node
+//     static Config target_config();                 // on the target (may call the generated
+//                                                     //   replay_config(Config&) of the recording)
+//     template <typename S> class Rig {               // node + HAL backends + ControlLoop
+//       Rig(fw::timing::Clock&, const Config&);
+//       void receive(const std::int32_t* w);         // period k's sensor words (codec rx)
 //       fw::app::LoopReport run(std::uint32_t k);    // loop.run_once(k)
-//       void output(std::int32_t* w) const;          // actuator words written in period k
+//       void transmit(std::uint32_t k);              // command frames (codec tx)
+//       void output(std::int32_t* w) const;          // actuator values of period k
 //       const fw::app::ControlLoop<Node>& loop() const;
 //     };
 //   };
@@ -134,16 +139,20 @@ struct FixtureRig {
   static constexpr int kOut = 2;
   static constexpr std::int32_t kTol[kOut] = {4, 4};  ///< mN·m (float time base drifts vs double)
 
+  struct Config {};
+  static Config target_config() { return Config{}; }
+
   template <typename S>
   class Rig {
    public:
     using Node = FixtureNode<S>;
-    explicit Rig(fw::timing::Clock& clock) : node_(e_[0], e_[1], m_[0], m_[1]), loop_(node_, clock) {}
-    void set_input(const std::int32_t* w) {
+    Rig(fw::timing::Clock& clock, const Config&) : node_(e_[0], e_[1], m_[0], m_[1]), loop_(node_, clock) {}
+    void receive(const std::int32_t* w) {
       e_[0].value = w[0];
       e_[1].value = w[1];
     }
     fw::app::LoopReport run(std::uint32_t k) { return loop_.run_once(k); }
+    void transmit(std::uint32_t) {}
     void output(std::int32_t* w) const {
       w[0] = m_[0].value;
       w[1] = m_[1].value;

@@ -12,7 +12,10 @@
 // Output (semihosting, parsed by toolchain/timing/replay_report.py):
 //   R <name> <steps> <kIn> <kOut> <insn_per_tick>
 //   O <clock-read overhead, min> <max>     (instructions of one back-to-back now() pair)
-//   S <k> <read> <step> <write> <total> <safe>
+//   S <k> <read> <step> <write> <total> <safe> <rx> <tx>
+//     read/step/write/total: the loop's phases (fw::app::ControlLoop stats, ns = instructions);
+//     rx/tx: the codec's receive (decode + checks of the period's sensor frames) and transmit
+//     (encode of the command frames) paths, timed by SysTick around them.
 //   D <channel> <max |target - host|> <period of max> <tolerance>
 //   E <ok|fail> <mismatching periods>
 // exit status 0 only if every output is within tolerance.
@@ -59,7 +62,9 @@ void flush() {
 }
 
 board::SysTickClock g_clock;
-typename RigT::template Rig<Scalar> g_rig(g_clock);
+const typename RigT::Config g_config = RigT::target_config();
+typename RigT::template Rig<Scalar> g_rig(g_clock, g_config);
+std::uint32_t g_rx = 0, g_tx = 0;
 std::int32_t g_out[RigT::kOut];
 std::int32_t g_maxdiff[RigT::kOut];
 std::uint32_t g_maxat[RigT::kOut];
@@ -68,8 +73,15 @@ std::uint32_t g_maxat[RigT::kOut];
 // executed between entering this function and returning to main (the loop pass, nothing of
 // the harness's printing).
 __attribute__((noinline)) fw::app::LoopReport replay_period(std::uint32_t k) {
-  g_rig.set_input(&kReplayIn[k * static_cast<std::uint32_t>(RigT::kIn)]);
+  const std::uint32_t a = board::systick_raw();
+  g_rig.receive(&kReplayIn[k * static_cast<std::uint32_t>(RigT::kIn)]);
+  const std::uint32_t b = board::systick_raw();
   const auto rep = g_rig.run(k);
+  const std::uint32_t c = board::systick_raw();
+  g_rig.transmit(k);
+  const std::uint32_t d = board::systick_raw();
+  g_rx = board::systick_elapsed(a, b) * board::kInsnPerSysTick;
+  g_tx = board::systick_elapsed(c, d) * board::kInsnPerSysTick;
   g_rig.output(g_out);
   return rep;
 }
@@ -111,6 +123,8 @@ int main() {
     put_int(loop.stats(fw::app::kPhaseWrite).last());
     put_int(loop.stats(fw::app::kPhaseTotal).last());
     put_int(rep.safe ? 1 : 0);
+    put_int(g_rx);
+    put_int(g_tx);
     flush();
     bool bad = false;
     for (int c = 0; c < RigT::kOut; ++c) {

@@ -25,6 +25,8 @@ struct Recording {
   int n_out = 0;
   std::vector<std::int32_t> in;   ///< steps * n_in sensor words
   std::vector<std::int32_t> out;  ///< steps * n_out actuator words of the host (double) run
+  std::string config_cpp;          ///< includes + body of replay_config() for the target (may be empty)
+  std::string config_type;         ///< the rig's Config type (qualified), when config_cpp is set
   std::size_t steps() const { return n_in == 0 ? 0 : in.size() / static_cast<std::size_t>(n_in); }
 };
 
@@ -41,25 +43,27 @@ struct HostReplay {
 
 /// Run RigT::Rig<S> over the recorded inputs; out receives its actuator words.
 template <class RigT, typename S, class PerStep>
-void replay_on_host(const Recording& rec, std::vector<std::int32_t>& out, PerStep&& per_step) {
+void replay_on_host(const Recording& rec, const typename RigT::Config& cfg, std::vector<std::int32_t>& out,
+                    PerStep&& per_step) {
   fw::timing::NullClock clk;
-  auto rig = std::make_unique<typename RigT::template Rig<S>>(clk);
+  auto rig = std::make_unique<typename RigT::template Rig<S>>(clk, cfg);
   out.assign(rec.steps() * static_cast<std::size_t>(RigT::kOut), 0);
   for (std::size_t k = 0; k < rec.steps(); ++k) {
-    rig->set_input(&rec.in[k * static_cast<std::size_t>(RigT::kIn)]);
     per_step(true, k);
+    rig->receive(&rec.in[k * static_cast<std::size_t>(RigT::kIn)]);
     rig->run(static_cast<std::uint32_t>(k));
+    rig->transmit(static_cast<std::uint32_t>(k));
     per_step(false, k);
     rig->output(&out[k * static_cast<std::size_t>(RigT::kOut)]);
   }
 }
 
 template <class RigT>
-HostReplay host_replay(const Recording& rec) {
+HostReplay host_replay(const Recording& rec, const typename RigT::Config& cfg) {
   HostReplay h;
   // float on the host: the reference for the float-vs-double tolerance the target must meet.
   std::vector<std::int32_t> fout;
-  replay_on_host<RigT, float>(rec, fout, [](bool, std::size_t) {});
+  replay_on_host<RigT, float>(rec, cfg, fout, [](bool, std::size_t) {});
   h.float_max_diff.assign(RigT::kOut, 0);
   h.float_max_at.assign(RigT::kOut, 0);
   for (int c = 0; c < RigT::kOut; ++c) h.tolerance.push_back(RigT::kTol[c]);
@@ -77,7 +81,7 @@ HostReplay host_replay(const Recording& rec) {
   std::vector<std::int32_t> cout_;
   fw::FlopCounts before{};
   std::uint64_t best = 0;
-  replay_on_host<RigT, fw::CountedDouble>(rec, cout_, [&](bool start, std::size_t k) {
+  replay_on_host<RigT, fw::CountedDouble>(rec, cfg, cout_, [&](bool start, std::size_t k) {
     if (start) {
       before = fw::flop_counts();
       return;
@@ -107,6 +111,7 @@ inline void write_recording_cpp(const Recording& rec, const std::string& path) {
   f << "};\nextern const std::int32_t kReplayOut[] = {\n";
   for (std::size_t i = 0; i < rec.out.size(); ++i) f << rec.out[i] << ((i + 1) % 16 == 0 ? ",\n" : ",");
   f << "};\n";
+  if (!rec.config_cpp.empty()) f << rec.config_cpp << "\n";
 }
 
 inline void write_host_json(const Recording& rec, const HostReplay& h, const std::string& path) {
@@ -155,5 +160,31 @@ struct Recorder {
   std::function<Recording(std::size_t steps)> record;
   std::function<HostReplay(const Recording&)> replay;
 };
+
+/// Record with RigT::Rig<double> in closed loop: `plant_step(k, words_in)` fills period k's
+/// sensor words (and may read the previous command via `last_out`), then the rig runs and
+/// `actuate(out_words)` applies its command to the plant.
+template <class RigT, class Sense, class Actuate>
+Recording record_closed_loop(const std::string& name, std::size_t steps, const typename RigT::Config& cfg,
+                             Sense&& sense, Actuate&& actuate) {
+  Recording rec;
+  rec.name = name;
+  rec.n_in = RigT::kIn;
+  rec.n_out = RigT::kOut;
+  fw::timing::NullClock clk;
+  auto rig = std::make_unique<typename RigT::template Rig<double>>(clk, cfg);
+  std::vector<std::int32_t> w(static_cast<std::size_t>(RigT::kIn)), u(static_cast<std::size_t>(RigT::kOut));
+  for (std::size_t k = 0; k < steps; ++k) {
+    sense(k, w.data());
+    rig->receive(w.data());
+    rig->run(static_cast<std::uint32_t>(k));
+    rig->transmit(static_cast<std::uint32_t>(k));
+    rig->output(u.data());
+    rec.in.insert(rec.in.end(), w.begin(), w.end());
+    rec.out.insert(rec.out.end(), u.begin(), u.end());
+    actuate(k, u.data());
+  }
+  return rec;
+}
 
 }  // namespace sim::timing
