@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "fw/control/wing/flutter_controller.hpp"
+#include "fw/core/lsb.hpp"
 #include "fw/core/saturation.hpp"
 #include "hal/devices.hpp"
 #include "hal/status.hpp"
@@ -44,9 +45,11 @@ class WingNode {
   }
 
   bool step(const Measurement& m, Command& cmd) {
-    const S y = S(static_cast<float>(m.pitch.value)) * S(hal::units::kPitchPerLsb);
-    const S beta = S(static_cast<float>(m.flap.value.angle_urad)) * S(hal::units::kFlapAnglePerLsb);
-    const S beta_dot = S(static_cast<float>(m.flap.value.rate_10urad_s)) * S(hal::units::kFlapRatePerLsb);
+    // fw::from_lsb: S(n) * S(lsb) for float/double (as before: the words are < 2^24, exact in
+    // float); exact in fixed point, where S(n) alone would saturate.
+    const S y = fw::from_lsb<S>(m.pitch.value, hal::units::kPitchPerLsb);
+    const S beta = fw::from_lsb<S>(m.flap.value.angle_urad, hal::units::kFlapAnglePerLsb);
+    const S beta_dot = fw::from_lsb<S>(m.flap.value.rate_10urad_s, hal::units::kFlapRatePerLsb);
     if (!(fw::abs(y) <= S(1)) || !(fw::abs(beta) <= S(0.5)) || !(fw::abs(beta_dot) <= S(50))) return false;
     typename Controller::Input in;
     in.y = y;
@@ -57,7 +60,7 @@ class WingNode {
     if (!last_.ok) return false;
     const S limit = S(ctl_.params().travel);
     const S u = saturate(last_.flap_cmd, limit);
-    cmd.flap_urad = static_cast<std::int32_t>(u * S(1e6) + (u >= S(0) ? S(0.5) : S(-0.5)));
+    cmd.flap_urad = fw::to_lsb<S>(u, hal::units::kFlapAnglePerLsb);  // round(u / 1 µrad), as before
     return true;
   }
 
