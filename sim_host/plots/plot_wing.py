@@ -1,0 +1,52 @@
+#!/usr/bin/python3
+"""Plots of a wing run (thesis figs 3.2-3.4): DIR/trace.csv -> DIR/*.png.
+  wing_states.png   plunge, pitch, flap (fig 3.2)
+  wing_pitch.png    pitch time history (fig 3.3)
+  wing_phase.png    pitch phase portrait alpha vs alphadot (fig 3.4)
+  wing_internals.png  e1, e2, V2, estimate norms
+"""
+import sys
+import numpy as np
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+d = sys.argv[1]
+t = np.genfromtxt(d + "/trace.csv", delimiter=",", names=True)
+on = t["control_on"] > 0.5
+t_on = t["t"][on][0] if on.any() else None
+
+def mark(ax):
+    if t_on is not None and t_on > 0:
+        ax.axvline(t_on, color="k", ls=":", lw=0.8)
+
+fig, ax = plt.subplots(3, 1, sharex=True, figsize=(8, 7))
+ax[0].plot(t["t"], t["h"] * 1e3); ax[0].set_ylabel("plunge h [mm]")
+ax[1].plot(t["t"], t["alpha"]); ax[1].set_ylabel("pitch alpha [rad]")
+ax[2].plot(t["t"], t["beta"], label="beta (flap)"); ax[2].plot(t["t"], t["u"], lw=0.6, label="u (servo command)")
+ax[2].set_ylabel("flap [rad]"); ax[2].set_xlabel("t [s]"); ax[2].legend(loc="upper right")
+for a in ax: a.grid(True); mark(a)
+fig.suptitle("Wing section: plunge, pitch and flap (cf. thesis fig. 3.2)")
+fig.tight_layout(); fig.savefig(d + "/wing_states.png", dpi=110); plt.close(fig)
+
+fig, ax = plt.subplots(figsize=(8, 4))
+ax.plot(t["t"], t["alpha"]); ax.set_xlabel("t [s]"); ax.set_ylabel("alpha [rad]"); ax.grid(True); mark(ax)
+ax.set_title("Pitch time history (cf. thesis fig. 3.3)")
+fig.tight_layout(); fig.savefig(d + "/wing_pitch.png", dpi=110); plt.close(fig)
+
+fig, ax = plt.subplots(figsize=(6, 6))
+if t_on is not None and t_on > 0:
+    ax.plot(t["alpha"][~on], t["alphad"][~on], lw=0.5, label="open loop")
+ax.plot(t["alpha"][on], t["alphad"][on], lw=0.7, label="control on")
+ax.set_xlabel("alpha [rad]"); ax.set_ylabel("alphadot [rad/s]"); ax.grid(True); ax.legend()
+ax.set_title("Pitch phase portrait (cf. thesis fig. 3.4)")
+fig.tight_layout(); fig.savefig(d + "/wing_phase.png", dpi=110); plt.close(fig)
+
+fig, ax = plt.subplots(4, 1, sharex=True, figsize=(8, 8))
+ax[0].plot(t["t"], t["e1"]); ax[0].set_ylabel("e1")
+ax[1].plot(t["t"], t["e2"]); ax[1].set_ylabel("e2")
+ax[2].semilogy(t["t"], np.maximum(t["V2"], 1e-12)); ax[2].set_ylabel("V2 (3.42)")
+ax[3].plot(t["t"], t["thb0_norm"], label="|theta0_bar|"); ax[3].plot(t["t"], t["thb1_norm"], label="|theta1_bar|")
+ax[3].set_ylabel("normalised estimates"); ax[3].legend(); ax[3].set_xlabel("t [s]")
+for a in ax: a.grid(True); mark(a)
+fig.tight_layout(); fig.savefig(d + "/wing_internals.png", dpi=110); plt.close(fig)

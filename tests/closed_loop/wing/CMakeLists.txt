@@ -1,0 +1,1 @@
+fw_add_host_test(wing_closed_loop_test SOURCES wing_closed_loop_test.cpp LIBS sim_scen_wing LABELS closed_loop)

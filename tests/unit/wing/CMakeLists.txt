@@ -1,0 +1,2 @@
+fw_add_host_test(wing_model_test SOURCES model_test.cpp LIBS fw_control_wing sim_plant_wing sim_scen_wing)
+fw_add_host_test(wing_control_test SOURCES control_test.cpp LIBS fw_control_wing sim_plant_wing fw_app_wing)

@@ -1,0 +1,164 @@
+// K-filter identity (3.17)-(3.18), structural da2d/d(.) vs finite differences, heap-free
+// step, float vs double, trivially copyable state.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <cmath>
+#include <random>
+#include <type_traits>
+
+#include "fw/app/wing_node.hpp"
+#include "fw/control/wing/flutter_controller.hpp"
+#include "wing_plant.hpp"
+
+using namespace fw::wing;
+using fw::Mat4;
+using fw::Vec4;
+
+static_assert(std::is_trivially_copyable_v<FlutterController<float>::State>, "State must be trivially copyable");
+static_assert(std::is_trivially_copyable_v<FlutterController<double>::State>, "State must be trivially copyable");
+static_assert(KFilterBank<float>::kStates == 80, "4 + 64 + 12 filter states");
+
+// With the true theta, beta: xhat = xi0 + sum theta_j Xi_j + sum beta_i v_i converges to x,
+// and xtilde follows e^{A0 t} xtilde(0) (3.18). Physical plant, nonlinear, with a flap input.
+// U = 12 m/s (below the divergence speed, so the open-loop run stays smooth: the identity is
+// exact in continuous time and the FOH discretisation error grows with the signal's frequency
+// content; at U = 20 the open-loop motion leaves 0.1 rad within a second).
+TEST(WingKFilters, FilterIdentityExponentialConvergence) {
+  const double U = 12.0, dt = 1e-3;
+  sim::wing::PlantConfig pc;
+  pc.U = U;
+  pc.servo = true;  // continuous flap angle (a ZOH flap would violate the FOH assumption)
+  sim::wing::WingPlant plant(pc);
+  const auto of = derive_output_feedback(pc.wing, U);
+  KFilterBank<double>::Design d;
+  d.k = kfilter_gain_for_pole(-8.0);
+  d.dt = dt;
+  KFilterBank<double> kf(d);
+  KFilterBank<double>::State s;
+  const Mat4<double> A0 = kfilter_a0(d.k);
+  Vec4<double> xt0 = Vec4<double>::Zero();
+  double worst_dev = 0.0, xt_end = 0.0;
+  for (int k = 0; k <= 3000; ++k) {
+    const double beta = 0.03 * std::sin(2.0 * k * dt) + 0.02 * std::cos(11.0 * k * dt);
+    hal::WingActuatorMsg m;
+    m.flap_cmd_urad = static_cast<std::int32_t>(std::lround(beta * 1e6));
+    plant.actuate(m);
+    const auto& z = plant.z();
+    kf.step(s, z[1], U * U * z[4]);  // true (unquantised) y and flap angle
+    Vec4<double> zz;
+    zz << z[0], z[1], z[2], z[3];
+    const Vec4<double> xhat = KFilterBank<double>::estimate(KFilterBank<double>::bank(s), of.theta, of.B);
+    const Vec4<double> xt = of.T * zz - xhat;
+    if (k == 0) xt0 = xt;
+    const Vec4<double> pred = expm<4>(Mat4<double>(A0 * (k * dt))) * xt0;
+    worst_dev = std::max(worst_dev, (xt - pred).norm() / xt0.norm());
+    xt_end = xt.norm();
+    plant.advance(dt);
+  }
+  EXPECT_GT(xt0.norm(), 1.0);  // filters start at 0, x(0) = T z(0) != 0
+  // measured: worst deviation 0.9 % of |xtilde(0)|, |xtilde(3 s)| / |xtilde(0)| = 1.0e-3: the
+  // decay follows e^{A0 t} (poles -8) down to the first-order-hold discretisation floor of the
+  // 1 kHz filters (~2e-4 of |x|, from the y^k inputs' curvature between samples).
+  EXPECT_LT(worst_dev, 0.02) << "xtilde deviates from e^{A0 t} xtilde(0)";
+  EXPECT_LT(xt_end / xt0.norm(), 2e-3) << "no exponential convergence after 3 s";
+}
+
+// da2d/d(.) (structural, a2d bilinear in w1 and theta0hat) vs central finite differences.
+TEST(WingBackstepping, Alpha2dPartialsMatchFiniteDifferences) {
+  using AB = AdaptiveBackstepping<double>;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double cd1 = 5.1, yd = 0.01;
+  for (int trial = 0; trial < 20; ++trial) {
+    Alpha2dArgs<double> a;
+    a.y = 0.2 * u(rng);
+    a.xi0_2 = u(rng);
+    for (int j = 0; j < kNumTheta; ++j) a.Xi_2(j) = u(rng) * std::pow(0.1, j / 3);
+    a.v3_2 = u(rng);
+    a.v4_2 = u(rng);
+    for (int i = 0; i < kNumTheta0; ++i) a.th0(i) = 10.0 * u(rng) * std::pow(10.0, i / 4);
+    const auto g = AB::alpha2d_grad(a, cd1, yd);
+    auto fd = [&](auto&& poke, double step) {
+      Alpha2dArgs<double> p = a, m = a;
+      poke(p, step);
+      poke(m, -step);
+      return (AB::alpha2d(p, cd1, yd) - AB::alpha2d(m, cd1, yd)) / (2 * step);
+    };
+    auto near = [](double x, double ref) { return std::fabs(x - ref) <= 1e-6 * (1.0 + std::fabs(ref)); };
+    EXPECT_TRUE(near(g.y, fd([](auto& p, double h) { p.y += h; }, 1e-3)));
+    EXPECT_TRUE(near(g.xi0_2, fd([](auto& p, double h) { p.xi0_2 += h; }, 1e-3)));
+    EXPECT_TRUE(near(g.v3_2, fd([](auto& p, double h) { p.v3_2 += h; }, 1e-3)));
+    EXPECT_TRUE(near(g.v4_2, fd([](auto& p, double h) { p.v4_2 += h; }, 1e-3)));
+    for (int j = 0; j < kNumTheta; ++j) {
+      EXPECT_TRUE(near(g.Xi_2(j), fd([j](auto& p, double h) { p.Xi_2(j) += h; }, 1e-3))) << j;
+    }
+    for (int i = 0; i < kNumTheta0; ++i) {
+      EXPECT_TRUE(near(g.th0(i), fd([i](auto& p, double h) { p.th0(i) += h; }, 1e-3))) << i;
+    }
+  }
+}
+
+namespace {
+template <typename S>
+typename FlutterController<S>::Input input_at(int k) {
+  typename FlutterController<S>::Input in;
+  const double t = k * 1e-3;
+  in.y = S(0.1 * std::exp(-0.5 * t) * std::cos(9.0 * t));
+  in.beta = S(0.02 * std::sin(5.0 * t));
+  in.beta_dot = S(0.1 * std::cos(5.0 * t));
+  in.control_on = true;
+  return in;
+}
+FlutterParams params20() {
+  FlutterParams p;
+  p.ab.U = 20.0;
+  p.act.p1 = 140.0;
+  p.act.p2 = 10000.0;
+  return p;
+}
+}  // namespace
+
+TEST(WingController, StepDoesNotAllocate) {
+  FlutterController<double> cd(params20());
+  FlutterController<float> cf(params20());
+  Eigen::internal::set_is_malloc_allowed(false);
+  bool ok = true;
+  for (int k = 0; k < 200; ++k) {
+    ok = ok && cd.step(input_at<double>(k), 1e-3).ok;
+    ok = ok && cf.step(input_at<float>(k), 1e-3f).ok;
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_TRUE(ok);
+}
+
+// float follows the double reference on the same input sequence.
+TEST(WingController, FloatTracksDouble) {
+  FlutterController<double> cd(params20());
+  FlutterController<float> cf(params20());
+  double worst = 0.0, scale = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    const auto od = cd.step(input_at<double>(k), 1e-3);
+    const auto of = cf.step(input_at<float>(k), 1e-3f);
+    ASSERT_TRUE(od.ok && of.ok);
+    worst = std::max(worst, std::fabs(od.beta_d - static_cast<double>(of.beta_d)));
+    scale = std::max(scale, std::fabs(od.beta_d));
+  }
+  EXPECT_GT(scale, 1e-3);
+  EXPECT_LT(worst, 1e-3 * scale) << "worst |beta_d float - double| = " << worst;
+}
+
+TEST(WingController, NonFiniteInputIsRejected) {
+  FlutterController<double> c(params20());
+  auto in = input_at<double>(0);
+  in.y = std::nan("");
+  EXPECT_FALSE(c.step(in, 1e-3).ok);
+}
+
+TEST(WingController, LyapunovPSolvesLyapunovEquation) {
+  const Mat4<double> A0 = kfilter_a0(kfilter_gain_for_pole(-8.0));
+  const Mat4<double> P = AdaptiveBackstepping<double>::lyapunov_p(A0);
+  EXPECT_LT((P * A0 + A0.transpose() * P + Mat4<double>::Identity()).norm(), 1e-9);
+  EXPECT_GT(P.llt().info() == Eigen::Success ? 1 : 0, 0);
+}
