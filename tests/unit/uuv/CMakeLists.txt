@@ -6,3 +6,10 @@ if(NOT FW_TARGET)
 
     LIBS fw_control_uuv fw_app_uuv sim_plant_uuv sim_scen_uuv)
 endif()
+
+# Keeps tests/target/uuv/uuv_reference.hpp (the QEMU test's host reference) current.
+if(NOT FW_TARGET)
+  fw_add_host_test(uuv_target_reference_test SOURCES target_reference_test.cpp
+    LIBS fw_control_uuv fw_app_uuv sim_plant_uuv sim_scen_uuv)
+  target_include_directories(uuv_target_reference_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/target/uuv)
+endif()
