@@ -134,7 +134,8 @@ constexpr std::int64_t kAtanC[7] = {q30(1.0),      q30(-1.0 / 3), q30(1.0 / 5), 
 template <std::size_t N>
 inline std::int64_t horner_w(const std::int64_t (&c)[N], std::int64_t z) {
   std::int64_t p = c[N - 1];
-  for (std::size_t k = N - 1; k-- > 0;) p = c[k] + mulw(z, p);
+#pragma GCC unroll 16
+  for (std::size_t i = 1; i < N; ++i) p = c[N - 1 - i] + mulw(z, p);
   return p;
 }
 
@@ -231,11 +232,21 @@ class Fixed {
   constexpr Fixed operator-() const { return from_raw_unchecked(-raw_); }
   constexpr Fixed operator+() const { return *this; }
 
+  // Fast path: one ADDS/SUBS and an overflow test; the int64 saturating path only on
+  // overflow (or a result of INT32_MIN, outside the symmetric range).
   friend constexpr Fixed operator+(Fixed a, Fixed b) {
-    return from_raw(static_cast<std::int64_t>(a.raw_) + b.raw_);
+    std::int32_t r = 0;
+    if (__builtin_add_overflow(a.raw_, b.raw_, &r) || r == fixed_detail::kRailNeg - 1) {
+      return from_raw(static_cast<std::int64_t>(a.raw_) + b.raw_);
+    }
+    return checked_result(r);
   }
   friend constexpr Fixed operator-(Fixed a, Fixed b) {
-    return from_raw(static_cast<std::int64_t>(a.raw_) - b.raw_);
+    std::int32_t r = 0;
+    if (__builtin_sub_overflow(a.raw_, b.raw_, &r) || r == fixed_detail::kRailNeg - 1) {
+      return from_raw(static_cast<std::int64_t>(a.raw_) - b.raw_);
+    }
+    return checked_result(r);
   }
   friend constexpr Fixed operator*(Fixed a, Fixed b) {
     const std::int64_t p = static_cast<std::int64_t>(a.raw_) * b.raw_;
@@ -268,6 +279,12 @@ class Fixed {
   struct RawTag {};
   constexpr Fixed(RawTag, Raw r) : raw_(r) {}
   static constexpr Fixed from_raw_unchecked(Raw r) { return Fixed(RawTag{}, r); }
+  static constexpr Fixed checked_result(Raw r) {
+#if FW_FIXED_PROFILE
+    if (!__builtin_is_constant_evaluated()) fixed_detail::profile_result(r);
+#endif
+    return Fixed(RawTag{}, r);
+  }
   static constexpr Raw from_double(double v) {
     if (!(v == v)) {
       fixed_detail::note_saturation();
@@ -425,22 +442,49 @@ Fixed<F> log(Fixed<F> x) {
 /// the 2^-32-relative error of 1/(2 pi)), the quadrant taken from the top two bits, and a
 /// Taylor series on [0, pi/2] evaluated in Q30.
 namespace fixed_detail {
+// 32-bit kernel of sin/cos (the hot path of the arm kinematics): on the octant [0, pi/4]
+// every quantity is below 1, so Horner runs in Q31 on int32 with one SMULL per step
+// (truncating products, error < 1e-9 over the 7/8 terms).
+constexpr std::int32_t q31(double v) {
+  return v >= 1.0 ? 2147483647 : static_cast<std::int32_t>(v * 2147483648.0 + (v >= 0 ? 0.5 : -0.5));
+}
+inline std::int32_t mul31(std::int32_t a, std::int32_t b) {
+  return static_cast<std::int32_t>((static_cast<std::int64_t>(a) * b) >> 31);
+}
+constexpr std::int32_t kSin31[6] = {q31(1.0 / kFact[1]), q31(-1.0 / kFact[3]), q31(1.0 / kFact[5]),
+                                    q31(-1.0 / kFact[7]), q31(1.0 / kFact[9]), q31(-1.0 / kFact[11])};
+constexpr std::int32_t kCos31[7] = {q31(1.0),            q31(-1.0 / kFact[2]), q31(1.0 / kFact[4]),
+                                    q31(-1.0 / kFact[6]), q31(1.0 / kFact[8]), q31(-1.0 / kFact[10]),
+                                    q31(1.0 / kFact[12])};
+template <std::size_t N>
+inline std::int32_t horner31(const std::int32_t (&c)[N], std::int32_t z) {
+  std::int32_t p = c[N - 1];
+#pragma GCC unroll 16
+  for (std::size_t i = 1; i < N; ++i) p = c[N - 1 - i] + mul31(z, p);
+  return p;
+}
+/// t in [0, pi/4] as Q31 -> sin t, cos t in Q31.
+inline std::int32_t sin_oct31(std::int32_t t) { return mul31(t, horner31(kSin31, mul31(t, t))); }
+inline std::int32_t cos_oct31(std::int32_t t) { return horner31(kCos31, mul31(t, t)); }
+/// pi/2 in Q30 (fits int32): t31 = f30 * (pi/2) for a Q30 fraction f30 <= 1/2 of a quarter turn.
+constexpr std::int64_t kHalfPiQ30 = 1686629713;
+
 template <int F>
 std::int64_t sincos_raw(std::int32_t raw, bool want_cos) {
-  const std::int64_t t = static_cast<std::int64_t>(raw) * kInv2PiQ32;  // turns in Q(F+32)
-  auto a = static_cast<std::uint32_t>(static_cast<std::uint64_t>(t >> F) & 0xFFFFFFFFULL);
+  const std::int64_t t = static_cast<std::int64_t>(raw) * static_cast<std::int64_t>(static_cast<std::int32_t>(kInv2PiQ32));
+  auto a = static_cast<std::uint32_t>(static_cast<std::uint64_t>(t >> F) & 0xFFFFFFFFULL);  // turns, Q32
   if (want_cos) a += 0x40000000U;  // cos x = sin(x + pi/2)
   const std::uint32_t quad = a >> 30;
-  const std::int64_t u = static_cast<std::int64_t>(a & 0x3FFFFFFFU);  // Q30 fraction of pi/2
-  const std::int64_t th = mulw(u, kHalfPiW);
-  std::int64_t s = 0;
-  switch (quad) {
-    case 0: s = sin_quarter_w(th); break;
-    case 1: s = cos_quarter_w(th); break;
-    case 2: s = -sin_quarter_w(th); break;
-    default: s = -cos_quarter_w(th); break;
-  }
-  return rshift_round(s, kW - F);
+  std::uint32_t f = a & 0x3FFFFFFFU;  // Q30 fraction of the quadrant
+  // Within the quadrant: sin(q*pi/2 + th) for th = f*pi/2; second octant via pi/2 - th.
+  const bool upper = f > 0x20000000U;
+  if (upper) f = 0x40000000U - f;
+  const auto th = static_cast<std::int32_t>((static_cast<std::int64_t>(f) * kHalfPiQ30) >> 29);  // Q31, <= pi/4
+  // quadrant 0: sin th, 1: cos th, 2: -sin th, 3: -cos th; the upper octant swaps sin/cos.
+  const bool use_cos = ((quad & 1U) != 0U) != upper;
+  std::int32_t s = use_cos ? cos_oct31(th) : sin_oct31(th);
+  if (quad >= 2U) s = -s;
+  return rshift_round(s, 31 - F);
 }
 }  // namespace fixed_detail
 
