@@ -43,7 +43,8 @@ hil::RunResult run_track_scenario(const hil::RunOptions& o) {
   if (o.duration_s > 0.0) c.duration_s = o.duration_s;
   const TrackSummary s = run_track(c, o.out_dir);
   hil::RunResult r;
-  r.ok = s.finite && s.entry_s >= 0.0 && s.safe_periods == 0;
+  // Pass: finite, never safe, |ep| in the ball from some time on and for all of t >= settle_s.
+  r.ok = s.finite && s.entry_s >= 0.0 && s.entry_s <= c.settle_s && s.ss_max_ep <= c.ball_m && s.safe_periods == 0;
   char buf[256];
   std::snprintf(buf, sizeof buf, "|ep| in %.0f mm ball from t=%.2f s; steady max %.1f mm (pred %.1f); max |u1| %.0f N, |u2| %.0f N m",
                 s.ball_m * 1e3, s.entry_s, s.ss_max_ep * 1e3, s.predicted_ep * 1e3, s.max_u1, s.max_u2);
