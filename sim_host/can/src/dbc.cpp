@@ -3,6 +3,7 @@
 #include "sim/can/dbc.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <set>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@ namespace {
 std::string num(double v) {
   char b[48];
   std::snprintf(b, sizeof b, "%.12g", v);
+  if (std::strtod(b, nullptr) != v) std::snprintf(b, sizeof b, "%.17g", v);  // exact (2^-30)
   return b;
 }
 }  // namespace

@@ -226,6 +226,32 @@ bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& a
   return true;
 }
 
+namespace {
+std::uint32_t g_unencodable = 0;
+}
+std::uint32_t sensor_unencodable() { return g_unencodable; }
+
+int encode_sensor(const hal::can::MessageDef& m, const std::int32_t* raw, std::uint8_t counter, hal::can::Frame& out) {
+  if (hal::can::encode(m, raw, counter, out).ok()) return 0;
+  // Build it by hand: the codec's encode() refuses N/A by design (a node never sends one).
+  hal::can::Frame f;
+  f.id = m.id;
+  f.dlc = m.dlc;
+  int replaced = 0;
+  for (int i = 0; i < m.n_signals; ++i) {
+    const hal::can::SignalDef& s = m.signals[i];
+    std::int32_t v = i == m.counter ? static_cast<std::int32_t>(counter % hal::can::kCounterModulo) : raw[i];
+    if (i != m.counter && hal::can::check_value(s, v) != hal::can::Error::kOk) {
+      v = s.na ? hal::can::na_raw(s) : (v < s.min_raw ? s.min_raw : s.max_raw);
+      ++replaced;
+    }
+    hal::can::set_raw(f, s, v);
+  }
+  out = f;
+  g_unencodable += static_cast<std::uint32_t>(replaced);
+  return replaced;
+}
+
 // ---- plant side ------------------------------------------------------------------------
 PlantSide::PlantSide(const CanArgs& a, hal::can::Node node, double dt, std::vector<std::uint8_t> command_msgs) : a_(a) {
   cfg_.node = node;
@@ -272,6 +298,7 @@ void PlantSide::finish(std::uint32_t periods, KvFile& kv) {
   kv.values["bad_commands"] = bus_->bad_commands();
   kv.values["status_frames"] = bus_->status_frames();
   kv.values["faults_injected"] = inj_->injected();
+  kv.values["sensor_unencodable"] = sensor_unencodable();
   kv.values["periods"] = periods;
   for (int e = 1; e < hal::can::kNumErrors; ++e)
     kv.values[std::string("plant_rx_") + hal::can::to_string(static_cast<hal::can::Error>(e))] =

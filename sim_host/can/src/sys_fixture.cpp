@@ -80,7 +80,7 @@ int plant_main(const CanArgs& a) {
     const auto kk = static_cast<std::uint32_t>(k);
     const SensorMsg m = plant.sense();
     const std::int32_t raw[3] = {m.counts, m.valid, 0};
-    hal::can::encode(*enc, raw, static_cast<std::uint8_t>(kk % 16U), frames[0]);
+    encode_sensor(*enc, raw, static_cast<std::uint8_t>(kk % 16U), frames[0]);
     hal::can::Decoded cmd[1];
     bool got[1];
     const bool all = side.exchange(kk, frames, cmd, got);

@@ -132,7 +132,7 @@ int plant_main(const std::string& name, const CanArgs& a) {
     const hal::RobotSensorMsg m = plant.sense();
     const std::int32_t raw[5] = {m.encoder_counts[0], m.encoder_counts[1], static_cast<std::int32_t>(m.encoder_status[0]),
                                  static_cast<std::int32_t>(m.encoder_status[1]), 0};
-    hal::can::encode(*enc, raw, static_cast<std::uint8_t>(kk % 16U), frames[0]);
+    encode_sensor(*enc, raw, static_cast<std::uint8_t>(kk % 16U), frames[0]);
     hal::can::Decoded cmd[1];
     bool got[1];
     const bool all = side.exchange(kk, frames, cmd, got);

@@ -115,44 +115,42 @@ inline constexpr SignalDef kWingFlapCmdSignals[] = {
 };
 
 // ---- underwater vehicle (node 3): navigation solution (6 frames), thrust + 3 torques -----
-// 13 values at the units of hal/units.hpp need 333 bits: four frames pair one Q1.30
-// quaternion component (32 bit) with one 25-bit position; v and w take one frame each.
+// 13 values at the units of hal/units.hpp need 342 bits: four frames pair one Q1.30
+// quaternion component (32 bit) with a 25-bit position or a 24-bit rate; v and (wx, wy,
+// validity) take one frame each. Ranges (one spare bit each): |p| < 83.9 m, |v| < 2.62 m/s,
+// |w| < 41.9 rad/s (uuv-track reaches 0.17 m/s and 34 rad/s).
 inline constexpr SignalDef kUuvNavVSignals[] = {
-    detail::meas_lim("Vx", 0, 20, 1e-5, 500000, "m/s"),
-    detail::meas_lim("Vy", 20, 20, 1e-5, 500000, "m/s"),
-    detail::meas_lim("Vz", 40, 20, 1e-5, 500000, "m/s"),
+    detail::meas("Vx", 0, 20, 1e-5, "m/s"),
+    detail::meas("Vy", 20, 20, 1e-5, "m/s"),
+    detail::meas("Vz", 40, 20, 1e-5, "m/s"),
     detail::counter(60),
 };
 inline constexpr SignalDef kUuvNavWSignals[] = {
-    detail::meas_lim("Wx", 0, 20, 1e-5, 500000, "rad/s"),
-    detail::meas_lim("Wy", 20, 20, 1e-5, 500000, "rad/s"),
-    detail::meas_lim("Wz", 40, 20, 1e-5, 500000, "rad/s"),
+    detail::meas("Wx", 0, 24, 1e-5, "rad/s"),
+    detail::meas("Wy", 24, 24, 1e-5, "rad/s"),
+    detail::uns("Valid", 48, 4, 1.0, 15, ""),  // hal::UuvNavValid bits
     detail::counter(60),
 };
-#define HAL_CAN_UUV_Q(NAME, QN, PN)                                              \
+#define HAL_CAN_UUV_Q(NAME, QN, PN, LEN, SCALE, UNIT)                            \
   inline constexpr SignalDef NAME[] = {                                          \
       detail::meas_lim(QN, 0, 32, 1.0 / 1073741824.0, 1073741824, ""),           \
-      detail::meas(PN, 32, 25, 1e-5, "m"),                                       \
+      detail::meas(PN, 32, LEN, SCALE, UNIT),                                    \
       detail::counter(60),                                                       \
   };
-HAL_CAN_UUV_Q(kUuvNavQ0Signals, "Q0", "Px")
-HAL_CAN_UUV_Q(kUuvNavQ1Signals, "Q1", "Py")
-HAL_CAN_UUV_Q(kUuvNavQ2Signals, "Q2", "Pz")
+HAL_CAN_UUV_Q(kUuvNavQ0Signals, "Q0", "Px", 25, 1e-5, "m")
+HAL_CAN_UUV_Q(kUuvNavQ1Signals, "Q1", "Py", 25, 1e-5, "m")
+HAL_CAN_UUV_Q(kUuvNavQ2Signals, "Q2", "Pz", 25, 1e-5, "m")
+HAL_CAN_UUV_Q(kUuvNavQ3Signals, "Q3", "Wz", 24, 1e-5, "rad/s")
 #undef HAL_CAN_UUV_Q
-inline constexpr SignalDef kUuvNavQ3Signals[] = {
-    detail::meas_lim("Q3", 0, 32, 1.0 / 1073741824.0, 1073741824, ""),
-    detail::uns("Valid", 32, 4, 1.0, 15, ""),  // hal::UuvNavValid bits
-    detail::counter(60),
-};
 inline constexpr SignalDef kUuvThrustSignals[] = {
-    detail::meas_lim("Thrust", 0, 16, 0.1, 20000, "N"),        // |u1| <= 2000 N
-    detail::meas_lim("TorqueX", 16, 18, 1e-2, 100000, "Nm"),   // |u2| <= 1000 N.m
-    detail::counter(36),
+    detail::meas_lim("Thrust", 0, 16, 0.1, 20000, "N"),            // |u1| <= 2000 N
+    detail::meas_lim("TorqueX", 16, 26, 1e-2, 20000000, "Nm"),     // |u2| <= 2e5 N.m (plant limit)
+    detail::counter(44),
 };
 inline constexpr SignalDef kUuvTorqueSignals[] = {
-    detail::meas_lim("TorqueY", 0, 18, 1e-2, 100000, "Nm"),
-    detail::meas_lim("TorqueZ", 18, 18, 1e-2, 100000, "Nm"),
-    detail::counter(36),
+    detail::meas_lim("TorqueY", 0, 26, 1e-2, 20000000, "Nm"),
+    detail::meas_lim("TorqueZ", 26, 26, 1e-2, 20000000, "Nm"),
+    detail::counter(60),
 };
 
 // ---- fixture (node 7): 1-DOF inertia, one encoder, one torque (tests of the machinery) --
@@ -190,22 +188,22 @@ inline constexpr MessageDef kMessages[] = {
     MessageDef{make_id(Node::kWing, kMsgCommand0), "WING_FLAP_CMD", 4, 1000, "WING_NODE", "WING_PLANT",
                kWingFlapCmdSignals, HAL_CAN_N(kWingFlapCmdSignals), 1, "flap angle command, urad"},
 
-    HAL_CAN_COMMON(Node::kUuv, "UUV", "UUV_NODE", "UUV_PLANT", 500),
-    MessageDef{make_id(Node::kUuv, kMsgSensor0), "UUV_NAV_V", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavVSignals,
+    HAL_CAN_COMMON(Node::kUuv, "UUV", "UUV_NODE", "UUV_PLANT", 1000),
+    MessageDef{make_id(Node::kUuv, kMsgSensor0), "UUV_NAV_V", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavVSignals,
                HAL_CAN_N(kUuvNavVSignals), 3, "body linear velocity, 1e-5 m/s"},
-    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 1), "UUV_NAV_W", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavWSignals,
-               HAL_CAN_N(kUuvNavWSignals), 3, "body angular velocity, 1e-5 rad/s"},
-    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 2), "UUV_NAV_Q0", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavQ0Signals,
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 1), "UUV_NAV_W", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavWSignals,
+               HAL_CAN_N(kUuvNavWSignals), 3, "body angular velocity x, y (1e-5 rad/s) + validity bits"},
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 2), "UUV_NAV_Q0", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavQ0Signals,
                HAL_CAN_N(kUuvNavQ0Signals), 2, "attitude q0 (Q1.30) + position x (10 um)"},
-    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 3), "UUV_NAV_Q1", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavQ1Signals,
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 3), "UUV_NAV_Q1", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavQ1Signals,
                HAL_CAN_N(kUuvNavQ1Signals), 2, "attitude q1 (Q1.30) + position y (10 um)"},
-    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 4), "UUV_NAV_Q2", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavQ2Signals,
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 4), "UUV_NAV_Q2", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavQ2Signals,
                HAL_CAN_N(kUuvNavQ2Signals), 2, "attitude q2 (Q1.30) + position z (10 um)"},
-    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 5), "UUV_NAV_Q3", 8, 500, "UUV_PLANT", "UUV_NODE", kUuvNavQ3Signals,
-               HAL_CAN_N(kUuvNavQ3Signals), 2, "attitude q3 (Q1.30) + validity bits"},
-    MessageDef{make_id(Node::kUuv, kMsgCommand0), "UUV_THRUST", 5, 500, "UUV_NODE", "UUV_PLANT", kUuvThrustSignals,
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 5), "UUV_NAV_Q3", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavQ3Signals,
+               HAL_CAN_N(kUuvNavQ3Signals), 2, "attitude q3 (Q1.30) + angular velocity z (1e-5 rad/s)"},
+    MessageDef{make_id(Node::kUuv, kMsgCommand0), "UUV_THRUST", 6, 1000, "UUV_NODE", "UUV_PLANT", kUuvThrustSignals,
                HAL_CAN_N(kUuvThrustSignals), 2, "thrust u1 (0.1 N) + torque x (10 mN.m)"},
-    MessageDef{make_id(Node::kUuv, kMsgCommand0 + 1), "UUV_TORQUE", 5, 500, "UUV_NODE", "UUV_PLANT", kUuvTorqueSignals,
+    MessageDef{make_id(Node::kUuv, kMsgCommand0 + 1), "UUV_TORQUE", 8, 1000, "UUV_NODE", "UUV_PLANT", kUuvTorqueSignals,
                HAL_CAN_N(kUuvTorqueSignals), 2, "torques y, z (10 mN.m)"},
 
     HAL_CAN_COMMON(Node::kFixture, "FIX", "FIX_NODE", "FIX_PLANT", 1000),

@@ -70,6 +70,13 @@ class Csv {
 struct CanScenario;
 bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& a, std::string* err);
 
+/// Plant-side encode of a sensor frame: a value the protocol cannot carry (outside the
+/// signal's range, e.g. a real rate beyond the DBC limit) goes out as the N/A value, so the
+/// node sees an invalid measurement instead of a silently stale or wrapped one. Returns the
+/// number of values replaced (counted in result.txt as sensor_unencodable).
+int encode_sensor(const hal::can::MessageDef& m, const std::int32_t* raw, std::uint8_t counter, hal::can::Frame& out);
+std::uint32_t sensor_unencodable();
+
 // ---- plant process ---------------------------------------------------------------------
 class PlantSide {
  public:

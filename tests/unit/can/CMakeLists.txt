@@ -1,0 +1,39 @@
+# hal/can unit tests (dual: host GoogleTest + QEMU on the Cortex-M boards), the DBC check,
+# the bus-load report and the codec fuzzer (host only).
+fw_add_dual_test(can_codec_test SOURCES codec_test.cpp LIBS hal_can)
+
+if(NOT FW_TARGET)
+  fw_add_host_test(can_host_test SOURCES host_test.cpp LIBS sim_can hal_linux)
+  if(TARGET can_hil)
+    # The committed DBC is the one generated from the protocol table.
+    add_test(NAME can_dbc_up_to_date
+             COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:can_hil> -DDBC=${PROJECT_SOURCE_DIR}/hal/can/lonkar.dbc
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_dbc.cmake)
+    set_tests_properties(can_dbc_up_to_date PROPERTIES LABELS "host;can")
+  endif()
+  # Bus load per system from the DBC (worst-case stuffing, 1 Mbit/s, <= 50 %). The UUV at its
+  # 1 kHz loop rate cannot fit (docs/can.md): it is reported, and allowed explicitly.
+  add_test(NAME can_busload_report
+           COMMAND ${FW_PYTHON} ${PROJECT_SOURCE_DIR}/hal/can/dbc_tool.py busload ${PROJECT_SOURCE_DIR}/hal/can/lonkar.dbc
+                   --max-pct 50 --allow uuv)
+  set_tests_properties(can_busload_report PROPERTIES LABELS "host;can")
+  add_test(NAME can_dbc_tool_selftest COMMAND ${FW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dbc_tool_test.py
+           ${PROJECT_SOURCE_DIR}/hal/can/lonkar.dbc ${PROJECT_SOURCE_DIR}/hal/can/dbc_tool.py)
+  set_tests_properties(can_dbc_tool_selftest PROPERTIES LABELS "host;can")
+
+  # libFuzzer target for the codec (clang only): bounded run in CTest.
+  find_program(FW_CLANGXX NAMES clang++ clang++-14)
+  if(FW_CLANGXX)
+    set(_fz ${CMAKE_CURRENT_BINARY_DIR}/can_codec_fuzz)
+    add_custom_command(OUTPUT ${_fz}
+      COMMAND ${FW_CLANGXX} -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+              -I${PROJECT_SOURCE_DIR}/hal/can/include -I${PROJECT_SOURCE_DIR}/hal/include
+              ${CMAKE_CURRENT_SOURCE_DIR}/codec_fuzz.cpp -o ${_fz}
+      DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/codec_fuzz.cpp ${PROJECT_SOURCE_DIR}/hal/can/include/hal/can/codec.hpp
+              ${PROJECT_SOURCE_DIR}/hal/can/include/hal/can/protocol.hpp ${PROJECT_SOURCE_DIR}/hal/can/include/hal/can/signal.hpp
+      COMMENT "libFuzzer: can_codec_fuzz")
+    add_custom_target(can_codec_fuzz ALL DEPENDS ${_fz})
+    add_test(NAME can_codec_fuzz COMMAND ${_fz} -max_total_time=20 -seed=1 -print_final_stats=1)
+    set_tests_properties(can_codec_fuzz PROPERTIES LABELS "host;can;fuzz" TIMEOUT 120)
+  endif()
+endif()

@@ -1,0 +1,8 @@
+execute_process(COMMAND ${EXE} dbc OUTPUT_VARIABLE gen RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "can_hil dbc failed")
+endif()
+file(READ ${DBC} committed)
+if(NOT gen STREQUAL committed)
+  message(FATAL_ERROR "hal/can/lonkar.dbc is out of date: regenerate with `can_hil dbc > hal/can/lonkar.dbc`")
+endif()
