@@ -75,7 +75,8 @@ hil::RunResult run_named(const std::string& name, const hil::RunOptions& o) {
                  {"final_h_m", m.final_h}, {"lco_amplitude_rad", m.lco_amp}, {"lco_mean_rad", m.lco_mean},
                  {"lco_frequency_hz", m.lco_freq}, {"suppression_time_s", m.suppress_time},
                  {"v2_start", m.v2_start}, {"v2_end", m.v2_end}, {"v2_max_rise", m.v2_max_rise},
-                 {"v2_rel_rise", m.v2_rel_rise}, {"theta_norm_max", m.theta_norm_max},
+                 {"v2_rel_rise", m.v2_rel_rise},
+                 {"last_saturation_s", m.last_saturation}, {"v2_rel_rise_after_last_saturation", m.v2_rel_rise_unsat}, {"theta_norm_max", m.theta_norm_max},
                  {"safe_periods", static_cast<double>(m.safe_periods)}};
   return res;
 }

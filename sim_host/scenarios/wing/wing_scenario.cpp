@@ -197,6 +197,22 @@ RunOutput run_t(const ScenarioConfig& c, const std::string& scalar, const std::s
     plant.advance(c.dt);
   }
   m.v2_start = v2_on;
+  {
+    std::size_t first = 0;
+    for (std::size_t i = 0; i < out.s.t.size(); ++i) {
+      if (out.s.t[i] >= c.control_on_time - 1e-9 && std::fabs(out.s.u[i]) >= c.plant.travel - 1e-6) {
+        m.last_saturation = out.s.t[i];
+        first = i + 1;
+      }
+      if (first == 0 && out.s.t[i] < c.control_on_time - 1e-9) first = i + 1;
+    }
+    double vmin = 1e300, rise = 0;
+    for (std::size_t i = first; i < out.s.v2.size(); ++i) {
+      vmin = std::min(vmin, out.s.v2[i]);
+      rise = std::max(rise, out.s.v2[i] - vmin);
+    }
+    m.v2_rel_rise_unsat = first < out.s.v2.size() && out.s.v2[first] > 0 ? rise / out.s.v2[first] : 0;
+  }
   m.v2_rel_rise = v2_on > 0 ? m.v2_max_rise / v2_on : 0;
   const double end = static_cast<double>(n) * c.dt;
   auto settle = [&](double last_out) { return last_out < 0 ? c.control_on_time : (last_out + c.dt < end - 0.5 ? last_out + c.dt : -1.0); };

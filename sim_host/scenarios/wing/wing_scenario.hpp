@@ -43,6 +43,8 @@ struct Metrics {
   double v2_max_rise = 0;     ///< max over k of V2(k) - min_{j<=k} V2(j) while control on
   double v2_rel_rise = 0;     ///< v2_max_rise / V2(t_on)
   double v2_start = 0, v2_end = 0;
+  double last_saturation = -1;    ///< last time the flap command was at the travel limit [s]
+  double v2_rel_rise_unsat = 0;   ///< v2 rise (as v2_rel_rise) after last_saturation, relative to V2 there
   double theta_norm_max = 0;  ///< max of the normalised estimate norm
   int safe_periods = 0;
   bool finite = true;

@@ -57,6 +57,11 @@ TEST_P(WingU15, LcoThenSuppression) {
   EXPECT_LE(r.m.max_abs_beta, c.plant.travel + 1e-12);
   EXPECT_LT(r.m.theta_norm_max, 3.0);
   EXPECT_LT(r.m.v2_end, r.m.v2_start);
+  // while the flap saturates the designed u_beta is not applied and V2 may rise (measured
+  // rise 0.43 of V2(t_on)); after the last saturation it is non-increasing within
+  // integration error (measured 1e-4 relative)
+  EXPECT_GT(r.m.last_saturation, c.control_on_time);
+  EXPECT_LT(r.m.v2_rel_rise_unsat, 1e-3);
 }
 INSTANTIATE_TEST_SUITE_P(Scalars, WingU15, ::testing::Values("double", "float"));
 

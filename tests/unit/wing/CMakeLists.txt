@@ -1,2 +1,7 @@
+if(FW_TARGET)
+  return()  # host-only suites (the QEMU step test is tests/target/wing)
+endif()
 fw_add_host_test(wing_model_test SOURCES model_test.cpp LIBS fw_control_wing sim_plant_wing sim_scen_wing)
-fw_add_host_test(wing_control_test SOURCES control_test.cpp LIBS fw_control_wing sim_plant_wing fw_app_wing)
+fw_add_host_test(wing_control_test SOURCES control_test.cpp target_reference_test.cpp LIBS fw_control_wing sim_plant_wing fw_app_wing)
+target_include_directories(wing_control_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/target/wing)
+target_compile_definitions(wing_control_test PRIVATE WING_REFERENCE_FILE="${PROJECT_SOURCE_DIR}/tests/target/wing/wing_reference.inc")
