@@ -30,7 +30,10 @@ __attribute__((always_inline)) inline MantShift mant_shift(double k) {
   if (!(k > 0.0)) return {0, 0};
   int e = 0;
   const double f = __builtin_frexp(k, &e);  // k = f 2^e, f in [0.5, 1)
-  return {static_cast<std::int64_t>(f * 2147483648.0 + 0.5), 31 - e};
+  const double m = f * 2147483648.0;  // in [2^30, 2^31)
+  auto mi = static_cast<std::int64_t>(m);
+  if (m - static_cast<double>(mi) >= 0.5) ++mi;  // round to nearest (m > 0)
+  return {mi, 31 - e};
 }
 
 /// round(v m 2^-s), half away from zero (the float path's rounding), |v| < 2^32; results
