@@ -5,3 +5,10 @@ fw_add_target_test(uuv_target_test SOURCES uuv_target_test.cpp LIBS fw_app_uuv)
 target_include_directories(uuv_target_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Same single-precision arithmetic as the host (x86-64 without -march has no FMA).
 target_compile_options(uuv_target_test PRIVATE -ffp-contract=off)
+
+# The node image links (no heap) on the MCU budget and runs 1600 periods of recorded messages.
+fw_add_image(uuv_node_image SOURCES uuv_node_image.cpp LIBS fw_app_uuv)
+target_include_directories(uuv_node_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME uuv_node_image@${FW_BOARD}
+         COMMAND ${PROJECT_SOURCE_DIR}/toolchain/qemu-run.sh ${FW_BOARD} $<TARGET_FILE:uuv_node_image>)
+set_tests_properties(uuv_node_image@${FW_BOARD} PROPERTIES LABELS "target;qemu;${FW_BOARD}" TIMEOUT 600)
