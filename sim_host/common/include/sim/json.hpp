@@ -36,7 +36,7 @@ class Json {
   template <typename Vec>
   Json& kv_vec(const char* key, const Vec& v, int n) {
     begin_array(key);
-    for (int i = 0; i < n; ++i) value(static_cast<double>(v[i]));
+    for (int i = 0; i < n; ++i) value(static_cast<double>(v[static_cast<std::size_t>(i)]));
     return end_array();
   }
   Json& value(double v) { prefix(nullptr); number(v); return *this; }
