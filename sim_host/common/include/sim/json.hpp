@@ -2,6 +2,7 @@
 // Numbers are printed with %.17g (NaN/Inf become null, which is valid JSON).
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -36,7 +37,14 @@ class Json {
   template <typename Vec>
   Json& kv_vec(const char* key, const Vec& v, int n) {
     begin_array(key);
-    for (int i = 0; i < n; ++i) value(static_cast<double>(v[static_cast<std::size_t>(i)]));
+    for (int i = 0; i < n; ++i) value(static_cast<double>(v[i]));
+    return end_array();
+  }
+  /// std::array (indexed by size_t) as a JSON array.
+  template <typename T, std::size_t N>
+  Json& kv_vec(const char* key, const std::array<T, N>& v) {
+    begin_array(key);
+    for (const T& x : v) value(static_cast<double>(x));
     return end_array();
   }
   Json& value(double v) { prefix(nullptr); number(v); return *this; }
