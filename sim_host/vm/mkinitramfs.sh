@@ -12,7 +12,18 @@ trap 'rm -rf "$ROOT"' EXIT
 mkdir -p "$ROOT"/bin "$ROOT"/sbin "$ROOT"/proc "$ROOT"/sys "$ROOT"/dev "$ROOT"/tmp "$ROOT"/out "$ROOT"/lib/modules "$ROOT"/payload
 cp "$BB" "$ROOT/bin/busybox"
 cp "$CACHE"/modules/*.ko "$ROOT/lib/modules/"
-for f in "$@"; do cp "$f" "$ROOT/payload/"; done
+for f in "$@"; do
+  cp "$f" "$ROOT/payload/"
+  strip --strip-debug "$ROOT/payload/$(basename "$f")" 2>/dev/null || true
+  # dynamically linked helpers (candump): bring their shared libraries along
+  if ldd "$f" >/dev/null 2>&1; then
+    for lib in $(ldd "$f" | awk '/=>/ {print $3} /^\s*\/lib/ {print $1}'); do
+      [ -f "$lib" ] || continue
+      mkdir -p "$ROOT$(dirname "$lib")"
+      cp -L "$lib" "$ROOT$lib"
+    done
+  fi
+done
 cp "$SCRIPT" "$ROOT/payload/run.sh"
 cat > "$ROOT/init" <<'INIT'
 #!/bin/busybox sh

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
+#include <algorithm>
 
 #include "sim/can/runtime.hpp"
 #include "sim/can/systems.hpp"
@@ -25,18 +27,47 @@ namespace sim::can {
 namespace fs = std::filesystem;
 
 namespace {
-/// 0 if identical, else the 1-based line of the first difference (-1: a file is missing).
-long first_difference(const std::string& a, const std::string& b) {
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+/// Byte comparison of the two traces, line by line. Columns that are nan in every row of the
+/// CAN trace (quantities a system cannot reproduce across the process split, e.g. the wing's
+/// V2) are excluded and listed in `skipped`. Returns 0 if identical, else the 1-based line of
+/// the first difference (-1: a file is missing or the headers differ).
+long first_difference(const std::string& a, const std::string& b, std::string& skipped) {
   std::ifstream fa(a), fb(b);
   if (!fa || !fb) return -1;
-  std::string la, lb;
-  long line = 0;
-  for (;;) {
-    ++line;
-    const bool ea = !std::getline(fa, la), eb = !std::getline(fb, lb);
-    if (ea && eb) return 0;
-    if (ea != eb || la != lb) return line;
+  std::vector<std::vector<std::string>> ra, rb;
+  std::string l;
+  while (std::getline(fa, l)) ra.push_back(split(l));
+  while (std::getline(fb, l)) rb.push_back(split(l));
+  if (ra.empty() || rb.empty() || ra[0] != rb[0]) return -1;
+  const std::size_t nc = ra[0].size();
+  std::vector<bool> skip(nc, ra.size() > 1);
+  for (std::size_t i = 1; i < ra.size(); ++i)
+    for (std::size_t c = 0; c < nc && c < ra[i].size(); ++c)
+      if (ra[i][c] != "nan") skip[c] = false;
+  for (std::size_t c = 0; c < nc; ++c)
+    if (skip[c]) skipped += (skipped.empty() ? "" : ",") + ra[0][c];
+  const std::size_t n = std::max(ra.size(), rb.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i >= ra.size() || i >= rb.size() || ra[i].size() != rb[i].size()) return static_cast<long>(i + 1);
+    for (std::size_t c = 0; c < ra[i].size(); ++c)
+      if (!skip[c] && ra[i][c] != rb[i][c]) return static_cast<long>(i + 1);
   }
+  return 0;
 }
 }  // namespace
 
@@ -78,7 +109,8 @@ sim::hil::RunResult run_hil(const sim::hil::Scenario& s, const sim::hil::RunOpti
   const sim::hil::RunResult ri = s.run(io);
   if (fs::exists(io.out_dir + "/scenario.json"))
     fs::copy_file(io.out_dir + "/scenario.json", o.out_dir + "/scenario.json", fs::copy_options::overwrite_existing);
-  const long diff = first_difference(o.out_dir + "/trace.csv", io.out_dir + "/trace.csv");
+  std::string skipped;
+  const long diff = first_difference(o.out_dir + "/trace.csv", io.out_dir + "/trace.csv", skipped);
   r.metrics["trace_identical"] = diff == 0 ? 1.0 : 0.0;
   r.metrics["trace_first_difference_line"] = static_cast<double>(diff);
   const bool clean = o.fault.empty() && o.mode == "lockstep";
@@ -86,8 +118,9 @@ sim::hil::RunResult run_hil(const sim::hil::Scenario& s, const sim::hil::RunOpti
   if (clean) {
     r.ok = ri.ok && diff == 0;
     for (const auto& [k, v] : ri.metrics) r.metrics.emplace(k, v);
-    std::snprintf(buf, sizeof buf, " [CAN trace %s inproc%s]", diff == 0 ? "==" : "!=",
-                  diff == 0 ? "" : (", first difference line " + std::to_string(diff)).c_str());
+    std::snprintf(buf, sizeof buf, " [CAN trace %s inproc%s%s]", diff == 0 ? "==" : "!=",
+                  diff == 0 ? "" : (", first difference line " + std::to_string(diff)).c_str(),
+                  skipped.empty() ? "" : (", not over CAN: " + skipped).c_str());
     r.headline = ri.headline + buf;
   } else {
     const double bad = kv.values.count("bad_commands") ? kv.values.at("bad_commands") : -1;
