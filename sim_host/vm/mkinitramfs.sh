@@ -17,7 +17,7 @@ for f in "$@"; do
   strip --strip-debug "$ROOT/payload/$(basename "$f")" 2>/dev/null || true
   # dynamically linked helpers (candump): bring their shared libraries along
   if ldd "$f" >/dev/null 2>&1; then
-    for lib in $(ldd "$f" | awk '/=>/ {print $3} /^\s*\/lib/ {print $1}'); do
+    for lib in $(ldd "$f" | awk '/=>/ {print $3} /^[ \t]*\// {print $1}'); do
       [ -f "$lib" ] || continue
       mkdir -p "$ROOT$(dirname "$lib")"
       cp -L "$lib" "$ROOT$lib"

@@ -93,6 +93,14 @@ sim::hil::RunResult run_hil(const sim::hil::Scenario& s, const sim::hil::RunOpti
   KvFile kv;
   if (!kv.load(a.out + "/summary_can.txt")) kv.headline = "can_hil run failed (" + std::to_string(rc) + ")";
   sim::hil::RunResult r;
+  if (kv.headline.rfind("no CAN backend", 0) == 0) {
+    // e.g. uuv-sweep (an analysis of several runs): stays in-process, and says so
+    sim::hil::RunOptions io = o;
+    io.bus = "inproc";
+    r = s.run(io);
+    r.headline = "(in-process: no CAN backend) " + r.headline;
+    return r;
+  }
   r.ok = kv.ok;
   r.headline = kv.headline;
   r.metrics = kv.values;

@@ -447,6 +447,8 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
   const CanScenario* sc = find_can_scenario(a.scenario);
   if (sc == nullptr) {
     kv.headline = "no CAN backend for scenario " + a.scenario;
+    fs::create_directories(a.out);
+    kv.save(a.out + "/summary_can.txt");
     return kv;
   }
   fs::create_directories(a.out);
