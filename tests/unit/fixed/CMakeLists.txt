@@ -37,3 +37,11 @@ if(FW_TARGET AND TARGET fw_app_robot)
            COMMAND ${PROJECT_SOURCE_DIR}/toolchain/qemu-run.sh ${FW_BOARD} $<TARGET_FILE:fixed_robot_node_image>)
   set_tests_properties(fixed_robot_node_image@${FW_BOARD} PROPERTIES LABELS "target;qemu;${FW_BOARD}" TIMEOUT 600)
 endif()
+
+# Step cost of the wing and UUV controllers (fixed on M3, float on M4F; host: float smoke).
+if(TARGET fw_control_wing AND TARGET fw_control_uuv)
+  fw_add_dual_test(fixed_step_cost_test SOURCES bench_cost_test.cpp LIBS fw_control_wing fw_control_uuv fw_timing)
+  if(FW_TARGET AND FW_BOARD STREQUAL "mps2-an385")
+    target_compile_definitions(fixed_step_cost_test PRIVATE WING_SCALAR=fw::WingFixed UUV_SCALAR=fw::UuvFixed)
+  endif()
+endif()
