@@ -64,6 +64,10 @@ std::string config_json(const ScenarioConfig& c, const std::string& scalar) {
   j.kv("filter_poles", a.filter_pole).kv("c11", a.c11).kv("d11", a.d11).kv("c22", a.c22).kv("d22", a.d22);
   j.kv("gamma1_normalised", a.gamma1).kv("gamma2_normalised", a.gamma2).kv("yd", a.yd);
   j.kv("initial_estimate_fraction_of_nominal", a.initial_fraction);
+  j.kv("theta_bar_max_projection", a.theta_bar_max).kv("adapt_only_while_abs_e2_below", a.adapt_e2_max);
+  j.kv("freeze_adaptation_after_saturated_period", c.ctl.freeze_on_saturation);
+  j.kv("update_law_integration", "trapezoid on sampled derivatives");
+  j.kv("kfilter_discretisation", "exact for first-order-hold inputs (Van Loan), Phi/G0/G1 in double at init");
   j.kv("normalisation", "theta_bar_i = theta_i / |nominal theta_i| (design model at U); Gamma_raw = gamma diag(sigma^2)");
   const fw::wing::AdaptiveBackstepping<double> ab(a);
   j.kv_vec("sigma0", ab.sigma0(), fw::wing::kNumTheta0);
@@ -182,7 +186,7 @@ RunOutput run_t(const ScenarioConfig& c, const std::string& scalar, const std::s
       m.v2_end = v2;
       if (std::fabs(z[1]) >= c.settle_tol) last_alpha_out = t;
       if (std::fabs(z[0]) >= 1e-3) last_h_out = t;
-    } else if (t >= 5.0) {
+    } else if (t >= c.control_on_time - 3.0) {  // LCO figures over the last 3 s of open loop
       lco_max = std::max(lco_max, z[1]);
       lco_min = std::min(lco_min, z[1]);
       lco_sum += z[1];

@@ -36,7 +36,7 @@ struct Metrics {
   double max_abs_u = 0;       ///< max |flap command| [rad]
   double max_flap_rate = 0;
   double final_alpha = 0, final_h = 0;  ///< max |.| over the last second
-  double lco_amp = 0;         ///< open-loop phase: (max - min)/2 of alpha over [5 s, t_on]
+  double lco_amp = 0;         ///< open-loop phase: (max - min)/2 of alpha over [t_on - 3 s, t_on]
   double lco_mean = 0;
   double lco_freq = 0;        ///< [Hz] from upward mean crossings
   double suppress_time = -1;  ///< settle_alpha - control_on_time
