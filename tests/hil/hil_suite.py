@@ -12,7 +12,7 @@ SocketCAN -- native vcan when the kernel has it, else inside the VM (sim_host/vm
      state within N = 3 periods of a data fault, recovery after it, harmless faults harmless
   5. lockstep throughput (x real time) per system, realtime mode missed deadlines
 
-  hil_suite.py BUILD_DIR OUT_DIR [--bus auto|vm|vcan:IF] [--quick]
+  hil_suite.py BUILD_DIR OUT_DIR [--bus auto|vm|vcan:IF] [--quick] [--reuse]
 Writes OUT_DIR/report.md and OUT_DIR/report.json; exit 1 on any failed check.
 """
 import json
@@ -89,10 +89,14 @@ def main():
     scen = {s: v for s, v in SCEN.items() if s in listed}
     if quick:
         scen = {s: v for s, v in scen.items() if s in ("can-fixture", "robot-vfc")}
-    shutil.rmtree(out, ignore_errors=True)
-    os.makedirs(out)
+    reuse = "--reuse" in sys.argv  # analyse an existing OUT_DIR again (no runs)
+    if not reuse:
+        shutil.rmtree(out, ignore_errors=True)
+        os.makedirs(out)
 
     # ---- where: native vcan or VM --------------------------------------------------------
+    if reuse:
+        bus = json.load(open(os.path.join(out, "report.json")))["bus"]
     if bus == "auto":
         r = sh([can_hil, "mkvcan", "vcan0"], capture_output=True, text=True)
         bus = "vcan:vcan0" if r.returncode == 0 else "vm"
@@ -107,7 +111,7 @@ def main():
         base = "%s/%s" % (guest_out, s)
         common = "--bus vcan:%s --no-plots --duration %g" % (iface, dur)
         # run a with a third-party capture on the same interface
-        cmds.append("candump -L %s > %s/candump_%s.log 2>/dev/null & CD=$!; sleep 0.3; "
+        cmds.append("candump -r 8388608 -L %s > %s/candump_%s.log 2>/dev/null & CD=$!; sleep 0.3; "
                     "can_hil run %s --out %s/a %s; sleep 0.3; kill $CD; wait $CD 2>/dev/null" %
                     (iface, guest_out, s, s, base, common))
         cmds.append("can_hil run %s --out %s/b %s" % (s, base, common))
@@ -121,7 +125,9 @@ def main():
                     (s, guest_out, s, iface))
 
     t0 = time.time()
-    if bus == "vm":
+    if reuse:
+        pass
+    elif bus == "vm":
         script = os.path.join(out, "guest.sh")
         with open(script, "w") as f:
             f.write("export PATH=/payload:$PATH\nmkdir -p /out\n")
@@ -185,6 +191,7 @@ def main():
         # 3. third-party capture decoded against the DBC
         cap = os.path.join(out, "candump_%s.log" % s)
         frames, probs, by_name = 0, 0, {}
+        period = None
         if os.path.exists(cap):
             for line in open(cap):
                 p = dbc_tool.parse_log_line(line)
@@ -193,39 +200,47 @@ def main():
                 _, _, cid, data = p
                 m, vals, pr = dbc_tool.decode_frame(dbc, cid, data)
                 frames += 1
-                if pr and not (m is not None and m.name.endswith("_SYNC") and vals.get("Period", 0) >= 268435454):
+                is_ping = m is not None and m.name.endswith("_SYNC") and vals.get("Period", 0) >= 268435454
+                if pr and not is_ping:
                     probs += 1
-                if m is not None:
-                    by_name.setdefault(m.name, []).append(vals)
+                if m is None or is_ping:
+                    continue
+                if m.name.endswith("_SYNC"):
+                    period = int(vals["Period"])
+                elif period is not None:
+                    # a frame after SYNC k belongs to period k (node replies); sensor frames
+                    # precede the SYNC of their period: k + 1
+                    k = period + 1 if (cid & 0x1F) < 0x10 else period
+                    if int(vals.get("Counter", -1)) == k % 16:  # else a SYNC was lost in the capture
+                        by_name.setdefault(m.name, {})[k] = vals
         res["capture_frames"] = frames
         res["capture_problems"] = probs
-        # decoded physical values against the trace (k-th command frame = period k)
+        # decoded physical values against the trace, per period (aligned on the SYNC frames, so
+        # a frame the capturing socket dropped is counted as missing, not as a mismatch)
         match = None
+        missing = 0
         try:
             h, rows = csv(os.path.join(d, "a", "trace.csv"))
             col = {c: i for i, c in enumerate(h)}
-            if system == "robot":
-                taus = by_name.get("ROBOT_TORQUE", [])
-                encs = by_name.get("ROBOT_ENC", [])
-                match = len(taus) == len(rows) and all(
-                    abs(t["Tau1"] - float(r[col["tau1"]])) < 1e-9 and abs(t["Tau2"] - float(r[col["tau2"]])) < 1e-9
-                    for t, r in zip(taus, rows)) and all(
-                    abs(e["Enc1"] * 2 * 3.141592653589793 / 4096 - float(r[col["qm1"]])) < 1e-9
-                    for e, r in zip(encs, rows))
-            elif system == "wing":
-                cmd = by_name.get("WING_FLAP_CMD", [])
-                match = len(cmd) == len(rows) and all(abs(c["FlapCmd"] - float(r[col["u"]])) < 1e-9
-                                                      for c, r in zip(cmd, rows))
-            elif system == "uuv":
-                th = by_name.get("UUV_THRUST", [])
-                match = len(th) == len(rows) and all(abs(c["Thrust"] - float(r[col["u1"]])) < 1e-9
-                                                     for c, r in zip(th, rows))
-            elif system == "fixture":
-                tq = by_name.get("FIX_TORQUE", [])
-                match = len(tq) == len(rows) and all(abs(c["Tau"] - float(r[col["tau"]])) < 1e-9 for c, r in zip(tq, rows))
+            pairs = {"robot": [("ROBOT_TORQUE", "Tau1", "tau1", 1.0), ("ROBOT_TORQUE", "Tau2", "tau2", 1.0),
+                               ("ROBOT_ENC", "Enc1", "qm1", 2 * 3.141592653589793 / 4096)],
+                     "wing": [("WING_FLAP_CMD", "FlapCmd", "u", 1.0)],
+                     "uuv": [("UUV_THRUST", "Thrust", "u1", 1.0)],
+                     "fixture": [("FIX_TORQUE", "Tau", "tau", 1.0)]}[system]
+            match = True
+            for msgname, sig, column, f in pairs:
+                got = by_name.get(msgname, {})
+                for k, r in enumerate(rows):
+                    if k not in got:
+                        missing += 1
+                        continue
+                    if abs(got[k][sig] * f - float(r[col[column]])) > 1e-9:
+                        match = False
+            match = match and missing <= len(rows) // 100
         except (OSError, KeyError, IndexError):
             match = False
         res["capture_matches_trace"] = match
+        res["capture_missing"] = missing
         check(frames > 0 and probs == 0, s + ": candump capture decodes against the DBC without problems")
         check(match is True, s + ": DBC-decoded commands/encoders equal the trace")
         # 5. throughput + bus figures
@@ -296,14 +311,14 @@ def main():
     report["failures"] = failures
     json.dump(report, open(os.path.join(out, "report.json"), "w"), indent=1)
     md = ["# CAN HIL suite: %s (%.0f s)" % (where, elapsed), "",
-          "| scenario | trace == inproc | can.log identical | capture frames / problems | capture == trace | x real time | bus load % | loop max us |",
+          "| scenario | trace == inproc | can.log identical | capture frames / problems | capture == trace (missing) | x real time | bus load % | loop max us |",
           "|---|---|---|---|---|---|---|---|"]
     for s, r in report["scenarios"].items():
-        md.append("| %s | %s%s | %s | %s / %s | %s | %.2f | %.1f | %.0f |" % (
+        md.append("| %s | %s%s | %s | %s / %s | %s (%s) | %.2f | %.1f | %.0f |" % (
             s, "yes" if r.get("trace_identical") else "NO",
             (" (not over CAN: %s)" % ",".join(r["not_over_can"])) if r.get("not_over_can") else "",
             "yes" if r.get("canlog_identical") else "NO", r.get("capture_frames"), r.get("capture_problems"),
-            r.get("capture_matches_trace"), r.get("x_realtime") or 0, r.get("bus_load_pct") or 0,
+            r.get("capture_matches_trace"), r.get("capture_missing"), r.get("x_realtime") or 0, r.get("bus_load_pct") or 0,
             r.get("loop_wall_max_us") or 0))
     md += ["", "Fault window: periods [%d, %d), N = %d; runs %.1f s lockstep." % (W0, W0 + WL, N_BAD, FDUR), "",
            "| system | fault | invalid cmds on bus | safe periods | safe after start | recovered after end | pass |",
