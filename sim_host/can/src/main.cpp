@@ -56,6 +56,12 @@ int main(int argc, char** argv) {
       return 0;
     }
     const sim::can::CanArgs args = sim::can::CanArgs::parse(a, 1);
+    if (cmd == "run") {  // run() itself reports a scenario without a CAN backend (summary_can.txt)
+      const sim::can::KvFile kv = sim::can::run(args, self_exe());
+      std::printf("[%s] %s over %s: %s\n", kv.ok ? "PASS" : "FAIL", args.scenario.c_str(), args.bus.c_str(),
+                  kv.headline.c_str());
+      return kv.ok ? 0 : 1;
+    }
     const sim::can::CanScenario* s = sim::can::find_can_scenario(args.scenario);
     if (s == nullptr) {
       std::fprintf(stderr, "can_hil: no CAN scenario '%s' (can_hil list)\n", args.scenario.c_str());

@@ -483,9 +483,11 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
     fs::remove_all(tmp);
     kv.load(a.out + "/summary_can.txt");
     kv.values["vm_wall_s"] = vm_s;
+    kv.values.erase("bus_vcan");
     kv.values["bus_vm"] = 1;
     if (!ok && kv.headline.empty()) kv.headline = "VM run failed: " + err;
     if (!ok) kv.ok = false;
+    kv.save(a.out + "/summary_can.txt");
     return kv;
   }
   if (bus.rfind("vcan:", 0) != 0) {
