@@ -1,9 +1,9 @@
 # hal/can unit tests (dual: host GoogleTest + QEMU on the Cortex-M boards), the DBC check,
 # the bus-load report and the codec fuzzer (host only).
-fw_add_dual_test(can_codec_test SOURCES codec_test.cpp LIBS hal_can)
+fw_add_dual_test(can_codec_test SOURCES codec_test.cpp LIBS hal_can LABELS can)
 
 if(NOT FW_TARGET)
-  fw_add_host_test(can_host_test SOURCES host_test.cpp LIBS sim_can hal_linux)
+  fw_add_host_test(can_host_test SOURCES host_test.cpp LIBS sim_can hal_linux LABELS can)
   if(TARGET can_hil)
     # The committed DBC is the one generated from the protocol table.
     add_test(NAME can_dbc_up_to_date
