@@ -8,6 +8,7 @@
 #include <random>
 #include <type_traits>
 
+#include "fw/app/loop.hpp"
 #include "fw/app/wing_node.hpp"
 #include "fw/control/wing/flutter_controller.hpp"
 #include "wing_plant.hpp"
@@ -161,4 +162,57 @@ TEST(WingController, LyapunovPSolvesLyapunovEquation) {
   const Mat4<double> P = AdaptiveBackstepping<double>::lyapunov_p(A0);
   EXPECT_LT((P * A0 + A0.transpose() * P + Mat4<double>::Identity()).norm(), 1e-9);
   EXPECT_GT(P.llt().info() == Eigen::Success ? 1 : 0, 0);
+}
+
+// WingNode in fw::app::ControlLoop: output while the pitch sensor is fresh, flap neutral (the
+// safe command) once it is missing for max_bad_periods, and an out-of-range pitch is a failed
+// step (safe this period).
+namespace {
+struct FakePitch final : hal::PitchSensor {
+  hal::Sample<std::int32_t> s{};
+  hal::Sample<std::int32_t> read() override { return s; }
+};
+struct FakeFlap final : hal::FlapActuator {
+  std::int32_t cmd = 12345;
+  hal::Status command(std::int32_t a) override {
+    cmd = a;
+    return hal::Status::kOk;
+  }
+  hal::Sample<hal::FlapState> read() override {
+    hal::Sample<hal::FlapState> s;
+    s.status = hal::Status::kOk;
+    return s;
+  }
+};
+struct ZeroClock final : fw::timing::Clock {
+  std::uint32_t now() override { return 0U; }
+  std::uint32_t ticks_per_second() const override { return 1000000000U; }
+};
+}  // namespace
+
+TEST(WingNode, SafeStateIsFlapNeutral) {
+  FakePitch pitch;
+  FakeFlap flap;
+  ZeroClock clock;
+  using Node = fw::app::WingNode<float>;
+  Node node(pitch, flap, params20(), 1e-3f);
+  fw::app::ControlLoop<Node> loop(node, clock);
+  pitch.s.status = hal::Status::kOk;
+  pitch.s.value = 100000;  // 0.1 rad
+  auto rep = loop.run_once(0);
+  EXPECT_FALSE(rep.safe);
+  EXPECT_NE(flap.cmd, 0);  // the controller acts on 0.1 rad
+  pitch.s.status = hal::Status::kStale;
+  for (std::uint32_t k = 1; k <= 3; ++k) rep = loop.run_once(k);
+  EXPECT_TRUE(rep.safe);
+  EXPECT_EQ(rep.reason, fw::app::SafeReason::kSensorStale);
+  EXPECT_EQ(flap.cmd, 0);
+  pitch.s.status = hal::Status::kOk;
+  pitch.s.value = 2000000;  // 2 rad: out of range -> failed step -> safe
+  rep = loop.run_once(4);
+  EXPECT_EQ(rep.reason, fw::app::SafeReason::kStepFailed);
+  EXPECT_EQ(flap.cmd, 0);
+  pitch.s.value = 50000;
+  rep = loop.run_once(5);
+  EXPECT_FALSE(rep.safe);
 }
