@@ -22,5 +22,5 @@ if(TARGET can_hil)
 endif()
 
 # The main job: every scenario, summary table (the `demo` workflow runs this test).
-add_test(NAME demo_all_scenarios COMMAND hil demo --out ${PROJECT_BINARY_DIR}/demo)
+add_test(NAME demo_all_scenarios COMMAND hil demo --out ${PROJECT_BINARY_DIR}/demo --bus auto)
 set_tests_properties(demo_all_scenarios PROPERTIES LABELS "demo" TIMEOUT 1800)

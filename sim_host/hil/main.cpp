@@ -1,6 +1,7 @@
 // hil: scenario runner.
 //   hil list
-//   hil run <scenario> --out DIR [--bus inproc|vcan:IF|vm|auto] [--mode lockstep|realtime]
+//   hil run <scenario> --out DIR [--bus auto|inproc|vcan:IF|vm] [--mode lockstep|realtime]
+//           (default --bus auto: native vcan when the kernel has it, else a VM; inproc = one process)
 //           [--scalar double|float|fixed] [--duration S] [--fault SPEC] [--no-plots] [--key=value ...]
 //   hil demo --out DIR        every scenario, then a summary table
 //   hil analyze <system> [args...]
@@ -90,6 +91,7 @@ int main(int argc, char** argv) {
         return 2;
       }
       sim::hil::RunOptions o;
+      o.bus = "auto";  // DESIGN.md / issue 6: real SocketCAN by default (native vcan, else the VM)
       o.out_dir = "out/" + s->name;
       if (!parse_options(a, 2, o)) return 2;
       const auto r = sim::hil::run_one(*s, o);
@@ -97,6 +99,7 @@ int main(int argc, char** argv) {
     }
     if (a[0] == "demo") {
       sim::hil::RunOptions o;
+      o.bus = "auto";
       o.out_dir = "out/demo";
       if (!parse_options(a, 1, o)) return 2;
       return sim::hil::run_demo(reg, o);
