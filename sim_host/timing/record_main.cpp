@@ -53,8 +53,9 @@ int main(int argc, char** argv) {
     if (r.name != name) continue;
     try {
       const auto rec = r.record(steps);
-      if (!out.empty()) sim::timing::write_recording_cpp(rec, out);
-      if (!host_json.empty()) sim::timing::write_host_json(rec, r.replay(rec), host_json);
+      const auto host = r.replay(rec);
+      if (!out.empty()) sim::timing::write_recording_cpp(rec, host.float_out, out);
+      if (!host_json.empty()) sim::timing::write_host_json(rec, host, host_json);
       std::printf("timing_record: %s, %zu periods -> %s\n", name.c_str(), rec.steps(), out.c_str());
       return 0;
     } catch (const std::exception& e) {

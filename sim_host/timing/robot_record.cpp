@@ -24,7 +24,7 @@ Recording record_robot(const robot::ScenarioConfig& c, std::size_t steps) {
         const std::int32_t raw[5] = {m.encoder_counts[0], m.encoder_counts[1],
                                      static_cast<std::int32_t>(m.encoder_status[0]),
                                      static_cast<std::int32_t>(m.encoder_status[1]), 0};
-        replay::encode_sensor(hal::can::Node::kRobot, 0, raw, static_cast<std::uint32_t>(k), w);
+        encode_or_throw(hal::can::Node::kRobot, 0, raw, static_cast<std::uint32_t>(k), w);
       },
       [&](std::size_t, const std::int32_t* u) {
         hal::RobotActuatorMsg a;

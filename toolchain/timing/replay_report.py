@@ -40,6 +40,9 @@ def parse(text):
         elif f[0] == "D":
             out["diff"].append({"channel": int(f[1]), "max_abs_diff_lsb": int(f[2]), "at_period": int(f[3]),
                                 "tolerance_lsb": int(f[4])})
+        elif f[0] == "F":
+            out.setdefault("fdiff", []).append({"channel": int(f[1]), "max_abs_diff_lsb": int(f[2]),
+                                                "at_period": int(f[3])})
         elif f[0] == "E":
             out["end"] = (f[1], int(f[2]))
     return out
@@ -122,6 +125,7 @@ def main():
         "runs": a.runs,
         "safe_periods": safe,
         "outputs_vs_host": r["diff"],
+        "outputs_vs_host_float": r.get("fdiff", []),
         "outputs_within_tolerance": r["end"][0] == "ok",
     }
     for p in PHASES + CODEC + ("period",):

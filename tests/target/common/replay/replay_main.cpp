@@ -16,7 +16,8 @@
 //     read/step/write/total: the loop's phases (fw::app::ControlLoop stats, ns = instructions);
 //     rx/tx: the codec's receive (decode + checks of the period's sensor frames) and transmit
 //     (encode of the command frames) paths, timed by SysTick around them.
-//   D <channel> <max |target - host|> <period of max> <tolerance>
+//   D <channel> <max |target - host double|> <period of max> <tolerance>
+//   F <channel> <max |target - host float|> <period of max>   (reported, not gated)
 //   E <ok|fail> <mismatching periods>
 // exit status 0 only if every output is within tolerance.
 #include <cstdint>
@@ -28,10 +29,21 @@
 extern const std::uint32_t kReplaySteps;
 extern const std::int32_t kReplayIn[];
 extern const std::int32_t kReplayOut[];
+extern const std::int32_t kReplayOutF[];
 
 namespace {
 
 using RigT = REPLAY_RIG_TYPE;
+
+// Tolerance of channel c in period k: RigT::tolerance(k, c) if the rig has one, else kTol[c].
+template <class R>
+auto tolerance_of(int, std::uint32_t k, int c) -> decltype(R::tolerance(k, c)) {
+  return R::tolerance(k, c);
+}
+template <class R>
+std::int32_t tolerance_of(long, std::uint32_t, int c) {
+  return R::kTol[c];
+}
 using Scalar = REPLAY_SCALAR;
 
 char g_line[160];
@@ -68,6 +80,8 @@ std::uint32_t g_rx = 0, g_tx = 0;
 std::int32_t g_out[RigT::kOut];
 std::int32_t g_maxdiff[RigT::kOut];
 std::uint32_t g_maxat[RigT::kOut];
+std::int32_t g_maxdiff_f[RigT::kOut];
+std::uint32_t g_maxat_f[RigT::kOut];
 
 // One period, kept out of line: toolchain/timing/profile_replay.py counts the instructions
 // executed between entering this function and returning to main (the loop pass, nothing of
@@ -135,7 +149,14 @@ int main() {
         g_maxdiff[c] = d;
         g_maxat[c] = k;
       }
-      if (d > RigT::kTol[c]) bad = true;
+      if (d > tolerance_of<RigT>(0, k, c)) bad = true;
+      const std::int32_t hf = kReplayOutF[k * static_cast<std::uint32_t>(RigT::kOut) + static_cast<std::uint32_t>(c)];
+      const std::int64_t f64 = static_cast<std::int64_t>(g_out[c]) - static_cast<std::int64_t>(hf);
+      const std::int32_t df = static_cast<std::int32_t>(f64 < 0 ? -f64 : f64);
+      if (df > g_maxdiff_f[c]) {
+        g_maxdiff_f[c] = df;
+        g_maxat_f[c] = k;
+      }
     }
     if (bad) ++mismatches;
   }
@@ -145,6 +166,13 @@ int main() {
     put_int(g_maxdiff[c]);
     put_int(g_maxat[c]);
     put_int(RigT::kTol[c]);
+    flush();
+  }
+  for (int c = 0; c < RigT::kOut; ++c) {
+    put("F");
+    put_int(c);
+    put_int(g_maxdiff_f[c]);
+    put_int(g_maxat_f[c]);
     flush();
   }
   put(mismatches == 0U ? "E ok" : "E fail");

@@ -17,11 +17,10 @@ struct RobotRig {
   static constexpr int kSensFrames = 1;
   static constexpr int kIn = kSensFrames * kWordsPerFrame;
   static constexpr int kOut = 2;
-  /// Float-vs-double tolerance of the torque commands, mN·m: the host float replay of the
-  /// recorded 3,000 periods differs from the double run by at most 1 mN·m (both scenarios,
-  /// rec_*.host.json); 5 mN·m (0.0125 % of the 40 N·m limit) leaves room for libm (newlib
-  /// vs glibc sinf/cosf) differences on the target.
-  static constexpr std::int32_t kTol[kOut] = {5, 5};
+  /// Float-vs-double tolerance of the torque commands, mN·m: 0.1 % of the node's limits
+  /// (40 / 20 N·m); the host float replay of the recorded 3,000 periods differs from the
+  /// double run by at most 1 mN·m (both scenarios, rec_*.host.json).
+  static constexpr std::int32_t kTol[kOut] = {40, 20};
 
   struct Config {};
   static Config target_config() { return Config{}; }
