@@ -56,6 +56,8 @@ TEST(TimingJson, WritesEveryPhaseWithBudgetAndOverruns) {
   EXPECT_NE(s.find("\"overruns\": 0"), std::string::npos);
   // valid JSON (python's parser is the referee where available)
   const int rc = std::system(("/usr/bin/python3 -c 'import json,sys; json.load(open(\"" + path + "\"))' 2>/dev/null").c_str());
-  if (rc != 127 * 256) EXPECT_EQ(rc, 0);
+  if (rc != 127 * 256) {
+    EXPECT_EQ(rc, 0);
+  }
   std::remove(path.c_str());
 }
