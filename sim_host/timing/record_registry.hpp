@@ -21,5 +21,9 @@ HostReplay replay_wing(const Recording& r);
 #ifdef SIM_TIMING_HAS_UUV
 Recording record_uuv_track(std::size_t steps);
 HostReplay replay_uuv(const Recording& r);
+}  // namespace sim::timing
+#include "../../tests/target/common/replay/uuv_rig.hpp"
+namespace sim::timing {
+replay::UuvParamsD uuv_params();
 #endif
 }  // namespace sim::timing

@@ -110,6 +110,8 @@ Recording record_uuv_track(std::size_t steps) {
   return rec;
 }
 
+replay::UuvParamsD uuv_params() { return params_of(uuv::TrackConfig{}); }
+
 HostReplay replay_uuv(const Recording& r) { return host_replay<replay::UuvTrackRig>(r, params_of(uuv::TrackConfig{})); }
 
 }  // namespace sim::timing
