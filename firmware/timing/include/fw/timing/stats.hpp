@@ -161,8 +161,10 @@ struct TimingTelemetry {
   static TimingTelemetry from(const Stats& s) {
     TimingTelemetry t;
     t.max_us = sat16(s.max() / 1000U);
-    const double m = s.mean() / 1000.0;
-    t.mean_us = sat16(m > 65535.0 ? 0xFFFFU : static_cast<std::uint32_t>(m + 0.5));
+    const double mean_ns = s.mean();
+    const std::uint64_t mn = mean_ns > 4.0e12 ? 4000000000000ULL : static_cast<std::uint64_t>(mean_ns);
+    const std::uint64_t mean_us = (mn + 500U) / 1000U;  // round to nearest µs
+    t.mean_us = sat16(mean_us > 0xFFFFU ? 0xFFFFU : static_cast<std::uint32_t>(mean_us));
     t.p99_us = sat16(s.p99() / 1000U);
     t.overruns = sat16(s.overruns());
     return t;
