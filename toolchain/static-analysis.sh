@@ -30,9 +30,11 @@ for h in $(find firmware hal -name '*.hpp' -not -path 'hal/board/*' -not -path '
   fi
 done
 for s in $(find firmware hal -name '*.cpp' -not -path 'hal/board/*' | sort); do
+  # POSIX socket calls take struct sockaddr*: the casts in hal/linux are that API's, not ours.
+  c="$checks"
+  case "$s" in hal/linux/*) c="$checks,-cppcoreguidelines-pro-type-reinterpret-cast" ;; esac
   extra=()
-  case "$s" in hal/linux/*) ;; esac
-  out=$(clang-tidy --quiet --checks="$checks" --warnings-as-errors='*' \
+  out=$(clang-tidy --quiet --checks="$c" --warnings-as-errors='*' \
         --header-filter="^$src/(firmware|hal)/" "$s" -- "${flags[@]}" "${extra[@]}" 2>&1)
   rc=$?
   n=$((n + 1))

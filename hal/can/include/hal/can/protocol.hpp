@@ -164,7 +164,7 @@ inline constexpr SignalDef kFixTorqueSignals[] = {
     detail::counter(28),
 };
 
-#define HAL_CAN_N(a) static_cast<std::uint8_t>(sizeof(a) / sizeof(a[0]))
+#define HAL_CAN_N(a) static_cast<std::uint8_t>(sizeof(a) / sizeof((a)[0]))
 #define HAL_CAN_COMMON(NODE, PFX, DBCNODE, PLANT, CYCLE_US)                                                   \
   MessageDef{make_id(NODE, kMsgSync), PFX "_SYNC", 4, CYCLE_US, PLANT, DBCNODE, kSyncSignals,                \
              HAL_CAN_N(kSyncSignals), 1, "lockstep tick: period index, sent after the sensor frames"},       \
