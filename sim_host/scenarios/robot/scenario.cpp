@@ -12,6 +12,7 @@
 #include "fw/control/robot/velocity_field.hpp"
 #include "fw/timing/host_clock.hpp"
 #include "sim/json.hpp"
+#include "sim/timing_json.hpp"
 #include "sim/robot/inproc.hpp"
 #include "sim/trace.hpp"
 
@@ -215,8 +216,9 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
   plant.reset(cfg.q0);
   InprocBus bus;
   Node node(bus.enc1, bus.enc2, bus.dac1, bus.dac2, ncfg);
-  fw::timing::NullClock clock;
+  fw::timing::HostClock clock;  // wall time per phase -> timing.json (measured, not enforced)
   fw::app::LoopConfig lc;
+  lc.enforce_budget = false;  // lockstep: the plant waits; keeps the trace deterministic
   lc.period_ns = static_cast<std::uint32_t>(cfg.dt_s * 1e9 + 0.5);
   fw::app::ControlLoop<Node> loop(node, clock, lc);
 
@@ -340,6 +342,7 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
     }
     if (k < steps) plant.advance(cfg.dt_s);
   }
+  if (write) sim::write_timing_json(out_dir + "/timing.json", "robot_node", loop);
 
   Metrics m;
   auto& mv = m.values;

@@ -9,6 +9,7 @@
 #include "fw/app/uuv_node.hpp"
 #include "fw/timing/host_clock.hpp"
 #include "sim/json.hpp"
+#include "sim/timing_json.hpp"
 #include "sim/trace.hpp"
 #include "sim/uuv/inproc.hpp"
 
@@ -102,8 +103,9 @@ TrackSummary run_impl(const TrackConfig& c, const std::string& out_dir, std::vec
   InprocNav nav;
   InprocThrusters thr;
   fw::app::UuvNode<S> node(nav, thr, controller_params<S>(c), S(dt), fw::uuv::SoftStartSine<S>{}, dt);
-  fw::timing::NullClock clock;
+  fw::timing::HostClock clock;  // wall time per phase -> timing.json (measured, not enforced)
   fw::app::LoopConfig lc;
+  lc.enforce_budget = false;  // lockstep: the plant waits; keeps the trace deterministic
   lc.period_ns = static_cast<std::uint32_t>(std::lround(dt * 1e9));
   lc.step_budget_ns = lc.period_ns / 2U;
   fw::app::ControlLoop<fw::app::UuvNode<S>> loop(node, clock, lc);
@@ -211,6 +213,7 @@ TrackSummary run_impl(const TrackConfig& c, const std::string& out_dir, std::vec
     ++s.periods;
     if (!finite) break;
   }
+  if (!out_dir.empty()) sim::write_timing_json(out_dir + "/timing.json", "uuv_node", loop);
   s.entry_s = last_outside < 0.0 ? 0.0 : last_outside + dt;
   if (last_outside >= c.duration_s - 2.0 * dt) s.entry_s = -1.0;
   s.ss_rms_u2 = ss_n > 0 ? std::sqrt(u2_sq / static_cast<double>(ss_n)) : 0.0;

@@ -9,6 +9,7 @@
 #include "fw/timing/host_clock.hpp"
 #include "inproc_backends.hpp"
 #include "sim/json.hpp"
+#include "sim/timing_json.hpp"
 #include "sim/trace.hpp"
 
 namespace sim::wing {
@@ -100,8 +101,9 @@ RunOutput run_t(const ScenarioConfig& c, const std::string& scalar, const std::s
   WingPlant plant(c.plant);
   InprocWingBus bus;
   Node node(bus.pitch(), bus.flap(), cp, S(c.dt));
-  fw::timing::NullClock clock;  // lockstep: deterministic, timing figures are not the point here
+  fw::timing::HostClock clock;  // wall time per phase -> timing.json (measured, not enforced)
   fw::app::LoopConfig lc;
+  lc.enforce_budget = false;  // lockstep: the plant waits; keeps the trace deterministic
   lc.period_ns = static_cast<std::uint32_t>(c.dt * 1e9 + 0.5);
   fw::app::ControlLoop<Node> loop(node, clock, lc);
 
@@ -200,6 +202,7 @@ RunOutput run_t(const ScenarioConfig& c, const std::string& scalar, const std::s
     }
     plant.advance(c.dt);
   }
+  if (!out_dir.empty()) sim::write_timing_json(out_dir + "/timing.json", "wing_node", loop);
   m.v2_start = v2_on;
   {
     std::size_t first = 0;

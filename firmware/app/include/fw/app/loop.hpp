@@ -53,6 +53,10 @@ inline const char* to_string(SafeReason r) {
 struct LoopConfig {
   std::uint32_t max_bad_periods = 3;      ///< N of DESIGN.md
   std::uint32_t step_budget_ns = 500000;  ///< read+step budget within the 1 ms period
+  /// Enforce the budget (overrun -> safe command). Lockstep simulation sets this false: the
+  /// plant waits for the node, so wall time is measured and reported but cannot be missed,
+  /// and the trace stays deterministic. Real time and the target always enforce.
+  bool enforce_budget = true;
   std::uint32_t period_ns = 1000000;      ///< loop period (1 kHz)
 };
 
@@ -114,7 +118,7 @@ class ControlLoop {
     }
     const std::uint32_t t2 = clock_.now();
     const std::uint32_t compute_ns = clock_.to_ns(t2 - t0);
-    if (reason == SafeReason::kNone && compute_ns > cfg_.step_budget_ns) {
+    if (cfg_.enforce_budget && reason == SafeReason::kNone && compute_ns > cfg_.step_budget_ns) {
       reason = SafeReason::kOverrun;
       cmd = node_.safe_command();
     }
