@@ -21,6 +21,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/can/CMakeLists.txt)
 endif()
 
 add_subdirectory(hil)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/timing/CMakeLists.txt)
+# Replay recordings are produced by the plain host/target builds; not needed under sanitizers.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/timing/CMakeLists.txt AND NOT FW_SANITIZE)
   add_subdirectory(timing)  # issue 7: timing_record (target replay recordings)
 endif()

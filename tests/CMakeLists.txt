@@ -20,6 +20,7 @@ foreach(extra hil target/common)
     add_subdirectory(${extra})
   endif()
 endforeach()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+# Benchmarks measure optimised code: not in the sanitizer build.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt AND NOT FW_SANITIZE)
   add_subdirectory(bench)  # issue 7: host benchmarks + loop jitter (reported, not gated)
 endif()

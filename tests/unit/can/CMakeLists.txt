@@ -23,7 +23,8 @@ if(NOT FW_TARGET)
 
   # libFuzzer target for the codec (clang only): bounded run in CTest.
   find_program(FW_CLANGXX NAMES clang++ clang++-14)
-  if(FW_CLANGXX)
+  # The fuzzer carries its own ASan/UBSan: built once, in the plain host tree.
+  if(FW_CLANGXX AND NOT FW_SANITIZE)
     set(_fz ${CMAKE_CURRENT_BINARY_DIR}/can_codec_fuzz)
     add_custom_command(OUTPUT ${_fz}
       COMMAND ${FW_CLANGXX} -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
