@@ -1,7 +1,7 @@
 // CAN scenario uuv-track: the UUV's in-process loop (sim_host/scenarios/uuv/track.cpp) over
 // two processes. Plant side: navigation solution in 6 frames, thrust + torques back; node
 // side: fw::app::UuvNode unchanged on CanNavSensor / CanThrusters. The controller parameters
-// are built exactly as track.cpp builds them (controller_params there is file-local).
+// come from sim::uuv::controller_params (sim/uuv/track.hpp), as in the in-process runner.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -43,35 +43,6 @@ TrackConfig config(const CanArgs& a) {
   return c;
 }
 
-// Same as sim_host/scenarios/uuv/track.cpp controller_params().
-template <typename S>
-typename fw::uuv::RobustTracking<S>::Params controller_params(const TrackConfig& c) {
-  typename fw::uuv::RobustTracking<S>::Params p;
-  p.kr = S(c.kr);
-  p.kz = S(c.kz);
-  p.mu = S(c.mu);
-  p.delta1 = S(c.delta1);
-  p.eps = S(c.eps);
-  p.eps1 = S(c.eps1);
-  p.eps2 = S(c.eps2);
-  for (int i = 0; i < 3; ++i) {
-    p.m[i] = S(c.plant.m[i]);
-    p.j[i] = S(c.plant.j[i]);
-    p.u2_max[i] = S(c.plant.u2_max[i]);
-  }
-  p.u1_max = S(c.plant.u1_max);
-  for (int i = 0; i < 6; ++i) {
-    p.th1_hat[i] = S(c.guess * c.plant.h[i]);
-    p.th2_hat[i] = S(c.guess * c.plant.g[i]);
-  }
-  for (int i = 0; i < 3; ++i) p.th2_hat[6 + i] = S(c.guess * c.plant.j[i]);
-  const double jmin = std::min({c.plant.j[0], c.plant.j[1], c.plant.j[2]});
-  p.g1_max = S(c.g1_max >= 0.0 ? c.g1_max : std::max(0.0, 0.8 * c.rate_hz - c.kr));
-  p.g2_max = S(c.g2_max >= 0.0 ? c.g2_max : std::max(0.0, 0.5 * jmin * c.rate_hz - c.kz));
-  for (int i = 0; i < 3; ++i) p.rho1_c[i] = S(c.rho1_c[i]);
-  for (int i = 0; i < 4; ++i) p.rho2_c[i] = S(c.rho2_c[i]);
-  return p;
-}
 
 const hal::can::MessageDef& msg(std::uint8_t m) { return *hal::can::find_message(hal::can::make_id(kNode, m)); }
 
@@ -166,7 +137,7 @@ int node_impl(const CanArgs& a) {
   hal::linux_can::CanNavSensor nav(side.bus(), p, v, w, q, SigRef{2, 2}, hal::kUuvNavAll);
   const SigRef tq[3] = {{hal::can::kMsgCommand0, 1}, {hal::can::kMsgCommand0 + 1, 0}, {hal::can::kMsgCommand0 + 1, 1}};
   hal::linux_can::CanThrusters thr(side.bus(), SigRef{hal::can::kMsgCommand0, 0}, tq);
-  Node node(nav, thr, controller_params<S>(c), S(dt), fw::uuv::SoftStartSine<S>{}, dt);
+  Node node(nav, thr, uuv::controller_params<S>(c), S(dt), fw::uuv::SoftStartSine<S>{}, dt);
   fw::app::LoopConfig lc;
   lc.period_ns = static_cast<std::uint32_t>(std::lround(dt * 1e9));
   lc.step_budget_ns = lc.period_ns / 2U;

@@ -17,35 +17,6 @@ namespace sim::uuv {
 
 namespace {
 
-template <typename S>
-typename fw::uuv::RobustTracking<S>::Params controller_params(const TrackConfig& c) {
-  typename fw::uuv::RobustTracking<S>::Params p;
-  p.kr = S(c.kr);
-  p.kz = S(c.kz);
-  p.mu = S(c.mu);
-  p.delta1 = S(c.delta1);
-  p.eps = S(c.eps);
-  p.eps1 = S(c.eps1);
-  p.eps2 = S(c.eps2);
-  for (int i = 0; i < 3; ++i) {
-    p.m[i] = S(c.plant.m[i]);
-    p.j[i] = S(c.plant.j[i]);
-    p.u2_max[i] = S(c.plant.u2_max[i]);
-  }
-  p.u1_max = S(c.plant.u1_max);
-  for (int i = 0; i < 6; ++i) {
-    p.th1_hat[i] = S(c.guess * c.plant.h[i]);
-    p.th2_hat[i] = S(c.guess * c.plant.g[i]);
-  }
-  for (int i = 0; i < 3; ++i) p.th2_hat[6 + i] = S(c.guess * c.plant.j[i]);
-  // Sampled-data caps of the robust gains (RobustTracking header): scale with the rate.
-  const double jmin = std::min({c.plant.j[0], c.plant.j[1], c.plant.j[2]});
-  p.g1_max = S(c.g1_max >= 0.0 ? c.g1_max : std::max(0.0, 0.8 * c.rate_hz - c.kr));
-  p.g2_max = S(c.g2_max >= 0.0 ? c.g2_max : std::max(0.0, 0.5 * jmin * c.rate_hz - c.kz));
-  for (int i = 0; i < 3; ++i) p.rho1_c[i] = S(c.rho1_c[i]);
-  for (int i = 0; i < 4; ++i) p.rho2_c[i] = S(c.rho2_c[i]);
-  return p;
-}
 
 const std::vector<std::string>& trace_columns() {
   static const std::vector<std::string> cols = {
