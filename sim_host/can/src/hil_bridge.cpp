@@ -27,20 +27,6 @@ namespace sim::can {
 namespace fs = std::filesystem;
 
 namespace {
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : s) {
-    if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
 
 /// Byte comparison of the two traces, line by line. Columns that are nan in every row of the
 /// CAN trace (quantities a system cannot reproduce across the process split, e.g. the wing's

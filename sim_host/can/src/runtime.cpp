@@ -116,11 +116,6 @@ Csv::~Csv() {
   if (f_ != nullptr) std::fclose(f_);
 }
 
-namespace {
-struct Table {
-  std::vector<std::string> cols;
-  std::vector<std::vector<std::string>> rows;
-};
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
   std::string cur;
@@ -135,6 +130,12 @@ std::vector<std::string> split(const std::string& s) {
   out.push_back(cur);
   return out;
 }
+
+namespace {
+struct Table {
+  std::vector<std::string> cols;
+  std::vector<std::vector<std::string>> rows;
+};
 bool load_table(const std::string& path, Table& t) {
   std::ifstream f(path);
   if (!f) return false;

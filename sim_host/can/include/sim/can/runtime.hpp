@@ -182,4 +182,7 @@ std::string resolve_auto(const std::string& ifname, std::string* why);
 bool run_in_vm(const std::vector<std::vector<std::string>>& guest_cmds, const std::string& out_dir,
                const std::string& self_exe, std::string* err);
 
+/// Split one CSV line at commas (no quoting: the traces are numbers and plain names).
+std::vector<std::string> split(const std::string& s);
+
 }  // namespace sim::can
