@@ -252,6 +252,141 @@ TEST(FixedMath, TrigIdentitiesAndLargeArguments) {
   EXPECT_LE(worst, 4.0 * Q16::lsb());
 }
 
+// fw::sincos (one argument reduction, used by the arm kinematics' ArmTrig) returns exactly
+// fw::sin and fw::cos, for every format and over many turns, incl. the octant boundaries.
+template <typename Q>
+int sincos_mismatches(double range, int n) {
+  int bad = 0;
+  for (int i = -n; i <= n; ++i) {
+    const Q x(range * static_cast<double>(i) / static_cast<double>(n));
+    for (int d = -1; d <= 1; ++d) {
+      const Q xi = Q::from_raw(static_cast<std::int64_t>(x.raw()) + d);
+      Q s, c;
+      fw::sincos(xi, s, c);
+      bad += (s.raw() == fw::sin(xi).raw() && c.raw() == fw::cos(xi).raw()) ? 0 : 1;
+    }
+  }
+  return bad;
+}
+TEST(FixedMath, SincosEqualsSinAndCos) {
+  EXPECT_EQ(sincos_mismatches<Q16>(100.0, 1500), 0);
+  EXPECT_EQ(sincos_mismatches<Q24>(12.6, 1500), 0);
+  EXPECT_EQ(sincos_mismatches<Q8>(1000.0, 1500), 0);
+  // the raw comparison can fail: an argument 4 LSB off is seen at most points
+  int differ = 0;
+  for (int i = 1; i <= 100; ++i) {
+    const Q16 x(0.05 * i);
+    Q16 s, c;
+    fw::sincos(Q16::from_raw(x.raw() + 4), s, c);
+    differ += (s.raw() != fw::sin(x).raw() || c.raw() != fw::cos(x).raw()) ? 1 : 0;
+  }
+  EXPECT_GT(differ, 90);
+}
+
+// The 32-bit sqrt and division (docs/fixed/perf.md) against the routines they replaced,
+// kept here verbatim as references: the 64-bit digit-by-digit square root and the 64-bit
+// division round((a << F) / b). Bit-identical results (and saturations) are required.
+namespace {
+/// 32-bit integer generator (xorshift32; deterministic, no <random> on the target).
+struct RawGen {
+  std::uint32_t s;
+  explicit RawGen(std::uint32_t seed) : s(seed) {}
+  std::uint32_t next() {
+    s ^= s << 13;
+    s ^= s >> 17;
+    s ^= s << 5;
+    return s;
+  }
+};
+namespace ref64 {
+std::uint32_t sqrt_digit_by_digit(std::uint64_t v) {
+  std::uint64_t rem = v, res = 0;
+  std::uint64_t bit = std::uint64_t{1} << ((63 - __builtin_clzll(v)) & ~1);
+  while (bit != 0) {
+    if (rem >= res + bit) {
+      rem -= res + bit;
+      res = (res >> 1) + bit;
+    } else {
+      res >>= 1;
+    }
+    bit >>= 2;
+  }
+  if (rem > res) ++res;
+  return static_cast<std::uint32_t>(res);
+}
+template <int F>
+std::int32_t div(std::int32_t a, std::int32_t b) {
+  if (b == 0) return a > 0 ? 2147483647 : (a < 0 ? -2147483647 : 0);
+  const bool neg = (a < 0) != (b < 0);
+  const std::uint32_t ua = a < 0 ? 0U - static_cast<std::uint32_t>(a) : static_cast<std::uint32_t>(a);
+  const std::uint32_t ub = b < 0 ? 0U - static_cast<std::uint32_t>(b) : static_cast<std::uint32_t>(b);
+  const std::uint64_t q = ((static_cast<std::uint64_t>(ua) << F) + (ub >> 1)) / ub;
+  const std::int64_t m = static_cast<std::int64_t>(q > 0x7FFFFFFFULL ? 0x7FFFFFFFULL : q);
+  return static_cast<std::int32_t>(neg ? -m : m);
+}
+/// 2^-bits .. 1 of the int32 range, both signs, never INT32_MIN.
+std::int32_t random_raw(RawGen& g) {
+  const int bits = static_cast<int>(g.next() % 31U) + 1;
+  auto v = static_cast<std::int32_t>(g.next() >> (32 - bits));
+  return (g.next() & 1U) != 0U ? -v : v;
+}
+}  // namespace ref64
+
+template <typename Q>
+int sqrt_mismatches(RawGen& g, int n) {
+  int bad = 0;
+  auto one = [&](std::int32_t raw) {
+    if (raw <= 0) return;
+    const std::uint64_t v = static_cast<std::uint64_t>(raw) << Q::kFrac;
+    bad += fw::sqrt(Q::from_raw(raw)).raw() == static_cast<std::int32_t>(ref64::sqrt_digit_by_digit(v)) ? 0 : 1;
+  };
+  for (int i = 0; i < n; ++i) one(ref64::random_raw(g));
+  for (int b = 0; b < 31; ++b) {
+    for (int d = -2; d <= 2; ++d) one(static_cast<std::int32_t>((std::int64_t{1} << b) + d));
+  }
+  // around the rounding boundaries y^2 + y (x = raw 2^F is a multiple of 2^F: probe raws near them)
+  for (std::int64_t y = 1; y < 46340; y = y * 5 / 4 + 1) {
+    for (int d = -1; d <= 1; ++d) one(static_cast<std::int32_t>(y * y + y + d));
+  }
+  one(2147483647);
+  return bad;
+}
+template <typename Q>
+int div_mismatches(RawGen& g, int n) {
+  int bad = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::int32_t a = ref64::random_raw(g), b = ref64::random_raw(g);
+    if (b == 0) continue;  // x / 0: SaturationInsteadOfWrap
+    const std::uint32_t before = fw::fixed_saturation_count();
+    const std::int32_t got = (Q::from_raw(a) / Q::from_raw(b)).raw();
+    const std::int32_t want = ref64::div<Q::kFrac>(a, b);
+    const bool saturated = want == 2147483647 || want == -2147483647;
+    bad += (got == want && (fw::fixed_saturation_count() != before) == saturated) ? 0 : 1;
+  }
+  return bad;
+}
+}  // namespace
+TEST(FixedMath, SqrtAndDivisionBitIdenticalTo64BitReference) {
+  RawGen g(11);
+  EXPECT_EQ(sqrt_mismatches<Q16>(g, 4000), 0);
+  EXPECT_EQ(sqrt_mismatches<Q24>(g, 4000), 0);
+  EXPECT_EQ(sqrt_mismatches<Q8>(g, 4000), 0);
+  EXPECT_EQ(sqrt_mismatches<fw::Fixed<30>>(g, 4000), 0);
+  EXPECT_EQ(div_mismatches<Q16>(g, 4000), 0);
+  EXPECT_EQ(div_mismatches<Q24>(g, 4000), 0);
+  EXPECT_EQ(div_mismatches<Q8>(g, 4000), 0);
+  EXPECT_EQ(div_mismatches<fw::Fixed<30>>(g, 4000), 0);
+  EXPECT_EQ(div_mismatches<fw::Fixed<1>>(g, 4000), 0);
+  // the comparisons can fail: the reference rounds, truncation would differ
+  int differ = 0;
+  for (int i = 1; i <= 100; ++i) {
+    const std::int32_t a = 1000003 * i, b = 7919 * i + 13;
+    const auto trunc = static_cast<std::int32_t>((static_cast<std::int64_t>(a) << 8) / b);
+    differ += trunc != ref64::div<8>(a, b) ? 1 : 0;
+  }
+  EXPECT_GT(differ, 10);
+}
+
 TEST(FixedMath, PowIntThroughGenericMultiply) {
   // fw::pow_int (scalar.hpp) works unchanged: repeated squaring with Fixed's operator*.
   const Q24 x(0.9);

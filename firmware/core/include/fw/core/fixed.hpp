@@ -15,7 +15,9 @@
 //    computation to the safe output / the actuator limit. A rail is not absorbing (rail*0.5
 //    is finite again); the counter is, which is what tests and the hil runs report.
 //  - 64-bit intermediates: products are int32 x int32 -> int64 (one SMULL on the M3), rounded
-//    to nearest; quotients use a 32-bit SDIV when the shifted dividend fits, else int64.
+//    to nearest; quotients use one 32-bit UDIV when the shifted dividend fits, else a long
+//    division in 32-bit UDIV chunks (no 64-bit library division). Both bit-identical to
+//    round((a << F) / b) in 64 bits (docs/fixed/perf.md).
 //  - Math (sqrt, sin, cos, exp, log, atan2, tanh) is computed in an internal Q2.30 / int64
 //    working precision and rounded once to Q.F; errors are stated and tested in
 //    tests/unit/fixed (about 1 output LSB for F <= 24).
@@ -255,7 +257,16 @@ class Fixed {
       fixed_detail::profile_underflow();
     }
 #endif
-    return from_raw(fixed_detail::rshift_round(p, F));
+    // u = p + 2^(F-1); the rounded result u >> F fits int32 iff the high word of u is in
+    // [-2^(F-1), 2^(F-1)). Fast path (one unsigned compare on the high word, no 64-bit
+    // range test): high word in [-(2^(F-1)-1), 2^(F-1)-1], where u >> F is in
+    // (INT32_MIN, INT32_MAX] and sat32 would return it unchanged. The rest (incl. the
+    // few in-range values next to INT32_MIN) takes the saturating path: same results.
+    const std::int64_t u = p + (std::int64_t{1} << (F - 1));
+    const auto hi = static_cast<std::uint32_t>(static_cast<std::uint64_t>(u) >> 32);
+    constexpr std::uint32_t kHalf = std::uint32_t{1} << (F - 1);
+    if (hi + (kHalf - 1U) <= 2U * kHalf - 2U) return checked_result(static_cast<Raw>(u >> F));
+    return from_raw(u >> F);
   }
   friend constexpr Fixed operator/(Fixed a, Fixed b) { return from_raw(div_raw(a.raw_, b.raw_)); }
 
@@ -341,9 +352,29 @@ class Fixed {
       const std::uint32_t n = ua << F;
       q = static_cast<std::uint64_t>((n + (ub >> 1)) / ub);
       // n + ub/2 cannot wrap: n < 2^31, ub/2 < 2^31.
-    } else {
-      const std::uint64_t n = static_cast<std::uint64_t>(ua) << F;
+    } else if (ua / ub >= (std::uint32_t{1} << (31 - F))) {
+      q = 0xFFFFFFFFULL;  // quotient >= 2^31: saturates below
+    } else if (ub >= 0x80000000U) {
+      const std::uint64_t n = static_cast<std::uint64_t>(ua) << F;  // (not produced: |b| < 2^31)
       q = (n + (ub >> 1)) / ub;
+    } else {
+      // (ua << F) / ub by long division in chunks of k = clz(ub) bits, one 32-bit UDIV per
+      // chunk (r < ub, so r << k < 2^32): 2 UDIVs for |b| ~ 1 in Q15.16, instead of the
+      // library's 64-bit __udivmoddi4. q, r are the floor quotient and remainder; rounding
+      // r >= ub - ub/2 equals the old floor((n + ub/2) / ub) (tests/unit/fixed, bit-exact).
+      const int k = __builtin_clz(ub);
+      std::uint32_t qq = ua / ub;
+      std::uint32_t r = ua - qq * ub;
+      int bits = F;
+      while (bits > 0) {
+        const int sh = bits < k ? bits : k;
+        r <<= sh;
+        const std::uint32_t d = r / ub;
+        r -= d * ub;
+        qq = (qq << sh) | d;
+        bits -= sh;
+      }
+      q = static_cast<std::uint64_t>(qq) + (r >= ub - (ub >> 1) ? 1U : 0U);
     }
     const auto sq = static_cast<std::int64_t>(q > 0xFFFFFFFFULL ? 0xFFFFFFFFULL : q);
     return neg ? -sq : sq;
@@ -365,8 +396,46 @@ constexpr bool isfinite(Fixed<F> x) {
   return x.raw() != fixed_detail::kRailPos && x.raw() != fixed_detail::kRailNeg;
 }
 
-/// Correctly rounded down: floor(sqrt(raw * 2^F)) by the digit-by-digit method on 64 bits
-/// (error < 1 LSB). x < 0 is a domain error: 0 and the counter.
+namespace fixed_detail {
+/// round(sqrt(i + 0.5) 2^14), i = 4..15: a seed for sqrt of mh in [i 2^28, (i+1) 2^28).
+constexpr std::uint16_t kSqrtSeed[16] = {0, 0, 0, 0, 34756, 38424, 41771, 44869, 47767, 50499,
+                                         53090, 55561, 57926, 60199, 62388, 64504};
+
+/// round(sqrt(v)) for 0 < v < 2^62, rounded to nearest (ties cannot occur: v is an integer),
+/// in 32-bit operations (UDIV, UMULL) instead of a 64-bit digit-by-digit loop:
+///  1. normalise by an even shift: m = v 2^sh in [2^62, 2^64), mh = m >> 32 in [2^30, 2^32);
+///  2. y ~ sqrt(mh) in [2^15, 2^16] from a 16-entry seed (6 % error) and two integer Newton
+///     steps y = (y + mh / y) / 2 (32-bit UDIV; error 2000 -> 61 -> < 1);
+///  3. one Newton step on the full m, Y = (y 2^16 + m / (y 2^16)) / 2, the 48/17-bit quotient
+///     as two 32-bit UDIVs (long division in 16-bit digits; error <= 4 + 1);
+///  4. Y >> sh/2 and an exact correction against v: the result Y is the unique integer with
+///     Y^2 - Y < v <= Y^2 + Y, i.e. (Y - 1/2)^2 < v < (Y + 1/2)^2.
+/// The criterion in 4 is the old digit-by-digit routine's rounding (floor root r, rounded up
+/// iff v - r^2 > r), so the results are bit-identical to it (tests/unit/fixed: all formats,
+/// random and edge raws, against the old routine).
+inline std::uint32_t sqrt_round_u64(std::uint64_t v) {
+  const int sh = __builtin_clzll(v) & ~1;
+  const std::uint64_t m = v << sh;
+  const auto mh = static_cast<std::uint32_t>(m >> 32);
+  std::uint32_t y = kSqrtSeed[mh >> 28];
+  y = (y + mh / y) >> 1;
+  y = (y + mh / y) >> 1;  // floor(sqrt(mh)) or one above: [2^15, 2^16]
+  const std::uint32_t qh = mh / y;
+  const std::uint32_t r = mh - qh * y;  // < y <= 2^16
+  const std::uint32_t ql = ((r << 16) | (static_cast<std::uint32_t>(m) >> 16)) / y;
+  const std::uint64_t q = (static_cast<std::uint64_t>(qh) << 16) + ql;  // floor(m / (y 2^16))
+  const auto big = static_cast<std::uint32_t>(((static_cast<std::uint64_t>(y) << 16) + q) >> 1);  // ~ sqrt(m)
+  const int half = sh >> 1;
+  std::uint32_t res = (big + (std::uint32_t{1} << (half - 1))) >> half;
+  while (static_cast<std::uint64_t>(res) * res + res < v) ++res;
+  while (static_cast<std::uint64_t>(res) * res - res >= v) --res;
+  return res;
+}
+}  // namespace fixed_detail
+
+/// Rounded to nearest: round(sqrt(raw * 2^F)) (error <= 0.5 LSB), by a normalised integer
+/// Newton iteration in 32-bit operations (fixed_detail::sqrt_round_u64). x < 0 is a domain
+/// error: 0 and the counter.
 template <int F>
 Fixed<F> sqrt(Fixed<F> x) {
   if (x.raw() <= 0) {
@@ -374,20 +443,7 @@ Fixed<F> sqrt(Fixed<F> x) {
     return Fixed<F>::from_raw(0);
   }
   const std::uint64_t v = static_cast<std::uint64_t>(x.raw()) << F;
-  std::uint64_t rem = v;
-  std::uint64_t res = 0;
-  std::uint64_t bit = std::uint64_t{1} << (fixed_detail::msb64(v) & ~1);
-  while (bit != 0) {
-    if (rem >= res + bit) {
-      rem -= res + bit;
-      res = (res >> 1) + bit;
-    } else {
-      res >>= 1;
-    }
-    bit >>= 2;
-  }
-  if (rem > res) ++res;  // round to nearest
-  return Fixed<F>::from_raw(static_cast<std::int64_t>(res));
+  return Fixed<F>::from_raw(static_cast<std::int64_t>(fixed_detail::sqrt_round_u64(v)));
 }
 
 namespace fixed_detail {
@@ -469,11 +525,16 @@ inline std::int32_t cos_oct31(std::int32_t t) { return horner31(kCos31, mul31(t,
 /// pi/2 in Q30 (fits int32): t31 = f30 * (pi/2) for a Q30 fraction f30 <= 1/2 of a quarter turn.
 constexpr std::int64_t kHalfPiQ30 = 1686629713;
 
+/// x (raw Q.F radians) -> turns in Q32 (a binary angle: exact modulo one turn).
 template <int F>
-std::int64_t sincos_raw(std::int32_t raw, bool want_cos) {
+inline std::uint32_t turns_q32(std::int32_t raw) {
   const std::int64_t t = static_cast<std::int64_t>(raw) * static_cast<std::int64_t>(static_cast<std::int32_t>(kInv2PiQ32));
-  auto a = static_cast<std::uint32_t>(static_cast<std::uint64_t>(t >> F) & 0xFFFFFFFFULL);  // turns, Q32
-  if (want_cos) a += 0x40000000U;  // cos x = sin(x + pi/2)
+  return static_cast<std::uint32_t>(static_cast<std::uint64_t>(t >> F) & 0xFFFFFFFFULL);
+}
+
+/// sin of a binary angle a (Q32 turns), result in Q.F.
+template <int F>
+std::int64_t sin_turns_raw(std::uint32_t a) {
   const std::uint32_t quad = a >> 30;
   std::uint32_t f = a & 0x3FFFFFFFU;  // Q30 fraction of the quadrant
   // Within the quadrant: sin(q*pi/2 + th) for th = f*pi/2; second octant via pi/2 - th.
@@ -486,6 +547,13 @@ std::int64_t sincos_raw(std::int32_t raw, bool want_cos) {
   if (quad >= 2U) s = -s;
   return rshift_round(s, 31 - F);
 }
+
+template <int F>
+std::int64_t sincos_raw(std::int32_t raw, bool want_cos) {
+  std::uint32_t a = turns_q32<F>(raw);
+  if (want_cos) a += 0x40000000U;  // cos x = sin(x + pi/2)
+  return sin_turns_raw<F>(a);
+}
 }  // namespace fixed_detail
 
 template <int F>
@@ -495,6 +563,15 @@ Fixed<F> sin(Fixed<F> x) {
 template <int F>
 Fixed<F> cos(Fixed<F> x) {
   return Fixed<F>::from_raw(fixed_detail::sincos_raw<F>(x.raw(), true));
+}
+
+/// sin and cos of the same argument with one argument reduction; bit-identical to
+/// fw::sin(x) and fw::cos(x) (same binary angle, same kernel).
+template <int F>
+void sincos(Fixed<F> x, Fixed<F>& s, Fixed<F>& c) {
+  const std::uint32_t a = fixed_detail::turns_q32<F>(x.raw());
+  s = Fixed<F>::from_raw(fixed_detail::sin_turns_raw<F>(a));
+  c = Fixed<F>::from_raw(fixed_detail::sin_turns_raw<F>(a + 0x40000000U));
 }
 
 /// atan2 with the same conventions as std::atan2 (result in [-pi, pi], atan2(0, 0) = 0).
