@@ -1,5 +1,7 @@
 // Two-link model (2.45)-(2.52): Property 2 (2.3), the regressors (2.8)/(2.28) and the
 // kinematics, checked numerically (the signs of (2.47) were inferred). Dual test.
+#include <cmath>
+
 #include "fw/control/robot/adaptive_navigation.hpp"
 #include "fw/control/robot/two_link_model.hpp"
 #include "fw/control/robot/velocity_field.hpp"
@@ -136,4 +138,124 @@ TEST(RobotModel, KinematicsAgainstFiniteDifferences) {
     EXPECT_LT(robot_test::max_abs(Mat2<double>(jdot - fw::robot::jacobian_dot(g, q, qd))), 1e-8);
     EXPECT_NEAR(j(0, 0) * j(1, 1) - j(0, 1) * j(1, 0), fw::robot::jacobian_det(g, q), 1e-12);
   }
+}
+
+namespace {
+// The kinematics and model terms as they were before ArmTrig (issue 8): sin/cos evaluated
+// inside every function. Kept verbatim as the reference the cached form must reproduce.
+namespace direct {
+using fw::robot::ArmGeometry;
+Mat2<double> mass_matrix(const Theta<double>& th, const D2& q) {
+  const double c2 = std::cos(q(1));
+  Mat2<double> m;
+  m << th(0) + 2.0 * th(1) * c2, th(2) + th(1) * c2, th(2) + th(1) * c2, th(2);
+  return m;
+}
+Mat2<double> coriolis(const Theta<double>& th, const D2& q, const D2& qd) {
+  const double ps = th(1) * std::sin(q(1));
+  Mat2<double> v;
+  v << -ps * qd(1), -ps * (qd(0) + qd(1)), ps * qd(0), 0.0;
+  return v;
+}
+fw::robot::Regressor<double> regressor(const D2& q, const D2& qd, const D2& a, const D2& b, const D2& c) {
+  const double c2 = std::cos(q(1));
+  const double s2 = std::sin(q(1));
+  fw::robot::Regressor<double> y = fw::robot::Regressor<double>::Zero();
+  y(0, 0) = a(0);
+  y(0, 1) = 2.0 * c2 * a(0) + c2 * a(1);
+  y(0, 2) = a(1);
+  y(1, 1) = c2 * a(0);
+  y(1, 2) = a(0) + a(1);
+  y(0, 1) += -s2 * qd(1) * b(0) - s2 * (qd(0) + qd(1)) * b(1);
+  y(1, 1) += s2 * qd(0) * b(0);
+  y(0, 3) = c(0);
+  y(1, 4) = c(1);
+  return y;
+}
+D2 forward_kinematics(const ArmGeometry<double>& g, const D2& q) {
+  const double q12 = q(0) + q(1);
+  return D2(g.l1 * std::cos(q(0)) + g.l2 * std::cos(q12), g.l1 * std::sin(q(0)) + g.l2 * std::sin(q12));
+}
+Mat2<double> jacobian(const ArmGeometry<double>& g, const D2& q) {
+  const double q12 = q(0) + q(1);
+  const double s1 = std::sin(q(0)), c1 = std::cos(q(0)), s12 = std::sin(q12), c12 = std::cos(q12);
+  Mat2<double> j;
+  j << -g.l1 * s1 - g.l2 * s12, -g.l2 * s12, g.l1 * c1 + g.l2 * c12, g.l2 * c12;
+  return j;
+}
+Mat2<double> jacobian_partial(const ArmGeometry<double>& g, const D2& q, int k) {
+  const double q12 = q(0) + q(1);
+  const double s1 = std::sin(q(0)), c1 = std::cos(q(0)), s12 = std::sin(q12), c12 = std::cos(q12);
+  Mat2<double> d;
+  if (k == 0) {
+    d << -g.l1 * c1 - g.l2 * c12, -g.l2 * c12, -g.l1 * s1 - g.l2 * s12, -g.l2 * s12;
+  } else {
+    d << -g.l2 * c12, -g.l2 * c12, -g.l2 * s12, -g.l2 * s12;
+  }
+  return d;
+}
+}  // namespace direct
+
+double g_max_trig_diff = 0.0;  ///< largest |cached - direct| seen by count_bit_differences
+template <typename A, typename B>
+int count_bit_differences(const A& a, const B& b) {
+  int n = 0;
+  for (int i = 0; i < a.rows(); ++i) {
+    for (int j = 0; j < a.cols(); ++j) {
+      n += (a(i, j) == b(i, j)) ? 0 : 1;
+      g_max_trig_diff = std::fmax(g_max_trig_diff, std::fabs(a(i, j) - b(i, j)));
+    }
+  }
+  return n;
+}
+}  // namespace
+
+// Issue 8: the kinematics and model terms evaluated once from ArmTrig (sin/cos of q1, q2,
+// q1 + q2 computed once per step) equal the direct evaluation to the last bit on the host
+// (glibc), so the controllers' results in double are unchanged. On the target GCC fuses
+// sin(x), cos(x) of one argument into newlib's sincos(), which may differ from sin/cos in the
+// last bit: there the bound is 1e-14 (measured on mps2-an385: 2 of 16200 entries differ,
+// by at most 5.5e-17; printed as [robot-trig]). A one-ulp perturbation is detected on both.
+TEST(RobotModel, TrigCacheBitIdenticalToDirectEvaluation) {
+  const fw::robot::ArmGeometry<double> g;
+  robot_test::Lcg r(7);
+  int diffs = 0;
+  for (int n = 0; n < 300; ++n) {
+    const Theta<double> th = rand_theta(r);
+    const D2 q = rand2(r, -3.0, 3.0), qd = rand2(r, -5.0, 5.0);
+    const D2 a = rand2(r, -5.0, 5.0), b = rand2(r, -5.0, 5.0), c = rand2(r, -5.0, 5.0);
+    const fw::robot::ArmTrig<double> t = fw::robot::arm_trig(q);
+    diffs += count_bit_differences(fw::robot::forward_kinematics(g, t), direct::forward_kinematics(g, q));
+    diffs += count_bit_differences(fw::robot::jacobian(g, t), direct::jacobian(g, q));
+    for (int k = 0; k < 2; ++k) {
+      diffs += count_bit_differences(fw::robot::jacobian_partial(g, t, k), direct::jacobian_partial(g, q, k));
+    }
+    const Mat2<double> jdot_direct = direct::jacobian_partial(g, q, 0) * qd(0) + direct::jacobian_partial(g, q, 1) * qd(1);
+    diffs += count_bit_differences(fw::robot::jacobian_dot(g, t, qd), jdot_direct);
+    Mat2<double> jvp;
+    jvp.col(0) = direct::jacobian_partial(g, q, 0) * a;
+    jvp.col(1) = direct::jacobian_partial(g, q, 1) * a;
+    diffs += count_bit_differences(fw::robot::jacobian_times_vector_partial(g, t, a), jvp);
+    diffs += count_bit_differences(fw::robot::mass_matrix(th, t), direct::mass_matrix(th, q));
+    diffs += count_bit_differences(fw::robot::coriolis(th, t, qd), direct::coriolis(th, q, qd));
+    diffs += count_bit_differences(fw::robot::regressor(t, qd, a, b, c), direct::regressor(q, qd, a, b, c));
+    // the q overloads go through arm_trig as well
+    diffs += count_bit_differences(fw::robot::jacobian(g, q), direct::jacobian(g, q));
+    diffs += count_bit_differences(fw::robot::regressor(q, qd, a, b, c), direct::regressor(q, qd, a, b, c));
+  }
+#ifdef FWTEST_TARGET
+  fwtest::write("[robot-trig] cached vs direct: entries differing ");
+  fwtest::write_int(diffs);
+  fwtest::write(", max |diff| x 1e18 = ");
+  fwtest::write_int(static_cast<long long>(g_max_trig_diff * 1e18));
+  fwtest::write("\n");
+  EXPECT_LE(g_max_trig_diff, 1e-14);
+#else
+  EXPECT_EQ(diffs, 0);
+#endif
+  // The comparison can fail: one ulp in a cached value is seen.
+  const D2 q(0.4, 1.9);
+  fw::robot::ArmTrig<double> t = fw::robot::arm_trig(q);
+  t.c12 = std::nextafter(t.c12, 2.0);
+  EXPECT_GT(count_bit_differences(fw::robot::jacobian(g, t), direct::jacobian(g, q)), 0);
 }

@@ -69,6 +69,7 @@ class AdaptiveNavigation {
 
   /// Everything the law needs at (q, q̇): kinematics, φ and its derivatives, the regressor.
   struct Terms {
+    ArmTrig<S> trig;  ///< sin/cos of q1, q2, q1 + q2, once per step
     Vec2<S> x, xd, grad, eta;
     Mat2<S> j, jinv, hess;
     Regressor<S> yq;  ///< Y(q, q̇; a, b, c): τ-space regressor, Ys = J⁻ᵀ yq
@@ -87,8 +88,9 @@ class AdaptiveNavigation {
   }
 
   static Status terms(const Params& p, const Vec2<S>& q, const Vec2<S>& qd, Terms& t) {
-    t.x = forward_kinematics(p.geometry, q);
-    t.j = jacobian(p.geometry, q);
+    t.trig = arm_trig(q);
+    t.x = forward_kinematics(p.geometry, t.trig);
+    t.j = jacobian(p.geometry, t.trig);
     if (!inverse2(t.j, t.jinv, p.min_abs_det)) return Status::kSingularJacobian;
     NavValue<S> nv;
     const Status st = navigation_function(p.world, t.x, nv);
@@ -99,10 +101,10 @@ class AdaptiveNavigation {
     t.hess = nv.hess;
     t.xd = t.j * qd;
     t.eta = t.xd + t.grad;
-    const Mat2<S> jdot = jacobian_dot(p.geometry, q, qd);
+    const Mat2<S> jdot = jacobian_dot(p.geometry, t.trig, qd);
     const Vec2<S> b = t.jinv * t.grad;
     const Vec2<S> a = t.jinv * (t.hess * t.xd - jdot * b);
-    t.yq = regressor<S>(q, qd, a, b, Vec2<S>(-qd));
+    t.yq = regressor<S>(t.trig, qd, a, b, Vec2<S>(-qd));
     return Status::kOk;
   }
 
@@ -149,7 +151,7 @@ class AdaptiveNavigation {
   S lyapunov(const Vec2<S>& q, const Vec2<S>& qd, const Theta<S>& theta_true) const {
     Terms t;
     if (terms(p_, q, qd, t) != Status::kOk) return S(-1);
-    const Mat2<S> mx = t.jinv.transpose() * mass_matrix(theta_true, q) * t.jinv;
+    const Mat2<S> mx = t.jinv.transpose() * mass_matrix(theta_true, t.trig) * t.jinv;
     S inner = S(0.5) * t.eta.dot(mx * t.eta);
     for (int i = 0; i < 5; ++i) {
       const S e = theta_true(i) - s_.theta[i];

@@ -109,7 +109,7 @@ class AdaptiveVelocityField {
       return out;
     }
     const Vec2<S> eta = in.qd - jf.v;
-    const Regressor<S> y = regressor<S>(in.q, in.qd, jf.dv_dq * in.qd, jf.v, in.qd);
+    const Regressor<S> y = regressor<S>(jf.trig, in.qd, jf.dv_dq * in.qd, jf.v, in.qd);
     Theta<S> thd = y.transpose() * eta;
     for (int i = 0; i < 5; ++i) thd(i) = -p_.gamma[i] * thd(i);
     State next = s_;
@@ -139,7 +139,7 @@ class AdaptiveVelocityField {
     JointField<S> jf;
     if (contour_field_joint(p_.geometry, p_.field, q, p_.min_abs_det, jf) != Status::kOk) return S(-1);
     const Vec2<S> eta = qd - jf.v;
-    S v = S(0.5) * eta.dot(mass_matrix(theta_true, q) * eta);
+    S v = S(0.5) * eta.dot(mass_matrix(theta_true, jf.trig) * eta);
     for (int i = 0; i < 5; ++i) {
       const S e = theta_true(i) - s_.theta[i];
       v += S(0.5) * e * e / p_.gamma[i];

@@ -80,6 +80,7 @@ Status contour_field_task(const ContourFieldParams<S>& p, const Vec2<S>& x, Task
 
 template <typename S>
 struct JointField {
+  ArmTrig<S> trig;   ///< sin/cos of q1, q2, q1 + q2 (reused by the controller's regressor)
   Vec2<S> x;         ///< end effector position
   Mat2<S> j;         ///< J(q)
   Vec2<S> vx;        ///< ϑx(x)
@@ -88,12 +89,13 @@ struct JointField {
   S f = S(0);        ///< contour function f(x(q))
 };
 
-/// Joint-space field ϑ(q) and ∂ϑ/∂q; non-kOk status leaves `out` partly filled (x, j).
+/// Joint-space field ϑ(q) and ∂ϑ/∂q; non-kOk status leaves `out` partly filled (trig, x, j).
 template <typename S>
 Status contour_field_joint(const ArmGeometry<S>& geo, const ContourFieldParams<S>& p, const Vec2<S>& q,
                            S min_abs_det, JointField<S>& out) {
-  out.x = forward_kinematics(geo, q);
-  out.j = jacobian(geo, q);
+  out.trig = arm_trig(q);
+  out.x = forward_kinematics(geo, out.trig);
+  out.j = jacobian(geo, out.trig);
   Mat2<S> jinv;
   if (!inverse2(out.j, jinv, min_abs_det)) return Status::kSingularJacobian;
   TaskField<S> tf;
@@ -102,7 +104,7 @@ Status contour_field_joint(const ArmGeometry<S>& geo, const ContourFieldParams<S
   out.vx = tf.v;
   out.f = tf.f;
   out.v = jinv * tf.v;
-  out.dv_dq = jinv * (tf.dv_dx * out.j - jacobian_times_vector_partial(geo, q, out.v));
+  out.dv_dq = jinv * (tf.dv_dx * out.j - jacobian_times_vector_partial(geo, out.trig, out.v));
   return Status::kOk;
 }
 
