@@ -96,3 +96,68 @@ TEST(ContourField, FailureStatuses) {
   EXPECT_TRUE(fw::robot::contour_field_joint(g, p, D2(0.1, 0.0), 1e-3, jf) == Status::kSingularJacobian);
   EXPECT_TRUE(fw::robot::contour_field_joint(g, p, D2(0.1, 3.14159265358979), 1e-3, jf) == Status::kSingularJacobian);
 }
+
+namespace {
+// ∂ϑx/∂x as the matrix expression written before issue 8 (I and R as matrices). The entry-wise
+// form in contour_field_task must reproduce it exactly.
+template <typename S>
+Mat2<S> dv_dx_matrix_form(const fw::robot::ContourFieldParams<S>& p, const Vec2<S>& x) {
+  Vec2<S> e;
+  e(0) = x(0) - p.xc1;
+  e(1) = x(1) - p.xc2;
+  const S n2 = e.squaredNorm();
+  const S n = fw::sqrt(n2);
+  const S f = n2 - p.r0 * p.r0;
+  const S af = fw::abs(f);
+  const S sf = fw::sign(f);
+  const S g = S(2) * n;
+  const S kx = p.k0 / (af * g + p.eps);
+  const S cx = p.c0 * fw::exp(-p.mu * af) / g;
+  Vec2<S> re;
+  re(0) = -e(1);
+  re(1) = e(0);
+  Mat2<S> r;
+  r << S(0), S(-1), S(1), S(0);
+  const Vec2<S> grad_f = e * S(2);
+  const Vec2<S> grad_af = grad_f * sf;
+  const Vec2<S> grad_g = e * (S(2) / n);
+  const Vec2<S> grad_k = (grad_af * g + grad_g * af) * (-kx * kx / p.k0);
+  const Vec2<S> grad_c = (grad_af * (-p.mu) - grad_g / g) * cx;
+  return e * (grad_k * f + grad_f * kx).transpose() * S(-2) - Mat2<S>::Identity() * (S(2) * kx * f) +
+         re * grad_c.transpose() * S(2) + r * (S(2) * cx);
+}
+template <typename S>
+int dv_dx_mismatches(int& checked) {
+  const fw::robot::ContourFieldParams<S> p;
+  robot_test::Lcg r(23);
+  int bad = 0;
+  for (int n = 0; n < 400; ++n) {
+    Vec2<S> x;
+    x(0) = S(r.uniform(0.25, 0.85));
+    x(1) = S(r.uniform(-0.25, 0.35));
+    fw::robot::TaskField<S> tf;
+    if (fw::robot::contour_field_task(p, x, tf) != Status::kOk) continue;
+    const Mat2<S> m = dv_dx_matrix_form(p, x);
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) bad += (m(i, j) == tf.dv_dx(i, j)) ? 0 : 1;
+    ++checked;
+  }
+  return bad;
+}
+}  // namespace
+
+// Issue 8: the entry-wise −2Kf I + 2c R in ∂ϑx/∂x equals the matrix expression to the last
+// bit in double and in the robot's fixed point (same operations in the same order).
+TEST(ContourField, EntrywiseDvDxEqualsMatrixForm) {
+  int checked = 0;
+  EXPECT_EQ(dv_dx_mismatches<double>(checked), 0);
+  EXPECT_EQ(dv_dx_mismatches<fw::RobotFixed>(checked), 0);
+  EXPECT_GT(checked, 700);
+  // the comparison can fail: a different contour radius changes every entry
+  fw::robot::ContourFieldParams<double> p;
+  const D2 x(0.7, 0.1);
+  fw::robot::TaskField<double> tf;
+  ASSERT_TRUE(fw::robot::contour_field_task(p, x, tf) == Status::kOk);
+  p.r0 = 0.21;
+  EXPECT_NE(dv_dx_matrix_form(p, x)(0, 0), tf.dv_dx(0, 0));
+}

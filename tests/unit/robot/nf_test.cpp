@@ -204,3 +204,51 @@ TEST(NavigationFunction, FloatMatchesDoubleReference) {
   EXPECT_NEAR(static_cast<double>(vf.phi), vd.phi, 1e-5 * vd.phi);
   EXPECT_NEAR(static_cast<double>(vf.grad(0)), vd.grad(0), 1e-5 * std::fabs(vd.grad(0)));
 }
+
+namespace {
+// nav_scalars as written before issue 8's shared-exp form: detail::logistic(±L) and
+// detail::softplus(L), each with its own exp. The reference the current form must equal.
+template <typename S>
+fw::robot::NavScalars<S> nav_scalars_three_exp(S gd, S ln_beta, S kappa) {
+  fw::robot::NavScalars<S> r;
+  S ln_t = ln_beta;
+  if (gd > S(0)) {
+    const S ln_gd = fw::log(gd);
+    const S l = kappa * ln_gd - ln_beta;
+    r.w = fw::robot::detail::logistic(l);
+    r.one_minus_w = fw::robot::detail::logistic(-l);
+    ln_t = ln_beta + fw::robot::detail::softplus(l);
+    r.omega = fw::exp((kappa - S(1)) * ln_gd - ln_t);
+  }
+  r.d = fw::exp(-ln_t / kappa);
+  r.phi = gd * r.d;
+  return r;
+}
+template <typename S>
+int nav_scalar_mismatches(double gd_lo, double gd_hi, double lb_lo, double lb_hi) {
+  int bad = 0;
+  const int n = 60;
+  for (int i = 0; i <= n; ++i) {
+    for (int j = 0; j <= n; ++j) {
+      const S gd = S(gd_lo + (gd_hi - gd_lo) * i / n);
+      const S lb = S(lb_lo + (lb_hi - lb_lo) * j / n);
+      const fw::robot::NavScalars<S> a = fw::robot::nav_scalars(gd, lb, S(14));
+      const fw::robot::NavScalars<S> b = nav_scalars_three_exp(gd, lb, S(14));
+      bad += (a.w == b.w && a.one_minus_w == b.one_minus_w && a.omega == b.omega && a.d == b.d && a.phi == b.phi) ? 0 : 1;
+    }
+  }
+  return bad;
+}
+}  // namespace
+
+// The shared e = exp(−|L|) in nav_scalars gives exactly the three-exp results (double, float
+// and the robot's fixed point), over γd in [0, 0.2] and ln β in [−40, −5] (L of both signs).
+TEST(NavigationFunction, SharedExpNavScalarsBitIdentical) {
+  EXPECT_EQ(nav_scalar_mismatches<double>(0.0, 0.2, -40.0, -5.0), 0);
+  EXPECT_EQ(nav_scalar_mismatches<float>(0.0, 0.2, -40.0, -5.0), 0);
+  EXPECT_EQ(nav_scalar_mismatches<fw::RobotFixed>(0.0, 0.2, -40.0, -5.0), 0);
+  // the comparison can fail: a different κ is seen
+  const fw::robot::NavScalars<double> a = fw::robot::nav_scalars(0.05, -20.0, 14.0);
+  const fw::robot::NavScalars<double> b = nav_scalars_three_exp(0.05, -20.0, 13.0);
+  EXPECT_NE(a.w, b.w);
+}

@@ -93,9 +93,20 @@ NavScalars<S> nav_scalars(S gd, S ln_beta, S kappa) {
   if (gd > S(0)) {
     const S ln_gd = fw::log(gd);
     const S l = kappa * ln_gd - ln_beta;
-    r.w = detail::logistic(l);
-    r.one_minus_w = detail::logistic(-l);
-    ln_t = ln_beta + detail::softplus(l);
+    // σ(L), σ(−L) and softplus(L) all use e = exp(−|L|) on their stable branch (the value
+    // detail::logistic / detail::softplus compute): one exp instead of three, the same
+    // expressions otherwise, so the results are bit-identical (nf_test proves it).
+    const S e = fw::exp(-fw::abs(l));
+    const S ope = S(1) + e;
+    if (l >= S(0)) {
+      r.w = S(1) / ope;
+      r.one_minus_w = e / ope;
+    } else {
+      r.w = e / ope;
+      r.one_minus_w = S(1) / ope;
+    }
+    const S log_ope = fw::log(ope);
+    ln_t = ln_beta + (l > S(0) ? S(l + log_ope) : log_ope);
     r.omega = fw::exp((kappa - S(1)) * ln_gd - ln_t);
   }
   r.d = fw::exp(-ln_t / kappa);
@@ -150,7 +161,15 @@ Status navigation_function(const SphereWorld<S>& w, const Vec2<S>& x, NavValue<S
     const S inv = S(1) / beta[i];
     const Vec2<S> gi = dbeta[i] * inv;
     g += gi;
-    dg += Mat2<S>::Identity() * (d2beta[i] * inv) - gi * gi.transpose();
+    // dg += I (d2beta inv) - gi giᵀ, element by element: the same sums (1·s = s, 0·s − x = −x
+    // exactly) without the four products by the identity's ones and zeros and with the
+    // symmetric off-diagonal formed once (issue 8: ~10 instructions per fixed-point product).
+    const S s = d2beta[i] * inv;
+    const S off = gi(0) * gi(1);
+    dg(0, 0) += s - gi(0) * gi(0);
+    dg(1, 1) += s - gi(1) * gi(1);
+    dg(0, 1) -= off;
+    dg(1, 0) -= off;
   }
 
   Vec2<S> ed;

@@ -62,8 +62,6 @@ Status contour_field_task(const ContourFieldParams<S>& p, const Vec2<S>& x, Task
   Vec2<S> re;
   re(0) = -e(1);
   re(1) = e(0);
-  Mat2<S> r;
-  r << S(0), S(-1), S(1), S(0);
 
   const Vec2<S> grad_f = e * S(2);
   const Vec2<S> grad_af = grad_f * sf;
@@ -73,8 +71,18 @@ Status contour_field_task(const ContourFieldParams<S>& p, const Vec2<S>& x, Task
 
   out.f = f;
   out.v = e * (S(-2) * kx * f) + re * (S(2) * cx);
-  out.dv_dx = e * (grad_k * f + grad_f * kx).transpose() * S(-2) -
-              Mat2<S>::Identity() * (S(2) * kx * f) + re * grad_c.transpose() * S(2) + r * (S(2) * cx);
+  // ∂ϑx/∂x = −2 e (f∇K + K∇f)ᵀ − 2Kf I + 2 (Re) ∇cᵀ + 2c R, R = [0 −1; 1 0], summed in this
+  // order with I and R entered by their entries: the same values as the matrix expression
+  // (1·s = s, 0·s = 0, adding 0 is exact) without 8 products and 4 additions by the zeros
+  // and ones (issue 8: ~10 instructions per fixed-point product). field_test proves equality.
+  const S two_kf = S(2) * kx * f;
+  const S two_c = S(2) * cx;
+  out.dv_dx = e * (grad_k * f + grad_f * kx).transpose() * S(-2);
+  out.dv_dx(0, 0) -= two_kf;
+  out.dv_dx(1, 1) -= two_kf;
+  out.dv_dx += re * grad_c.transpose() * S(2);
+  out.dv_dx(0, 1) -= two_c;
+  out.dv_dx(1, 0) += two_c;
   return Status::kOk;
 }
 
