@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Minimal DBC reader for hal/can/lonkar.dbc (cantools is not available on Debian 12 here).
 
-  dbc_tool.py busload DBC [--max-pct 50] [--allow SYS ...]
+  dbc_tool.py busload DBC [--max-pct 50]
       Bus load per system (node id = can_id >> 5) from the DBC alone: every message's
       worst-case stuffed length (47 + 8n + floor((34 + 8n - 1) / 4) bits, classical base
       frame) divided by its cycle time (GenMsgCycleTimeUs), on a 1 Mbit/s bus.
@@ -120,14 +120,10 @@ def main(argv):
     msgs = parse(argv[2])
     if argv[1] == "busload":
         max_pct = 50.0
-        allow = set()
         i = 3
         while i < len(argv):
             if argv[i] == "--max-pct":
                 max_pct = float(argv[i + 1])
-                i += 2
-            elif argv[i] == "--allow":
-                allow.add(argv[i + 1])
                 i += 2
             else:
                 i += 1
@@ -136,8 +132,8 @@ def main(argv):
         for sysid, d in sorted(per_items(busload(msgs))):
             name = SYSTEMS.get(sysid, str(sysid))
             ok = d["load_pct"] <= max_pct
-            verdict = "ok" if ok else ("OVER (known, allowed by --allow %s)" % name if name in allow else "OVER")
-            if not ok and name not in allow:
+            verdict = "ok" if ok else "OVER"
+            if not ok:
                 rc = 1
             print("%-8s %8.0f %10.0f %8.1f  %s" % (name, d["frames_per_s"], d["bits_per_s"], d["load_pct"], verdict))
             for (n, dlc, cyc, bits) in d["msgs"]:

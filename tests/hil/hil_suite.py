@@ -28,6 +28,7 @@ sys.path.insert(0, os.path.join(SRC, "hal", "can"))
 import dbc_tool  # noqa: E402
 
 N_BAD = 3  # fw::app::LoopConfig::max_bad_periods
+SYSTEM_NAME = dict(dbc_tool.SYSTEMS)  # node id -> system name
 
 # scenario -> (system, duration of the lockstep runs [s])
 SCEN = {
@@ -39,7 +40,10 @@ SCEN = {
     "uuv-track": ("uuv", 2.0),
 }
 FAULT_SCEN = ["can-fixture", "robot-vfc", "wing-u20", "uuv-track"]
-W0, WL, FDUR = 150, 20, 0.4  # fault window [W0, W0+WL) periods, run length [s]
+W0, WL = 150, 20  # fault window [W0, W0+WL) periods
+FPERIODS = 400    # fault run length [periods]: 0.4 s at 1 kHz, 1.0 s for the 400 Hz UUV
+RATE_HZ = {"fixture": 1000.0, "robot": 1000.0, "wing": 1000.0, "uuv": 400.0}  # loop rates (DBC cycle times)
+BUSLOAD_TOL = 0.5  # measured bus_load_pct vs the DBC figure [percentage points]
 FAULTS = [
     ("drop", "drop=0.01,seed=3", "loss"),
     ("burst", "burst=%d:%d" % (W0, WL), "data"),
@@ -118,7 +122,7 @@ def main():
     for s in [x for x in FAULT_SCEN if x in scen]:
         for name, spec, _ in FAULTS:
             cmds.append("can_hil run %s --out %s/fault/%s/%s --bus vcan:%s --no-plots --duration %g --fault %s "
-                        "--tick-timeout-ms 20" % (s, guest_out, s, name, iface, FDUR, spec))
+                        "--tick-timeout-ms 20" % (s, guest_out, s, name, iface, FPERIODS / RATE_HZ[scen[s][0]], spec))
     rt = [s for s in ("can-fixture", "robot-vfc") if s in scen]
     for s in rt:
         cmds.append("can_hil run %s --out %s/rt/%s --bus vcan:%s --no-plots --duration 1 --mode realtime" %
@@ -246,6 +250,13 @@ def main():
         # 5. throughput + bus figures
         res["x_realtime"] = ka.get("x_realtime")
         res["bus_load_pct"] = ka.get("bus_load_pct")
+        # the measured load of the run (worst-case bits of every frame that crossed the bus /
+        # simulated time) must agree with the DBC's figure for the system and stay <= 50 %
+        dbc_pct = {SYSTEM_NAME.get(k): v["load_pct"] for k, v in dbc_tool.busload(dbc).items()}.get(system)
+        res["bus_load_dbc_pct"] = dbc_pct
+        check(res["bus_load_pct"] is not None and dbc_pct is not None and
+              abs(res["bus_load_pct"] - dbc_pct) <= BUSLOAD_TOL and res["bus_load_pct"] <= 50.0,
+              "%s: measured bus load %s %% == DBC %s %% (+-%.1f), <= 50 %%" % (s, res["bus_load_pct"], dbc_pct, BUSLOAD_TOL))
         res["frames"] = ka.get("can_frames")
         res["loop_wall_max_us"] = ka.get("loop_wall_max_us")
         report["scenarios"][s] = res
@@ -311,16 +322,17 @@ def main():
     report["failures"] = failures
     json.dump(report, open(os.path.join(out, "report.json"), "w"), indent=1)
     md = ["# CAN HIL suite: %s (%.0f s)" % (where, elapsed), "",
-          "| scenario | trace == inproc | can.log identical | capture frames / problems | capture == trace (missing) | x real time | bus load % | loop max us |",
+          "| scenario | trace == inproc | can.log identical | capture frames / problems | capture == trace (missing) | x real time | bus load % (DBC) | loop max us |",
           "|---|---|---|---|---|---|---|---|"]
     for s, r in report["scenarios"].items():
-        md.append("| %s | %s%s | %s | %s / %s | %s (%s) | %.2f | %.1f | %.0f |" % (
+        md.append("| %s | %s%s | %s | %s / %s | %s (%s) | %.2f | %.1f (%.1f) | %.0f |" % (
             s, "yes" if r.get("trace_identical") else "NO",
             (" (not over CAN: %s)" % ",".join(r["not_over_can"])) if r.get("not_over_can") else "",
             "yes" if r.get("canlog_identical") else "NO", r.get("capture_frames"), r.get("capture_problems"),
             r.get("capture_matches_trace"), r.get("capture_missing"), r.get("x_realtime") or 0, r.get("bus_load_pct") or 0,
-            r.get("loop_wall_max_us") or 0))
-    md += ["", "Fault window: periods [%d, %d), N = %d; runs %.1f s lockstep." % (W0, W0 + WL, N_BAD, FDUR), "",
+            r.get("bus_load_dbc_pct") or 0, r.get("loop_wall_max_us") or 0))
+    md += ["", "Fault window: periods [%d, %d), N = %d; runs %d periods lockstep (UUV 400 Hz: 1.0 s, others 0.4 s)." % (
+        W0, W0 + WL, N_BAD, FPERIODS), "",
            "| system | fault | invalid cmds on bus | safe periods | safe after start | recovered after end | pass |",
            "|---|---|---|---|---|---|---|"]
     for s, fs in report["faults"].items():
@@ -328,7 +340,7 @@ def main():
             md.append("| %s | %s | %s | %s | %s | %s | %s |" % (
                 s, r["spec"], r["invalid_commands_on_bus"], r["safe_periods"], r["first_safe_after_start"],
                 r["recovered_after_end"], "PASS" if r["pass"] else "FAIL"))
-    md += ["", "| realtime 1 kHz | missed deadlines | x real time | loop wall max us | frames |", "|---|---|---|---|---|"]
+    md += ["", "| realtime (1/dt) | missed deadlines | x real time | loop wall max us | frames |", "|---|---|---|---|---|"]
     for s, r in report["realtime"].items():
         md.append("| %s | %s | %s | %s | %s |" % (s, r["missed_periods"], r["x_realtime"], r["loop_wall_max_us"], r["frames"]))
     md += ["", "failures: %s" % (", ".join(failures) if failures else "none")]

@@ -69,7 +69,9 @@ std::string dbc_text() {
   o += "BA_DEF_DEF_ \"GenMsgCycleTimeUs\" 0;\n";
   o += "BA_DEF_DEF_ \"GenMsgSendType\" \"Cyclic\";\n";
   for (const auto& m : kMessages) {
-    const unsigned ms = (m.cycle_us + 999U) / 1000U;
+    // GenMsgCycleTime is integer ms: rounded down (2.5 ms -> 2), so a tool that only reads it
+    // over-estimates the load, never under-; GenMsgCycleTimeUs is exact (dbc_tool.py uses it).
+    const unsigned ms = m.cycle_us >= 1000U ? m.cycle_us / 1000U : 1U;
     o += "BA_ \"GenMsgCycleTime\" BO_ " + std::to_string(m.id) + " " + std::to_string(ms) + ";\n";
     o += "BA_ \"GenMsgCycleTimeUs\" BO_ " + std::to_string(m.id) + " " + std::to_string(m.cycle_us) + ";\n";
   }

@@ -5,6 +5,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -308,8 +309,10 @@ void PlantSide::finish(std::uint32_t periods, KvFile& kv) {
 }
 
 // ---- node side -------------------------------------------------------------------------
-NodeSide::NodeSide(const CanArgs& a, hal::can::Node node) : a_(a) {
+NodeSide::NodeSide(const CanArgs& a, hal::can::Node node, double dt) : a_(a) {
   cfg_.node = node;
+  cfg_.status_every = static_cast<std::uint32_t>(std::max(1L, std::lround(0.01 / dt)));
+  cfg_.timing_every = static_cast<std::uint32_t>(std::max(1L, std::lround(0.1 / dt)));
   const int tick_ms = a.tick_timeout_ms > 0 ? a.tick_timeout_ms : (a.realtime() ? 3 : 1000);
   cfg_.tick_timeout_us = tick_ms * 1000;
   cfg_.idle_exit_us = 20000000;

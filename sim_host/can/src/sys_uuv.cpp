@@ -1,5 +1,6 @@
 // CAN scenario uuv-track: the UUV's in-process loop (sim_host/scenarios/uuv/track.cpp) over
-// two processes. Plant side: navigation solution in 6 frames, thrust + torques back; node
+// two processes, at the UUV's loop rate (400 Hz, hal::kUuvPeriodUs). Plant side: navigation
+// solution in 6 frames, thrust + torques back; node
 // side: fw::app::UuvNode unchanged on CanNavSensor / CanThrusters. The controller parameters
 // come from sim::uuv::controller_params (sim/uuv/track.hpp), as in the in-process runner.
 #include <algorithm>
@@ -36,7 +37,7 @@ const std::vector<std::string> kNodeCols = {"k", "rx", "ry", "rz", "zx", "zy", "
                                             "ubd2", "ubd3", "sat_u1", "sat_u2", "safe", "safe_reason"};
 
 TrackConfig config(const CanArgs& a) {
-  TrackConfig c;
+  TrackConfig c = uuv::scenario_config();  // as register.cpp: the shipped 400 Hz scenario
   c.scalar = a.scalar;
   uuv::apply_options(c, a.extra);
   if (a.duration > 0.0) c.duration_s = a.duration;
@@ -127,7 +128,7 @@ int node_impl(const CanArgs& a) {
   using Node = fw::app::UuvNode<S>;
   const TrackConfig c = config(a);
   const double dt = 1.0 / c.rate_hz;
-  NodeSide side(a, kNode);
+  NodeSide side(a, kNode, dt);
   if (!side.start()) return 1;
   using hal::linux_can::SigRef;
   const SigRef p[3] = {{3, 1}, {4, 1}, {5, 1}};

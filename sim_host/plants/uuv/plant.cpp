@@ -122,7 +122,22 @@ hal::UuvSensorMsg Plant::sense() {
   }
   m.nav.q[0] = to_lsb(q.w, hal::units::kQuatPerLsb);
   for (int i = 0; i < 3; ++i) m.nav.q[1 + i] = to_lsb(q.v(i), hal::units::kQuatPerLsb);
-  m.valid = hal::kUuvNavAll;
+  // Measurement range (hal/uuv_msgs.hpp, = the CAN fields): outside it the quantity is
+  // reported invalid (value 0), as the CAN node would see it (q: |q_i| <= 1, Q1.30).
+  auto in_range = [](std::int32_t* raw, std::int32_t max_raw) {
+    bool ok = true;
+    for (int i = 0; i < 3; ++i) ok = ok && raw[i] >= -max_raw && raw[i] <= max_raw;
+    if (!ok) raw[0] = raw[1] = raw[2] = 0;
+    return ok;
+  };
+  unsigned valid = 0U;
+  bool q_ok = true;
+  for (const std::int32_t qi : m.nav.q) q_ok = q_ok && qi >= -(1 << 30) && qi <= (1 << 30);
+  if (q_ok) valid |= hal::kUuvNavAttitude;
+  if (in_range(m.nav.p, hal::kUuvNavPositionMaxRaw)) valid |= hal::kUuvNavPosition;
+  if (in_range(m.nav.v, hal::kUuvNavVelocityMaxRaw)) valid |= hal::kUuvNavVelocity;
+  if (in_range(m.nav.w, hal::kUuvNavRateMaxRaw)) valid |= hal::kUuvNavRate;
+  m.valid = static_cast<std::uint8_t>(valid);
   return m;
 }
 

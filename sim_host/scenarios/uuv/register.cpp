@@ -37,7 +37,7 @@ void add_metrics(hil::RunResult& r, const TrackSummary& s, const std::string& pr
 }
 
 hil::RunResult run_track_scenario(const hil::RunOptions& o) {
-  TrackConfig c;
+  TrackConfig c = scenario_config();
   c.scalar = o.scalar;
   apply_options(c, o.extra);
   if (o.duration_s > 0.0) c.duration_s = o.duration_s;
@@ -64,7 +64,7 @@ hil::RunResult run_sweep_scenario(const hil::RunOptions& o) {
   if (f != nullptr) std::fprintf(f, "mu,ss_max_ep_m,ss_rms_ep_m,predicted_ep_m,entry_s,max_u1_N,max_u2_Nm,ss_max_u1_N,ss_max_u2_Nm,ss_rms_u2_Nm,sat_u2_s\n");
   double prev = 1e9;
   for (double mu : mus) {
-    TrackConfig c;
+    TrackConfig c = scenario_config();
     c.scalar = o.scalar;
     apply_options(c, o.extra);
     c.mu = mu;

@@ -11,12 +11,18 @@ if(NOT FW_TARGET)
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_dbc.cmake)
     set_tests_properties(can_dbc_up_to_date PROPERTIES LABELS "host;can")
   endif()
-  # Bus load per system from the DBC (worst-case stuffing, 1 Mbit/s, <= 50 %). The UUV at its
-  # 1 kHz loop rate cannot fit (docs/can.md): it is reported, and allowed explicitly.
+  # Bus load per system from the DBC (worst-case stuffing, 1 Mbit/s): every system <= 50 %
+  # (the UUV at its 400 Hz loop rate, docs/can.md). The gate bites: at 40 % it must fail and
+  # name the systems over it (wing 44.5 %, UUV 47.7 %).
   add_test(NAME can_busload_report
            COMMAND ${FW_PYTHON} ${PROJECT_SOURCE_DIR}/hal/can/dbc_tool.py busload ${PROJECT_SOURCE_DIR}/hal/can/lonkar.dbc
-                   --max-pct 50 --allow uuv)
-  set_tests_properties(can_busload_report PROPERTIES LABELS "host;can")
+                   --max-pct 50)
+  set_tests_properties(can_busload_report PROPERTIES LABELS "host;can" FAIL_REGULAR_EXPRESSION "OVER")
+  add_test(NAME can_busload_gate_bites
+           COMMAND ${FW_PYTHON} ${PROJECT_SOURCE_DIR}/hal/can/dbc_tool.py busload ${PROJECT_SOURCE_DIR}/hal/can/lonkar.dbc
+                   --max-pct 40)
+  set_tests_properties(can_busload_gate_bites PROPERTIES LABELS "host;can"
+                       PASS_REGULAR_EXPRESSION "uuv +[0-9]+ +[0-9]+ +4[0-9]\\.[0-9]  OVER")
   add_test(NAME can_dbc_tool_selftest COMMAND ${FW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/dbc_tool_test.py
            ${PROJECT_SOURCE_DIR}/hal/can/lonkar.dbc ${PROJECT_SOURCE_DIR}/hal/can/dbc_tool.py)
   set_tests_properties(can_dbc_tool_selftest PROPERTIES LABELS "host;can")

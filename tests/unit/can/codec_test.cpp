@@ -137,6 +137,26 @@ TEST(CanCodec, SignalScalesAreTheHalUnits) {
   EXPECT_NEAR(msg(Node::kUuv, kMsgCommand0).signals[1].scale, hal::units::kBodyTorquePerLsb, 0.0);
 }
 
+// The UUV navigation sensor model (sim_host/plants/uuv) reports a quantity invalid outside
+// hal/uuv_msgs.hpp's ranges; they must be the CAN fields' accepted ranges, so in-process and
+// CAN runs see the same "invalid". Every UUV message runs at the UUV loop period.
+TEST(CanCodec, UuvNavRangesAndCycleAreTheHalOnes) {
+  for (std::uint8_t m = kMsgSensor0 + 2; m <= kMsgSensor0 + 4; ++m) {
+    EXPECT_EQ(msg(Node::kUuv, m).signals[1].max_raw, hal::kUuvNavPositionMaxRaw);
+    EXPECT_EQ(msg(Node::kUuv, m).signals[1].min_raw, -hal::kUuvNavPositionMaxRaw);
+  }
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(msg(Node::kUuv, kMsgSensor0).signals[i].max_raw, hal::kUuvNavVelocityMaxRaw);
+  EXPECT_EQ(msg(Node::kUuv, kMsgSensor0 + 1).signals[0].max_raw, hal::kUuvNavRateMaxRaw);
+  EXPECT_EQ(msg(Node::kUuv, kMsgSensor0 + 1).signals[1].max_raw, hal::kUuvNavRateMaxRaw);
+  EXPECT_EQ(msg(Node::kUuv, kMsgSensor0 + 5).signals[1].max_raw, hal::kUuvNavRateMaxRaw);
+  EXPECT_GT(hal::kUuvNavRateMaxRaw, 6300000);  // 63 rad/s: the float and offset-start runs
+  for (const MessageDef& m : kMessages) {
+    if (node_of(m.id) == static_cast<std::uint8_t>(Node::kUuv) && msg_of(m.id) < kMsgStatus) {
+      EXPECT_EQ(m.cycle_us, hal::kUuvPeriodUs) << m.name;
+    }
+  }
+}
+
 TEST(CanCodec, WorstCaseStuffedFrameLength) {
   // 47 + 8n + floor((34 + 8n - 1) / 4): n = 0 -> 55, n = 8 -> 135 (ISO 11898-1 worst case)
   EXPECT_EQ(worst_case_bits(0), 55U);

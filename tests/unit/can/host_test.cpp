@@ -109,7 +109,7 @@ TEST(CanLog, CandumpLogFormat) {
 
 TEST(CanPlant, UnencodableSensorValuesTravelAsNotAvailable) {
   const auto& m = *hal::can::find_message(hal::can::make_id(hal::can::Node::kUuv, hal::can::kMsgSensor0 + 1));
-  const std::int32_t raw[4] = {100, 5000000 /* 50 rad/s: beyond the DBC range */, 15, 0};
+  const std::int32_t raw[4] = {100, 9000000 /* 90 rad/s: beyond the DBC range */, 15, 0};
   Frame f;
   EXPECT_EQ(encode_sensor(m, raw, 3, f), 1);
   hal::can::Decoder dec(hal::can::Node::kUuv, hal::can::kRxSensor);

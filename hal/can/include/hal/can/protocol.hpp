@@ -22,6 +22,7 @@
 #include <cstdint>
 
 #include "hal/can/signal.hpp"
+#include "hal/uuv_msgs.hpp"
 
 namespace hal::can {
 
@@ -115,10 +116,12 @@ inline constexpr SignalDef kWingFlapCmdSignals[] = {
 };
 
 // ---- underwater vehicle (node 3): navigation solution (6 frames), thrust + 3 torques -----
-// 13 values at the units of hal/units.hpp need 342 bits: four frames pair one Q1.30
-// quaternion component (32 bit) with a 25-bit position or a 24-bit rate; v and (wx, wy,
-// validity) take one frame each. Ranges (one spare bit each): |p| < 83.9 m, |v| < 2.62 m/s,
-// |w| < 41.9 rad/s (uuv-track reaches 0.17 m/s and 34 rad/s).
+// At the UUV's loop rate (hal::kUuvPeriodUs = 2.5 ms, 400 Hz; docs/can.md "Bus load" for why
+// not 1 kHz). 13 values at the units of hal/units.hpp need 342 bits: four frames pair one
+// Q1.30 quaternion component (32 bit) with a 25-bit position or rate; v and (wx, wy,
+// validity) take one frame each. Ranges (one spare bit each; hal/uuv_msgs.hpp kUuvNav*MaxRaw,
+// the navigation sensor's range in-process too): |p| < 83.9 m, |v| < 2.62 m/s,
+// |w| < 83.9 rad/s (uuv-track: 0.17 m/s and 34 rad/s; float / offset-start runs 63 rad/s).
 inline constexpr SignalDef kUuvNavVSignals[] = {
     detail::meas("Vx", 0, 20, 1e-5, "m/s"),
     detail::meas("Vy", 20, 20, 1e-5, "m/s"),
@@ -126,9 +129,9 @@ inline constexpr SignalDef kUuvNavVSignals[] = {
     detail::counter(60),
 };
 inline constexpr SignalDef kUuvNavWSignals[] = {
-    detail::meas("Wx", 0, 24, 1e-5, "rad/s"),
-    detail::meas("Wy", 24, 24, 1e-5, "rad/s"),
-    detail::uns("Valid", 48, 4, 1.0, 15, ""),  // hal::UuvNavValid bits
+    detail::meas("Wx", 0, 25, 1e-5, "rad/s"),
+    detail::meas("Wy", 25, 25, 1e-5, "rad/s"),
+    detail::uns("Valid", 50, 4, 1.0, 15, ""),  // hal::UuvNavValid bits
     detail::counter(60),
 };
 #define HAL_CAN_UUV_Q(NAME, QN, PN, LEN, SCALE, UNIT)                            \
@@ -140,7 +143,7 @@ inline constexpr SignalDef kUuvNavWSignals[] = {
 HAL_CAN_UUV_Q(kUuvNavQ0Signals, "Q0", "Px", 25, 1e-5, "m")
 HAL_CAN_UUV_Q(kUuvNavQ1Signals, "Q1", "Py", 25, 1e-5, "m")
 HAL_CAN_UUV_Q(kUuvNavQ2Signals, "Q2", "Pz", 25, 1e-5, "m")
-HAL_CAN_UUV_Q(kUuvNavQ3Signals, "Q3", "Wz", 24, 1e-5, "rad/s")
+HAL_CAN_UUV_Q(kUuvNavQ3Signals, "Q3", "Wz", 25, 1e-5, "rad/s")
 #undef HAL_CAN_UUV_Q
 inline constexpr SignalDef kUuvThrustSignals[] = {
     detail::meas_lim("Thrust", 0, 16, 0.1, 20000, "N"),            // |u1| <= 2000 N
@@ -188,22 +191,22 @@ inline constexpr MessageDef kMessages[] = {
     MessageDef{make_id(Node::kWing, kMsgCommand0), "WING_FLAP_CMD", 4, 1000, "WING_NODE", "WING_PLANT",
                kWingFlapCmdSignals, HAL_CAN_N(kWingFlapCmdSignals), 1, "flap angle command, urad"},
 
-    HAL_CAN_COMMON(Node::kUuv, "UUV", "UUV_NODE", "UUV_PLANT", 1000),
-    MessageDef{make_id(Node::kUuv, kMsgSensor0), "UUV_NAV_V", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavVSignals,
+    HAL_CAN_COMMON(Node::kUuv, "UUV", "UUV_NODE", "UUV_PLANT", hal::kUuvPeriodUs),
+    MessageDef{make_id(Node::kUuv, kMsgSensor0), "UUV_NAV_V", 8, hal::kUuvPeriodUs, "UUV_PLANT", "UUV_NODE", kUuvNavVSignals,
                HAL_CAN_N(kUuvNavVSignals), 3, "body linear velocity, 1e-5 m/s"},
-    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 1), "UUV_NAV_W", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavWSignals,
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 1), "UUV_NAV_W", 8, hal::kUuvPeriodUs, "UUV_PLANT", "UUV_NODE", kUuvNavWSignals,
                HAL_CAN_N(kUuvNavWSignals), 3, "body angular velocity x, y (1e-5 rad/s) + validity bits"},
-    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 2), "UUV_NAV_Q0", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavQ0Signals,
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 2), "UUV_NAV_Q0", 8, hal::kUuvPeriodUs, "UUV_PLANT", "UUV_NODE", kUuvNavQ0Signals,
                HAL_CAN_N(kUuvNavQ0Signals), 2, "attitude q0 (Q1.30) + position x (10 um)"},
-    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 3), "UUV_NAV_Q1", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavQ1Signals,
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 3), "UUV_NAV_Q1", 8, hal::kUuvPeriodUs, "UUV_PLANT", "UUV_NODE", kUuvNavQ1Signals,
                HAL_CAN_N(kUuvNavQ1Signals), 2, "attitude q1 (Q1.30) + position y (10 um)"},
-    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 4), "UUV_NAV_Q2", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavQ2Signals,
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 4), "UUV_NAV_Q2", 8, hal::kUuvPeriodUs, "UUV_PLANT", "UUV_NODE", kUuvNavQ2Signals,
                HAL_CAN_N(kUuvNavQ2Signals), 2, "attitude q2 (Q1.30) + position z (10 um)"},
-    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 5), "UUV_NAV_Q3", 8, 1000, "UUV_PLANT", "UUV_NODE", kUuvNavQ3Signals,
+    MessageDef{make_id(Node::kUuv, kMsgSensor0 + 5), "UUV_NAV_Q3", 8, hal::kUuvPeriodUs, "UUV_PLANT", "UUV_NODE", kUuvNavQ3Signals,
                HAL_CAN_N(kUuvNavQ3Signals), 2, "attitude q3 (Q1.30) + angular velocity z (1e-5 rad/s)"},
-    MessageDef{make_id(Node::kUuv, kMsgCommand0), "UUV_THRUST", 6, 1000, "UUV_NODE", "UUV_PLANT", kUuvThrustSignals,
+    MessageDef{make_id(Node::kUuv, kMsgCommand0), "UUV_THRUST", 6, hal::kUuvPeriodUs, "UUV_NODE", "UUV_PLANT", kUuvThrustSignals,
                HAL_CAN_N(kUuvThrustSignals), 2, "thrust u1 (0.1 N) + torque x (10 mN.m)"},
-    MessageDef{make_id(Node::kUuv, kMsgCommand0 + 1), "UUV_TORQUE", 8, 1000, "UUV_NODE", "UUV_PLANT", kUuvTorqueSignals,
+    MessageDef{make_id(Node::kUuv, kMsgCommand0 + 1), "UUV_TORQUE", 8, hal::kUuvPeriodUs, "UUV_NODE", "UUV_PLANT", kUuvTorqueSignals,
                HAL_CAN_N(kUuvTorqueSignals), 2, "torques y, z (10 mN.m)"},
 
     HAL_CAN_COMMON(Node::kFixture, "FIX", "FIX_NODE", "FIX_PLANT", 1000),

@@ -107,7 +107,9 @@ class PlantSide {
 // ---- node process ----------------------------------------------------------------------
 class NodeSide {
  public:
-  NodeSide(const CanArgs& a, hal::can::Node node);
+  /// dt: the loop period; STATUS goes out every 10 ms and TIMING every 100 ms of it (the
+  /// DBC's cycle times), i.e. every round(0.01 / dt) and round(0.1 / dt) periods.
+  NodeSide(const CanArgs& a, hal::can::Node node, double dt = 1e-3);
   bool start();  ///< open the port (kernel filter for this node), send the boot-up STATUS
   hal::linux_can::NodeBus& bus() { return *bus_; }
   /// The loop's clock: NullClock in lockstep (deterministic decisions and frames), the host

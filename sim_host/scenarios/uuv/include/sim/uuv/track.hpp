@@ -9,12 +9,16 @@
 #include <vector>
 
 #include "fw/control/uuv/robust_tracking.hpp"
+#include "hal/uuv_msgs.hpp"
 #include "sim/uuv/plant.hpp"
 
 namespace sim::uuv {
 
 struct TrackConfig {
-  double rate_hz = 1000.0;      ///< loop rate (docs/uuv.md: why)
+  /// Loop rate. The shipped scenario runs at 400 Hz (scenario_config() below): at 1 kHz the
+  /// CAN traffic does not fit 50 % of the bus (docs/can.md "Bus load"). The struct default
+  /// stays the 1 kHz analysis configuration of the unit tests and the target tables.
+  double rate_hz = 1000.0;
   double duration_s = 120.0;
   std::string scalar = "double";
   // Controller (thesis (4.49)); robust bounding-function coefficients (RobustTracking).
@@ -66,6 +70,19 @@ struct TrackSummary {
   long safe_periods = 0;
   long periods = 0;
 };
+
+/// uuv-track as shipped (`hil run uuv-track`, uuv-sweep, the CAN node, the demo): the UUV
+/// loop at 400 Hz (hal::kUuvPeriodUs, the rate whose CAN traffic fits 50 % of a 1 Mbit/s bus,
+/// docs/can.md) with the z-loop robust gain capped for that rate, (kz + g2_max) dt / J_min =
+/// 0.1 (g2_max = 1000; the 1 kHz rule 0.5 J_min/dt - kz would give 7 400, which saturates the
+/// torque 3.9 s of 120 s at 400 Hz; docs/uuv.md "Loop rate"). g1_max stays the rate rule
+/// (0.8/dt - kr = 0 at 400 Hz: kr dt = 1.5 already exceeds the monotone bound).
+inline TrackConfig scenario_config() {
+  TrackConfig c;
+  c.rate_hz = 1e6 / static_cast<double>(hal::kUuvPeriodUs);
+  c.g2_max = 1000.0;
+  return c;
+}
 
 /// The controller parameters of a scenario configuration (thesis gains, 50 % guesses of the
 /// plant's h, g, J, the sampled-data caps of the robust gains), for any controller scalar.
