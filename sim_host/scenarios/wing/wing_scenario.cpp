@@ -144,8 +144,7 @@ RunOutput run_t(const ScenarioConfig& c, const std::string& scalar, const std::s
     zz << z[0], z[1], z[2], z[3];
     const fw::Vec4<double> x = of.T * zz;
     const auto& ab = ctl.backstepping();
-    const fw::Mat<double, 4, fw::wing::kNumFilters> F =
-        fw::wing::KFilterBank<S>::bank(ab.state().filt).template cast<double>();
+    const fw::Mat<double, 4, fw::wing::kNumFilters> F = ab.filter_bank();
     const fw::Vec4<double> xhat = fw::wing::KFilterBank<double>::estimate(F, th_true, of.B);
     truth.x_tilde = x - xhat;
     const double e1 = static_cast<double>(o.ab.e1), e2 = static_cast<double>(o.ab.e2);
@@ -207,7 +206,7 @@ RunOutput run_t(const ScenarioConfig& c, const std::string& scalar, const std::s
   {
     std::size_t first = 0;
     for (std::size_t i = 0; i < out.s.t.size(); ++i) {
-      if (out.s.t[i] >= c.control_on_time - 1e-9 && std::fabs(out.s.u[i]) >= c.plant.travel - 1e-6) {
+      if (out.s.t[i] >= c.control_on_time - 1e-9 && std::fabs(out.s.u[i]) >= c.plant.travel - 1e-5) {  // 1e-5: the fixed-point travel constant S(0.26) is 0.259995
         m.last_saturation = out.s.t[i];
         first = i + 1;
       }

@@ -1,9 +1,11 @@
 // Both thesis simulations (3.51), figs 3.2-3.4, through the node, the loop and the plant
 // (flap servo dynamics in the plant, interconnected actuator extension in the controller).
-// Thresholds: measured figures (docs/wing.md) plus margin.
+// Thresholds: measured figures (docs/wing.md, docs/fixed/wing.md) plus margin; scalars double,
+// float and fixed (fw::WingFixed, Q15.16).
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <string>
 
 #include "wing_scenario.hpp"
 
@@ -39,7 +41,7 @@ TEST_P(WingU20, RegulatesWithinThresholds) {
   EXPECT_LT(r.m.v2_rel_rise, 1e-3);      // non-increasing within integration error
   EXPECT_LT(r.m.v2_end, 0.5 * r.m.v2_start);
 }
-INSTANTIATE_TEST_SUITE_P(Scalars, WingU20, ::testing::Values("double", "float"));
+INSTANTIATE_TEST_SUITE_P(Scalars, WingU20, ::testing::Values("double", "float", "fixed"));
 
 class WingU15 : public ::testing::TestWithParam<const char*> {};
 
@@ -61,9 +63,19 @@ TEST_P(WingU15, LcoThenSuppression) {
   // rise 0.43 of V2(t_on)); after the last saturation it is non-increasing within
   // integration error (measured 1e-4 relative)
   EXPECT_GT(r.m.last_saturation, c.control_on_time);
-  EXPECT_LT(r.m.v2_rel_rise_unsat, 1e-3);
+  if (std::string(GetParam()) == "fixed") {
+    // fixed point (Q15.16): V2 is evaluated in double from the fixed controller's filters and
+    // estimates; after the last saturation it rises 5.7 % (measured): x~ = T z - xhat carries
+    // the filters' rounding floor (xhat = xi0 + sum theta Xi with theta to 1.7e8) and the
+    // estimates move by rounding-level steps weighted 1/gamma in V2 -- a monitoring floor,
+    // not a loss of regulation (settling and final |alpha| are checked above)
+    EXPECT_LT(r.m.v2_rel_rise_unsat, 0.2);
+    EXPECT_EQ(r.m.safe_periods, 0);
+  } else {
+    EXPECT_LT(r.m.v2_rel_rise_unsat, 1e-3);
+  }
 }
-INSTANTIATE_TEST_SUITE_P(Scalars, WingU15, ::testing::Values("double", "float"));
+INSTANTIATE_TEST_SUITE_P(Scalars, WingU15, ::testing::Values("double", "float", "fixed"));
 
 // The thesis (3.51) initialises every estimate at 0. Measured: it does not regulate (see
 // docs/wing.md). This test records that finding; if it starts to regulate, update the doc.

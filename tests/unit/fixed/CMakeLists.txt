@@ -45,3 +45,30 @@ if(TARGET fw_control_wing AND TARGET fw_control_uuv)
     target_compile_definitions(fixed_step_cost_test PRIVATE WING_SCALAR=fw::WingFixed UUV_SCALAR=fw::UuvFixed)
   endif()
 endif()
+
+# Wing in fixed point (host): open-loop replay of the double closed loop's sensor words into
+# WingNode<fw::WingFixed> / <float>, command deviation from double (docs/fixed/wing.md).
+if(NOT FW_TARGET AND TARGET sim_scen_wing)
+  fw_add_host_test(fixed_wing_replay_test SOURCES wing_replay_test.cpp LIBS fw_app_wing sim_plant_wing sim_scen_wing)
+  target_compile_definitions(fixed_wing_replay_test PRIVATE WING_TABLE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+endif()
+# Wing node replay bench (host: fixed and float vs double; target: BENCH_SCALAR + SysTick
+# instruction counts): fixed point on the Cortex-M3, float on the Cortex-M4F.
+if(TARGET fw_app_wing)
+  fw_add_dual_test(fixed_wing_bench_test SOURCES wing_bench_test.cpp LIBS fw_app_wing)
+  target_include_directories(fixed_wing_bench_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(FW_TARGET AND FW_BOARD STREQUAL "mps2-an386")
+    target_compile_definitions(fixed_wing_bench_test PRIVATE BENCH_SCALAR=float)
+  endif()
+endif()
+
+# UUV node replay bench (the scaled fixed-point law, docs/fixed/uuv.md): host fixed/float vs
+# double on recorded navigation words; target: fixed point on the Cortex-M3, float on the
+# Cortex-M4F, with instruction counts.
+if(TARGET fw_app_uuv)
+  fw_add_dual_test(fixed_uuv_bench_test SOURCES uuv_bench_test.cpp LIBS fw_app_uuv)
+  target_include_directories(fixed_uuv_bench_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(FW_TARGET AND FW_BOARD STREQUAL "mps2-an386")
+    target_compile_definitions(fixed_uuv_bench_test PRIVATE BENCH_SCALAR=float)
+  endif()
+endif()

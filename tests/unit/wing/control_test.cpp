@@ -10,6 +10,7 @@
 
 #include "fw/app/loop.hpp"
 #include "fw/app/wing_node.hpp"
+#include "fw/control/wing/adaptive_backstepping_reference.hpp"
 #include "fw/control/wing/flutter_controller.hpp"
 #include "wing_plant.hpp"
 
@@ -67,8 +68,10 @@ TEST(WingKFilters, FilterIdentityExponentialConvergence) {
 }
 
 // da2d/d(.) (structural, a2d bilinear in w1 and theta0hat) vs central finite differences.
+// (on the reference formulation, which carries a2d and its partials explicitly; the scaled
+// implementation is proved equal to it in scaled_equivalence_test.cpp)
 TEST(WingBackstepping, Alpha2dPartialsMatchFiniteDifferences) {
-  using AB = AdaptiveBackstepping<double>;
+  using AB = ReferenceBackstepping<double>;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double cd1 = 5.1, yd = 0.01;

@@ -39,6 +39,7 @@
 
 #include "fw/control/wing/k_filters.hpp"
 #include "fw/control/wing/output_feedback_model.hpp"
+#include "fw/control/wing/scaled_gain.hpp"
 #include "fw/core/eigen.hpp"
 #include "fw/core/saturation.hpp"
 
@@ -96,22 +97,41 @@ struct LyapunovTruth {
   Vec4<double> x_tilde;
 };
 
+/// The controller, in the SCALED formulation (docs/fixed/wing.md) -- the implementation for
+/// every scalar. It computes exactly the quantities of the derivation above (proved equal in
+/// double to ReferenceBackstepping, adaptive_backstepping_reference.hpp, by
+/// tests/unit/wing/scaled_equivalence_test.cpp) but never forms a raw theta, a raw y^k or an
+/// unscaled filter state:
+///   filters:   Fs(r, col) = c_col F(r, col) / p^r  (ScaledKFilterBank), r1(col) = p Fs(1, col)
+///              = c_col F(1, col), with c = [1, sigma1_1..16, |b2|, |b3|, |b4|];
+///   sigma0_i = c_col(i) / |b2| (i >= 1), sigma0_0 = 1/|b2| = nb, so
+///   w1b = sigma0 .* w1 = nb [cd1 e1 + r1(0), r1(1..16) (+ sigma1_1 y), r1(18), r1(19)],
+///   a2d = -w1b . thb0,  da2d/dy = -nb (cd1 thb0_0 + sigma1_1 thb0_1),
+///   a2d'_m = (da2d/dy) r1(0) - nb sum_i thb0_i d1(col(i)) - w1b . thb0',
+///            d1(col) = c_col F'(1, col) (row1_rate),
+///   w2b = sigma1 .* w2 = -(da2d/dy) [r1(1..16) (+ sigma1_1 y), r1(17), r1(18), r1(19)]
+///         + |b2| e1 e_17,
+///   u = -c22 e2 - d22 (da2d/dy)^2 e2 + nb p^2 (6 Fs(0, 17) - Fs(2, 17)) + a2d'_m - w2b . thb1,
+///   e2 = nb r1(17) - a2d,  thb0' = sign(b2) gamma1 e1 w1b,  thb1' = gamma2 e2 w2b.
+/// The normalised estimates are stored times kThetaScale = 2^12 (exact in float/double): the
+/// per-step increment gamma dt w e (~1e-6) then has ~12 more bits in fixed point; the
+/// trapezoid rule works on half-step increments kThetaScale thb' dt/2 (O(1e-3 .. 100)).
 template <typename S>
 class AdaptiveBackstepping {
  public:
-  using Filters = KFilterBank<S>;
+  using Filters = ScaledKFilterBank<S>;
   using Bank = typename Filters::Bank;
   using V19 = Vec<S, kNumTheta0>;
-
   using Params = BacksteppingParams;
+  static constexpr double kThetaScale = 4096.0;  ///< stored thb = kThetaScale * theta_bar
 
-  /// Trivially copyable (plain arrays): filters, normalised estimates and the previous
-  /// derivatives of the trapezoid rule.
+  /// Trivially copyable (plain arrays): scaled filters, scaled normalised estimates and the
+  /// previous derivatives of the trapezoid rule (same scale).
   struct State {
     typename Filters::State filt{};
-    S thb0[kNumTheta0] = {};       ///< normalised theta0hat
-    S thb1[kNumTheta1] = {};       ///< normalised theta1hat
-    S thb0_dot[kNumTheta0] = {};   ///< previous derivative (trapezoid)
+    S thb0[kNumTheta0] = {};       ///< kThetaScale * normalised theta0hat
+    S thb1[kNumTheta1] = {};       ///< kThetaScale * normalised theta1hat
+    S thb0_dot[kNumTheta0] = {};   ///< previous half-step increment kThetaScale thb0' dt/2 (trapezoid)
     S thb1_dot[kNumTheta1] = {};
     bool adapt_primed = false;     ///< false: the next update is Euler (no previous derivative)
   };
@@ -141,7 +161,6 @@ class AdaptiveBackstepping {
     typename Filters::Design fd;
     fd.k = kfilter_gain_for_pole(p.filter_pole);
     fd.dt = p.dt;
-    filters_.configure(fd);
     const Vec<double, kNumTheta0> t0 = model_.theta0();
     const Vec<double, kNumTheta1> t1 = model_.theta1();
     for (int i = 0; i < kNumTheta0; ++i) {
@@ -150,11 +169,31 @@ class AdaptiveBackstepping {
       if (sigma0_d_(i) < 1e-12) sigma0_d_(i) = 1.0;
       if (sigma1_d_(i) < 1e-12) sigma1_d_(i) = 1.0;
     }
-    sigma0_ = sigma0_d_.template cast<S>();
-    sigma1_ = sigma1_d_.template cast<S>();
+    double c[kNumFilters];
+    c[0] = 1.0;
+    for (int i = 0; i < kNumTheta1; ++i) c[1 + i] = sigma1_d_(i);
+    filters_.configure(fd, c, p.U);
+    const double pp = filters_.pole_scale();
+    const double b2abs = sigma1_d_(kNumTheta);
+    const double nb = 1.0 / b2abs;
+    nb_ = S(nb);
+    nb_p2_ = S(nb * pp * pp);
+    sig11_ = S(sigma1_d_(0));
+    b2abs_ = S(b2abs);
+    p_s_ = S(pp);
     sign_b2_ = model_.beta2() < 0.0 ? S(-1) : S(1);
     cd1_ = S(p.c11 + p.d11);
-    k2_ = S(fd.k(1));
+    c22_ = S(p.c22);
+    d22_ = S(p.d22);
+    k2_over_p2_ = S(fd.k(1) / (pp * pp));
+    const double g1s = model_.beta2() < 0.0 ? -p.gamma1 : p.gamma1;
+    g1u_ = ScaledGain<S>::make(g1s);
+    g1h_ = ScaledGain<S>::make(g1s * kThetaScale * 0.5 * p.dt);
+    g2h_ = ScaledGain<S>::make(p.gamma2 * kThetaScale * 0.5 * p.dt);
+    inv_scale_ = S(1.0 / kThetaScale);
+    bound_ = S(p.theta_bar_max * kThetaScale);
+    dt_s_ = S(p.dt);
+    adapt_e2_ = S(p.adapt_e2_max);
     P_ = lyapunov_p(kfilter_a0(fd.k));
     reset();
   }
@@ -162,52 +201,16 @@ class AdaptiveBackstepping {
   /// Filters to zero; estimates to initial_fraction x nominal (normalised: +-fraction).
   void reset() {
     s_ = State{};
-    V19 b0, b1;
     const Vec<double, kNumTheta0> t0 = model_.theta0();
     const Vec<double, kNumTheta1> t1 = model_.theta1();
     for (int i = 0; i < kNumTheta0; ++i) {
-      b0(i) = S(p_.initial_fraction * t0(i) / sigma0_d_(i));
-      b1(i) = S(p_.initial_fraction * t1(i) / sigma1_d_(i));
+      s_.thb0[i] = S(kThetaScale * (p_.initial_fraction * t0(i) / sigma0_d_(i)));
+      s_.thb1[i] = S(kThetaScale * (p_.initial_fraction * t1(i) / sigma1_d_(i)));
     }
-    vmap(s_.thb0) = b0;
-    vmap(s_.thb1) = b1;
   }
 
   /// Restart the filters only (after a sensor outage); estimates are kept.
   void reset_filters() { s_.filt = typename Filters::State{}; }
-
-  // --- a2d and its structural partial derivatives (3.24), (3.26), (3.33) ---------------------
-  static V19 omega1(const Alpha2dArgs<S>& a, S cd1, S yd) {
-    V19 w;
-    w(0) = cd1 * (a.y - yd) + a.xi0_2;
-    for (int j = 0; j < kNumTheta; ++j) w(1 + j) = a.Xi_2(j);
-    w(1) += a.y;  // W_1(y) = y e1: the only column with a first-row entry
-    w(kNumTheta + 1) = a.v3_2;
-    w(kNumTheta + 2) = a.v4_2;
-    return w;
-  }
-  static S alpha2d(const Alpha2dArgs<S>& a, S cd1, S yd) { return -omega1(a, cd1, yd).dot(a.th0); }
-  static Alpha2dGrad<S> alpha2d_grad(const Alpha2dArgs<S>& a, S cd1, S yd) {
-    Alpha2dGrad<S> g;
-    g.y = -cd1 * a.th0(0) - a.th0(1);
-    g.xi0_2 = -a.th0(0);
-    for (int j = 0; j < kNumTheta; ++j) g.Xi_2(j) = -a.th0(1 + j);
-    g.v3_2 = -a.th0(kNumTheta + 1);
-    g.v4_2 = -a.th0(kNumTheta + 2);
-    g.th0 = -omega1(a, cd1, yd);
-    return g;
-  }
-
-  Alpha2dArgs<S> alpha2d_args(const Bank& F, S y) const {
-    Alpha2dArgs<S> a;
-    a.y = y;
-    a.xi0_2 = F(1, Filters::kXi0);
-    for (int j = 0; j < kNumTheta; ++j) a.Xi_2(j) = F(1, Filters::kXi + j);
-    a.v3_2 = F(1, Filters::kV2 + 1);
-    a.v4_2 = F(1, Filters::kV2 + 2);
-    a.th0 = vmap(s_.thb0).cwiseProduct(sigma0_);
-    return a;
-  }
 
   /// One control period: filters to y_k, control law (3.39), update laws (3.30), (3.41).
   Output step(const Input& in, S dt) {
@@ -216,44 +219,71 @@ class AdaptiveBackstepping {
     const S yd = S(p_.yd);
     filters_.step(s_.filt, in.y, in.u_beta);
     const Bank F = Filters::bank(s_.filt);
-    const Alpha2dArgs<S> a = alpha2d_args(F, in.y);
-    const V19 w1 = omega1(a, cd1_, yd);
-    const Alpha2dGrad<S> g = alpha2d_grad(a, cd1_, yd);
+    const V19 th0 = vmap(s_.thb0) * inv_scale_;  // normalised estimates, O(1)
+    const V19 th1 = vmap(s_.thb1) * inv_scale_;
+    // r1(col) = p Fs(1, col) = c_col F(1, col)
+    Vec<S, kNumFilters> r1;
+    for (int col = 0; col < kNumFilters; ++col) r1(col) = filters_.r1(F, col);
     const S e1 = in.y - yd;
-    const S a2d = -w1.dot(a.th0);
-    const S v22 = F(1, Filters::kV2);
+    const S sy = sig11_ * in.y;  // sigma1_1 W_1(y)_1: the only regressor with a first-row entry
+    // w1b / nb
+    V19 w1s;
+    w1s(0) = cd1_ * e1 + r1(0);
+    for (int j = 0; j < kNumTheta; ++j) w1s(1 + j) = r1(Filters::kXi + j);
+    w1s(1) += sy;
+    w1s(kNumTheta + 1) = r1(Filters::kV2 + 1);
+    w1s(kNumTheta + 2) = r1(Filters::kV2 + 2);
+    const V19 w1b = w1s * nb_;
+    const S a2d = -w1b.dot(th0);
+    const S gy = -nb_ * (cd1_ * th0(0) + sig11_ * th0(1));
+    const S v22 = nb_ * r1(Filters::kV2);
     const S e2 = v22 - a2d;
 
-    const bool adapt = in.adapt && (!(p_.adapt_e2_max > 0.0) || fw::abs(e2) < S(p_.adapt_e2_max));
-    // update law (3.30), normalised: thb0' = sign(b2) gamma1 (sigma0 .* w1) e1
-    const V19 thb0_dot = adapt ? V19(w1.cwiseProduct(sigma0_) * (sign_b2_ * S(p_.gamma1) * e1)) : V19(V19::Zero());
-    const V19 th0_dot = thb0_dot.cwiseProduct(sigma0_);
+    const bool adapt = in.adapt && (!(p_.adapt_e2_max > 0.0) || fw::abs(e2) < adapt_e2_);
+    // update law (3.30), normalised: thb0' = sign(b2) gamma1 e1 w1b. Stored as the trapezoid
+    // half-step increment kThetaScale thb0' dt/2 (the scaled derivative itself reaches ~1e5)
+    V19 we1;
+    for (int i = 0; i < kNumTheta0; ++i) we1(i) = w1b(i) * e1;
 
-    // measurable part of a2d' (3.35): filter derivatives from (3.13)-(3.16)
-    const Bank Fd = filters_.derivative(F, in.y, in.u_beta);
-    S a2d_dot_m = g.y * a.xi0_2 + g.xi0_2 * Fd(1, Filters::kXi0);
-    for (int j = 0; j < kNumTheta; ++j) a2d_dot_m += g.Xi_2(j) * Fd(1, Filters::kXi + j);
-    a2d_dot_m += g.v3_2 * Fd(1, Filters::kV2 + 1) + g.v4_2 * Fd(1, Filters::kV2 + 2);
-    a2d_dot_m += g.th0.dot(th0_dot);
-
-    // regressor (3.38)
-    V19 w2;
-    for (int j = 0; j < kNumTheta; ++j) w2(j) = -g.y * a.Xi_2(j);
-    w2(0) += -g.y * in.y;
-    w2(kNumTheta) = -g.y * v22 + e1;
-    w2(kNumTheta + 1) = -g.y * a.v3_2;
-    w2(kNumTheta + 2) = -g.y * a.v4_2;
-    const V19 th1 = vmap(s_.thb1).cwiseProduct(sigma1_);
-
-    // control (3.39)
-    const S u = -S(p_.c22) * e2 - S(p_.d22) * g.y * g.y * e2 - F(2, Filters::kV2) + k2_ * F(0, Filters::kV2) +
-                a2d_dot_m - w2.dot(th1);
-
-    // update law (3.41), normalised
-    const V19 thb1_dot = adapt ? V19(w2.cwiseProduct(sigma1_) * (S(p_.gamma2) * e2)) : V19(V19::Zero());
+    // measurable part of a2d' (3.35)
+    const Vec<S, kNumFilters> d1 = filters_.row1_rate(F, in.y, in.u_beta);
+    S sum = th0(0) * d1(Filters::kXi0);
+    for (int j = 0; j < kNumTheta; ++j) sum += th0(1 + j) * d1(Filters::kXi + j);
+    sum += th0(kNumTheta + 1) * d1(Filters::kV2 + 1) + th0(kNumTheta + 2) * d1(Filters::kV2 + 2);
+    S a2d_dot_m = gy * r1(0) - nb_ * sum;
     if (adapt) {
-      integrate(s_.thb0, s_.thb0_dot, thb0_dot, dt, s_.adapt_primed, S(p_.theta_bar_max));
-      integrate(s_.thb1, s_.thb1_dot, thb1_dot, dt, s_.adapt_primed, S(p_.theta_bar_max));
+      // (da2d/dtheta0hat) . theta0hat' = -w1b . thb0' = -w1b . (sign(b2) gamma1 e1 w1b)
+      V19 thb0_dot;
+      for (int i = 0; i < kNumTheta0; ++i) thb0_dot(i) = g1u_.apply(we1(i));
+      a2d_dot_m -= w1b.dot(thb0_dot);
+    }
+
+    // regressor (3.38), times sigma1
+    V19 w2b;
+    for (int j = 0; j < kNumTheta; ++j) w2b(j) = -gy * r1(Filters::kXi + j);
+    w2b(0) += -gy * sy;
+    w2b(kNumTheta) = -gy * r1(Filters::kV2) + b2abs_ * e1;
+    w2b(kNumTheta + 1) = -gy * r1(Filters::kV2 + 1);
+    w2b(kNumTheta + 2) = -gy * r1(Filters::kV2 + 2);
+
+    // control (3.39): -v_23 + k2 v_21 = nb p^2 (k2/p^2 Fs(0,17) - Fs(2,17))
+    const S u = -c22_ * e2 - d22_ * gy * gy * e2 +
+                nb_p2_ * (k2_over_p2_ * filters_.value(F, 0, Filters::kV2) - filters_.value(F, 2, Filters::kV2)) + a2d_dot_m - w2b.dot(th1);
+
+    // update law (3.41), normalised: thb1' = gamma2 e2 w2b (as half-step increments)
+    if (adapt) {
+      V19 inc0, inc1;
+      for (int i = 0; i < kNumTheta0; ++i) {
+        inc0(i) = g1h_.apply(we1(i));
+        inc1(i) = g2h_.apply(S(w2b(i) * e2));
+      }
+      if (!(dt == dt_s_)) {  // a period other than the configured one: rescale the increments
+        const S ratio = dt / dt_s_;
+        inc0 *= ratio;
+        inc1 *= ratio;
+      }
+      integrate(s_.thb0, s_.thb0_dot, inc0, s_.adapt_primed);
+      integrate(s_.thb1, s_.thb1_dot, inc1, s_.adapt_primed);
       s_.adapt_primed = true;
     } else {
       s_.adapt_primed = false;  // a later switch-on starts with an Euler step
@@ -263,17 +293,21 @@ class AdaptiveBackstepping {
     o.e1 = e1;
     o.e2 = e2;
     o.a2d = a2d;
-    o.da2d_dy = g.y;
+    o.da2d_dy = gy;
     o.a2d_dot_m = a2d_dot_m;
     o.ok = fw::isfinite(u) && all_finite(vmap(s_.thb0)) && all_finite(vmap(s_.thb1)) && all_finite(Filters::bank(s_.filt));
     return o;
   }
 
-  // --- monitoring ---------------------------------------------------------------------------
+  // --- monitoring (double, not in the step) ---------------------------------------------------
+  /// Normalised estimates theta_bar (unscaled).
+  Vec<double, kNumTheta0> theta_bar0() const { return vmap(s_.thb0).template cast<double>() / kThetaScale; }
+  Vec<double, kNumTheta1> theta_bar1() const { return vmap(s_.thb1).template cast<double>() / kThetaScale; }
+
   /// V2 of (3.42) for given truth, evaluated (in double) at the current state.
   double lyapunov_v2(const Truth& t, double e1, double e2) const {
-    const Vec<double, kNumTheta0> th0 = vmap(s_.thb0).template cast<double>().cwiseProduct(sigma0_d_);
-    const Vec<double, kNumTheta1> th1 = vmap(s_.thb1).template cast<double>().cwiseProduct(sigma1_d_);
+    const Vec<double, kNumTheta0> th0 = theta0_hat();
+    const Vec<double, kNumTheta1> th1 = theta1_hat();
     double v = 0.5 * e1 * e1 + 0.5 * e2 * e2;
     const double b2abs = model_.beta2() < 0.0 ? -model_.beta2() : model_.beta2();
     for (int i = 0; i < kNumTheta0; ++i) {
@@ -287,14 +321,17 @@ class AdaptiveBackstepping {
   }
 
   /// Raw parameter estimates.
-  Vec<double, kNumTheta0> theta0_hat() const { return vmap(s_.thb0).template cast<double>().cwiseProduct(sigma0_d_); }
-  Vec<double, kNumTheta1> theta1_hat() const { return vmap(s_.thb1).template cast<double>().cwiseProduct(sigma1_d_); }
+  Vec<double, kNumTheta0> theta0_hat() const { return theta_bar0().cwiseProduct(sigma0_d_); }
+  Vec<double, kNumTheta1> theta1_hat() const { return theta_bar1().cwiseProduct(sigma1_d_); }
+  /// The K-filter bank in the physical coordinates of (3.13)-(3.16) (column-major 4x20).
+  Mat<double, 4, kNumFilters> filter_bank() const { return filters_.physical(Filters::bank(s_.filt)); }
   /// State estimate (3.17) with the current estimates (theta1hat carries theta and beta).
-  Vec4<S> x_hat_estimated() const {
-    const V19 th1 = vmap(s_.thb1).cwiseProduct(sigma1_);
-    Vec4<S> B;
-    B << S(0), th1(kNumTheta), th1(kNumTheta + 1), th1(kNumTheta + 2);
-    return Filters::estimate(Filters::bank(s_.filt), Vec<S, kNumTheta>(th1.template head<kNumTheta>()), B);
+  Vec4<double> x_hat_estimated() const {
+    const Mat<double, 4, kNumFilters> F = filter_bank();
+    const Vec<double, kNumTheta1> th1 = theta1_hat();
+    Vec4<double> x = F.col(0);
+    for (int i = 0; i < kNumTheta1; ++i) x += th1(i) * F.col(1 + i);
+    return x;
   }
 
   /// P of P A0 + A0^T P = -I (Kronecker form, 16x16 solve in double, init time only).
@@ -329,17 +366,16 @@ class AdaptiveBackstepping {
   const Vec<double, kNumTheta1>& sigma1() const { return sigma1_d_; }
 
  private:
-  /// Trapezoid rule on sampled derivatives (the thesis listings' rule); Euler on the first step.
-  static void integrate(S* x, S* prev, const V19& xdot, S dt, bool primed, S bound) {
+  /// Trapezoid rule on sampled derivatives (the thesis listings' rule), in half-step
+  /// increments inc = x' dt/2: x += inc + inc_prev; Euler (x += 2 inc) on the first step.
+  void integrate(S* x, S* prev, const V19& inc, bool primed) const {
     Eigen::Map<V19> X(x);
     Eigen::Map<V19> Pv(prev);
-    if (primed) {
-      X += (xdot + Pv) * (dt * S(0.5));
-    } else {
-      X += xdot * dt;
+    for (int i = 0; i < kNumTheta0; ++i) {
+      const S d = primed ? S(inc(i) + Pv(i)) : S(inc(i) + inc(i));
+      X(i) = saturate(S(X(i) + d), bound_);
     }
-    Pv = xdot;
-    for (int i = 0; i < kNumTheta0; ++i) X(i) = saturate(X(i), bound);
+    Pv = inc;
   }
 
   Params p_{};
@@ -348,8 +384,10 @@ class AdaptiveBackstepping {
   State s_{};
   Vec<double, kNumTheta0> sigma0_d_;
   Vec<double, kNumTheta1> sigma1_d_;
-  V19 sigma0_, sigma1_;
-  S sign_b2_ = S(1), cd1_ = S(0), k2_ = S(0);
+  S nb_ = S(0), nb_p2_ = S(0), sig11_ = S(0), b2abs_ = S(0), p_s_ = S(0);
+  S sign_b2_ = S(1), cd1_ = S(0), c22_ = S(0), d22_ = S(0), k2_over_p2_ = S(0);
+  S inv_scale_ = S(1), bound_ = S(0), dt_s_ = S(0), adapt_e2_ = S(0);
+  ScaledGain<S> g1u_{}, g1h_{}, g2h_{};
   Mat4<double> P_;
 };
 

@@ -21,6 +21,7 @@
 #include <cstdint>
 
 #include "fw/control/wing/k_filters.hpp"
+#include "fw/control/wing/scaled_gain.hpp"
 #include "fw/core/eigen.hpp"
 #include "fw/core/saturation.hpp"
 
@@ -64,7 +65,8 @@ class FlapActuatorControl {
 
   struct Output {
     S u = S(0);       ///< servo command [rad]
-    S beta_c = S(0), beta_c_dot = S(0), beta_c_ddot = S(0), r = S(0);
+    S beta_c = S(0), beta_c_dot = S(0), r = S(0);
+    S beta_c_ddot_p2 = S(0);  ///< beta_c'' / p2 (beta_c'' itself reaches ~5e4 rad/s^2: beyond Q15.16)
   };
 
   FlapActuatorControl() { configure(Params{}); }
@@ -81,9 +83,18 @@ class FlapActuatorControl {
     const Mat<double, 3, 3> E = expm<3>(Mat<double, 3, 3>(M * p.dt));
     phi_ = E.template block<2, 2>(0, 0).template cast<S>();
     gam_ = E.template block<2, 1>(0, 2).template cast<S>();
+    phi01_ = ScaledGain<S>::make(E(0, 1));
+    gam0_ = ScaledGain<S>::make(E(0, 2));
     const double mu = p.lambda_e2 * p.ku / (p.U * p.U * p.U * p.U);
-    mu_u2_ = S(mu * p.U * p.U);
-    inv_p2_ = S(1.0 / p.p2);
+    // the servo command divided through by p2 (docs/fixed/wing.md): every coefficient O(1) or
+    // a ScaledGain, no wf^2 = 9e4 and no 1/p2 = 1e-4 in the step
+    wf2_p2_ = S(p.wf * p.wf / p.p2);
+    wzf_p2_ = ScaledGain<S>::make(2.0 * p.zeta_f * p.wf / p.p2);
+    p1_p2_ = ScaledGain<S>::make(p.p1 / p.p2);
+    lam_p2_ = ScaledGain<S>::make(p.lambda / p.p2);
+    ku_p2_ = ScaledGain<S>::make(p.ku / p.p2);
+    mu_p2_ = ScaledGain<S>::make(mu * p.U * p.U / p.p2);
+    lam_ = S(p.lambda);
   }
 
   void reset(S beta) {
@@ -102,24 +113,25 @@ class FlapActuatorControl {
       s_.bcd = S(0);
       return o;
     }
-    const S wf = S(p_.wf);
-    const S bcdd = wf * wf * (bd - s_.bc) - S(2) * S(p_.zeta_f) * wf * s_.bcd;
+    const S dbc = bd - s_.bc;
     o.beta_c = s_.bc;
     o.beta_c_dot = s_.bcd;
-    o.beta_c_ddot = bcdd;
-    const S p1 = S(p_.p1), p2 = S(p_.p2);
+    // bcdd / p2 = (wf^2/p2) (bd - bc) - (2 zeta wf / p2) bc'
+    const S bcdd_p2 = wf2_p2_ * dbc - wzf_p2_.apply(s_.bcd);
+    o.beta_c_ddot_p2 = bcdd_p2;
     if (p_.mode == ActuatorMode::kCascade) {
-      o.u = (bcdd + p1 * s_.bcd + p2 * s_.bc) * inv_p2_;
+      // (bcdd + p1 bc' + p2 bc) / p2
+      o.u = bcdd_p2 + p1_p2_.apply(s_.bcd) + s_.bc;
     } else {
       const S bt = s_.bc - beta;
       const S btd = s_.bcd - beta_dot;
-      const S lam = S(p_.lambda);
-      o.r = btd + lam * bt;
-      o.u = (bcdd + p1 * beta_dot + p2 * beta + lam * btd + S(p_.ku) * o.r - mu_u2_ * e2) * inv_p2_;
+      o.r = btd + lam_ * bt;
+      // (bcdd + p1 beta' + p2 beta + lambda bt' + ku r - mu U^2 e2) / p2
+      o.u = bcdd_p2 + p1_p2_.apply(beta_dot) + beta + lam_p2_.apply(btd) + ku_p2_.apply(o.r) - mu_p2_.apply(e2);
     }
     // advance the command filter to the next period (beta_d held)
     const S b0 = s_.bc, b1 = s_.bcd;
-    s_.bc = phi_(0, 0) * b0 + phi_(0, 1) * b1 + gam_(0) * bd;
+    s_.bc = phi_(0, 0) * b0 + phi01_.apply(b1) + gam0_.apply(bd);
     s_.bcd = phi_(1, 0) * b0 + phi_(1, 1) * b1 + gam_(1) * bd;
     return o;
   }
@@ -134,7 +146,8 @@ class FlapActuatorControl {
   State s_{};
   Mat2<S> phi_;
   Vec2<S> gam_;
-  S mu_u2_ = S(0), inv_p2_ = S(0);
+  S wf2_p2_ = S(0), lam_ = S(0);
+  ScaledGain<S> phi01_{}, gam0_{}, wzf_p2_{}, p1_p2_{}, lam_p2_{}, ku_p2_{}, mu_p2_{};
 };
 
 }  // namespace fw::wing

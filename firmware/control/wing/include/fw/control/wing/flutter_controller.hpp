@@ -63,7 +63,7 @@ class FlutterController {
     ab_.configure(p.ab);
     act_.configure(p.act);
     u2_ = S(p.ab.U * p.ab.U);
-    inv_u2_ = S(1.0 / (p.ab.U * p.ab.U));
+    inv_u2_ = ScaledGain<S>::make(1.0 / (p.ab.U * p.ab.U));
     was_on_ = false;
   }
 
@@ -85,7 +85,7 @@ class FlutterController {
     if (!o.ab.ok) return o;
     if (in.control_on) {
       if (!was_on_) act_.reset(in.beta);
-      o.beta_d = o.ab.u_beta * inv_u2_;
+      o.beta_d = inv_u2_.apply(o.ab.u_beta);
       o.act = act_.step(o.beta_d, in.beta, in.beta_dot, o.ab.e2);
       o.flap_cmd = saturate(o.act.u, S(p_.travel));
       saturated_ = !(fw::abs(o.act.u) < S(p_.travel)) || !(fw::abs(o.beta_d) < S(p_.travel));
@@ -114,7 +114,8 @@ class FlutterController {
   Params p_{};
   Backstepping ab_{};
   Actuator act_{};
-  S u2_ = S(0), inv_u2_ = S(0);
+  S u2_ = S(0);
+  ScaledGain<S> inv_u2_{};
   bool was_on_ = false;
   bool saturated_ = false;
 };

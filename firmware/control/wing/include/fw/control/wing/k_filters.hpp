@@ -17,6 +17,7 @@
 #pragma once
 
 #include "fw/control/wing/output_feedback_model.hpp"
+#include "fw/control/wing/scaled_gain.hpp"
 #include "fw/core/eigen.hpp"
 
 namespace fw::wing {
@@ -116,6 +117,8 @@ class KFilterBank {
   const Mat4<S>& a0() const { return a0_; }
   const Vec4<S>& k() const { return k_; }
   const Mat4<double>& phi_double() const { return phi_d_; }
+  const Mat4<double>& g0_double() const { return g0_d_; }
+  const Mat4<double>& g1_double() const { return g1_d_; }
 
   /// The filter inputs of (3.13)-(3.16) as a 4x20 matrix: [k y, W(y), e2 u, e3 u, e4 u].
   Bank inputs(S y, S u_beta) const {
@@ -158,6 +161,235 @@ class KFilterBank {
   Mat4<double> phi_d_, g0_d_, g1_d_;
   Mat4<S> phi_, g0_, g1_, a0_;
   Vec4<S> k_;
+};
+
+/// The K-filter bank of (3.13)-(3.16) in SCALED coordinates (the implementation the controller
+/// uses for every scalar; docs/fixed/wing.md). With p = -pole, D = diag(1, p, p^2, p^3) and a
+/// per-column scale c_col (1 for xi0, sigma1_j = |nominal theta_j| for Xi_j, |beta_i| for v_i):
+///   Fs(r, col) = c_col F(r, col) / p^r,        Fs' = As Fs + Gs,
+///   As = D^-1 A0 D = p (shift - kb e1^T),     kb = k_r / p^(r+1) = (4, 6, 4, 1),
+///   Gs(r, col) = c_col In(r, col) / p^r:  xi0: p kb_r y;  Xi_j: sigma1_j y^k / p^row;
+///   v_i: |beta_i| u / p^i.
+/// Then theta_j Xi_j = thb_j (c_j Xi_j): the estimate xhat = xi0 + sum theta Xi + sum beta v is
+/// D (Fs_0 + sum_col thb_col Fs_col) with the normalised parameters thb = theta / sigma, and no
+/// raw theta (to 1.7e8), no raw y^k (to 1e-10) is ever formed. The discretisation is the same
+/// exact first-order hold as KFilterBank, transformed: Phis = D^-1 Phi D (O(1), near I),
+/// G0s = D^-1 G0 D / h, G1s = D^-1 G1 D / h (O(1)), and h is folded into the input constants
+/// (H = h Gs), so no coefficient is ~1e-3. Every input column but xi0's has a single non-zero
+/// entry, which the step exploits (Phis Fs + sum of rank-one updates).
+template <typename S>
+class ScaledKFilterBank {
+ public:
+  using Bank = Mat<S, 4, kNumFilters>;
+  static constexpr int kXi0 = 0;
+  static constexpr int kXi = 1;
+  static constexpr int kV2 = 1 + kNumTheta;
+  static constexpr int kStates = 4 * kNumFilters;
+  static constexpr int kSparse = kNumFilters - 1;  ///< columns 1..19: one input entry each
+  static constexpr double kEScale = 16.0;  ///< 2^4: scale of E = Phis - I and of the xi0 input
+  static constexpr double kDesignY = 0.5;      ///< |y| [rad] the state scaling is sized for
+  static constexpr double kDesignBeta = 0.5;   ///< |beta| [rad] (the node's range check)
+  static constexpr double kStateBound = 16384.0;  ///< L1 state bound target (half of Q15.16)
+  static constexpr int kMaxStateShift = 12;
+
+  /// Trivially copyable: scaled filter states (column-major 4x20) and the previous inputs.
+  struct State {
+    S F[kStates] = {};
+    S h_prev[kSparse] = {};  ///< previous H entry of columns 1..19
+    S y_prev = S(0);
+    bool primed = false;
+  };
+  static Eigen::Map<Bank> bank(State& s) { return Eigen::Map<Bank>(s.F); }
+  static Eigen::Map<const Bank> bank(const State& s) { return Eigen::Map<const Bank>(s.F); }
+
+  using Design = typename KFilterBank<double>::Design;
+
+  ScaledKFilterBank() {
+    double c[kNumFilters];
+    for (double& v : c) v = 1.0;
+    configure(Design{}, c);
+  }
+
+  /// c: the 20 column scales (c[0] = 1 for xi0 is assumed by the controller).
+  void configure(const Design& d, const double (&c)[kNumFilters], double U = 20.0) {
+    design_ = d;
+    u_design_ = U * U * kDesignBeta;
+    p_d_ = d.k(0) / 4.0;  // k = (4p, 6p^2, 4p^3, p^4)
+    const double p = p_d_, h = d.dt;
+    Vec4<double> dd;
+    dd << 1.0, p, p * p, p * p * p;
+    KFilterBank<double> ref(d);
+    // Phi, G0, G1 of the unscaled filter (Van Loan), transformed: X_s = D^-1 X D
+    Mat4<double> phis, g0s, g1s;
+    const Mat4<double>& phi = ref.phi_double();
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        const double t = dd(j) / dd(i);
+        phis(i, j) = phi(i, j) * t;
+        g0s(i, j) = ref.g0_double()(i, j) * t / h;
+        g1s(i, j) = ref.g1_double()(i, j) * t / h;
+      }
+    phis_d_ = phis;
+    g0s_d_ = g0s;
+    g1s_d_ = g1s;
+    // Phis = I + E, E = O(h p) ~ 1e-2: stored as E 2^kEShift (keeps kEShift = 4 more bits of the
+    // coefficients in fixed point; exact rescaling in float/double)
+    phie_ = ((phis - Mat4<double>::Identity()) * kEScale).template cast<S>();
+    e_unscale_ = S(1.0 / kEScale);
+    const Mat4<double> m0 = g0s - g1s;  // coefficient of H_{k-1}; G1s multiplies H_k
+    m0_ = m0.template cast<S>();
+    m1_ = g1s.template cast<S>();
+    // xi0: H(r, 0) = h p kb_r y  ->  the column update is (m0 a) y_prev + (m1 a) y
+    Vec4<double> a;
+    for (int r = 0; r < 4; ++r) a(r) = h * c[0] * d.k(r) / dd(r);
+    a_d_ = a;
+    // per-column state scale 2^m_col (docs/fixed/wing.md): the stored state is 2^m_col Fs with
+    // m_col the largest shift (<= kMaxStateShift) for which the L1 bound of the column's
+    // response to |y| <= kDesignY, |beta| <= kDesignBeta stays below kStateBound. Bound:
+    // sum_k |Phis^k (G0s e)| |H|max (the per-step increment H goes in through G0s = M0 + M1),
+    // Phis^k summed for 6 s (e^{-48} t^3: negligible). Double, configure time only.
+    Mat4<double> L1 = Mat4<double>::Zero();
+    {
+      Mat4<double> B = g0s;  // Phis^k G0s
+      const int n = static_cast<int>(6.0 / h);
+      for (int k = 0; k < n; ++k) {
+        L1 += B.cwiseAbs();
+        B = (phis * B).eval();
+      }
+    }
+    double hmax[kNumFilters];
+    Vec4<double> l1_col0 = L1 * a.cwiseAbs() * kDesignY;
+    hmax[0] = l1_col0.maxCoeff();
+    for (int j = 0; j < kNumTheta; ++j) {
+      const int r = regressor_row(j);
+      double yk = 1.0;
+      for (unsigned i = 0; i < regressor_power(j); ++i) yk *= kDesignY;
+      const double hm = h * c[kXi + j] / dd(r) * yk;
+      hmax[kXi + j] = L1.col(r).maxCoeff() * hm;
+    }
+    for (int i = 0; i < 3; ++i) hmax[kV2 + i] = L1.col(1 + i).maxCoeff() * h * c[kV2 + i] / dd(1 + i) * u_design_;
+    for (int col = 0; col < kNumFilters; ++col) {
+      int m = 0;
+      double sc = 1.0;
+      while (m < kMaxStateShift && hmax[col] * sc * 2.0 < kStateBound) {
+        sc *= 2.0;
+        ++m;
+      }
+      shift_[col] = m;
+      fs_scale_d_[col] = sc;
+      us_[col] = ScaledGain<S>::make(1.0 / sc, 16);
+      r1g_[col] = ScaledGain<S>::make(p / sc, 16);
+      d1g_[col] = ScaledGain<S>::make(p * p / sc, 16);
+      bound_d_[col] = hmax[col] * sc;
+    }
+    m0a_ = (m0 * a * (kEScale * fs_scale_d_[0])).template cast<S>();  // E-scaled and state-scaled
+    m1a_ = (g1s * a * (kEScale * fs_scale_d_[0])).template cast<S>();
+    // single-entry columns: H = 2^m_col s_col * y^k (Xi_j), 2^m_col s_col * u (v_i)
+    for (int j = 0; j < kNumTheta; ++j) {
+      const int r = regressor_row(j);
+      const unsigned k = regressor_power(j);
+      s_[j] = PowGain<S>::make(fs_scale_d_[kXi + j] * h * c[kXi + j] / dd(r), k);
+      // continuous input of row 1 (for the derivative, unscaled): c y^k (only rows == 1)
+      q_[j] = PowGain<S>::make(r == 1 ? c[kXi + j] : 0.0, k);
+    }
+    for (int i = 0; i < 3; ++i) {
+      s_[kNumTheta + i] = PowGain<S>::make(fs_scale_d_[kV2 + i] * h * c[kV2 + i] / dd(1 + i), 1);
+      q_[kNumTheta + i] = PowGain<S>::make(i == 0 ? c[kV2] : 0.0, 1);
+    }
+    for (int j = 0; j < kNumFilters; ++j) c_d_[j] = c[j];
+    p_ = S(p);
+    kb1_ = S(d.k(1) / (p * p));
+    g1_xi0_ = S(c[0] * d.k(1) / dd(1));  // continuous input of xi0, row 1: p kb_1 y
+  }
+
+  /// Row (0-based) of the single input entry of column col = 1..19.
+  static constexpr int input_row(int col) { return col < kV2 ? regressor_row(col - kXi) : 1 + (col - kV2); }
+
+  /// H entries of columns 1..19 (the per-step input increments h Gs) at (y, u).
+  void sparse_inputs(S y, S u_beta, S (&hv)[kSparse]) const {
+    // s_j y^k through PowGain: no tiny y^k and no huge s_j is formed
+    for (int j = 0; j < kNumTheta; ++j) hv[j] = s_[j].apply(y);
+    for (int i = 0; i < 3; ++i) hv[kNumTheta + i] = s_[kNumTheta + i].apply(u_beta);
+  }
+
+  /// Advance the filters from the previous sample to this one (y_k, u_k).
+  void step(State& s, S y, S u_beta) const {
+    S hv[kSparse];
+    sparse_inputs(y, u_beta, hv);
+    if (!s.primed) {
+      s.primed = true;
+    } else {
+      Eigen::Map<Bank> F = bank(s);
+      // Fs <- (I + E) Fs + ..., E Fs and the xi0 input formed at 2^kEShift, then unscaled
+      Bank dF = phie_.lazyProduct(F);
+      dF.col(kXi0) += m0a_ * s.y_prev + m1a_ * y;
+      F += dF * e_unscale_;
+      for (int col = 1; col < kNumFilters; ++col) {
+        const int r = input_row(col);
+        F.col(col) += m0_.col(r) * s.h_prev[col - 1] + m1_.col(r) * hv[col - 1];
+      }
+    }
+    for (int j = 0; j < kSparse; ++j) s.h_prev[j] = hv[j];
+    s.y_prev = y;
+  }
+
+  /// p * Fs_dot(1, col) = c_col F_dot(1, col) (continuous-time derivative of row 1, physical
+  /// row-1 units times c_col) for every column at the current state.
+  Vec<S, kNumFilters> row1_rate(const Bank& F, S y, S u_beta) const {
+    Vec<S, kNumFilters> d;
+    // p Fs'(1) = p^2 (Fs(2) - kb1 Fs(0)) + p Gs(1)
+    for (int col = 0; col < kNumFilters; ++col) d(col) = d1g_[col].apply(F(2, col) - kb1_ * F(0, col));
+    d(kXi0) += g1_xi0_ * y * p_;
+    for (int j = 0; j < kNumTheta; ++j)
+      if (regressor_row(j) == 1) d(kXi + j) += q_[j].apply(y);
+    d(kV2) += q_[kNumTheta].apply(u_beta);
+    return d;
+  }
+
+  /// Fs(r, col) from the stored (2^m_col-scaled) state.
+  S value(const Bank& F, int r, int col) const { return us_[col].apply(F(r, col)); }
+  /// r1(col) = p Fs(1, col) = c_col F(1, col) from the stored state.
+  S r1(const Bank& F, int col) const { return r1g_[col].apply(F(1, col)); }
+
+  /// Physical (unscaled) bank F(r, col) = p^r Fs(r, col) / c_col, in double (monitoring).
+  Mat<double, 4, kNumFilters> physical(const Bank& Fs) const {
+    Mat<double, 4, kNumFilters> F = Fs.template cast<double>();
+    for (int col = 0; col < kNumFilters; ++col) {
+      double t = 1.0 / (c_d_[col] * fs_scale_d_[col]);
+      for (int r = 0; r < 4; ++r) {
+        F(r, col) *= t;
+        t *= p_d_;
+      }
+    }
+    return F;
+  }
+
+  const Design& design() const { return design_; }
+  double pole_scale() const { return p_d_; }
+  double column_scale(int col) const { return c_d_[col]; }
+  const Mat4<double>& phis_double() const { return phis_d_; }
+  int state_shift(int col) const { return shift_[col]; }
+  double state_bound(int col) const { return bound_d_[col]; }  ///< L1 bound of the stored state
+  const Mat4<double>& g0s_double() const { return g0s_d_; }
+  const Mat4<double>& g1s_double() const { return g1s_d_; }
+
+ private:
+  Design design_{};
+  double p_d_ = 8.0;
+  double c_d_[kNumFilters] = {};
+  Vec4<double> a_d_;
+  Mat4<double> phis_d_, g0s_d_, g1s_d_;
+  Mat4<S> phie_, m0_, m1_;
+  S e_unscale_ = S(1);
+  Vec4<S> m0a_, m1a_;
+  PowGain<S> s_[kSparse];
+  PowGain<S> q_[kSparse];
+  S p_ = S(8), kb1_ = S(6), g1_xi0_ = S(0);
+  double u_design_ = 0.5 * 400.0;
+  int shift_[kNumFilters] = {};
+  double fs_scale_d_[kNumFilters] = {};
+  double bound_d_[kNumFilters] = {};
+  ScaledGain<S> us_[kNumFilters], r1g_[kNumFilters], d1g_[kNumFilters];
 };
 
 }  // namespace fw::wing

@@ -1,0 +1,80 @@
+// A constant gain c stored as a mantissa and a power-of-two scale, c = mant * 2^-m, applied as
+// (x * mant) * 2^-m. For float/double this is bit-identical to x * c (scaling by a power of two
+// is exact and commutes with rounding, barring under/overflow). In fixed point a small c
+// (|c| << 1) keeps its full relative precision in mant (e.g. c = 5e-5 is 3 LSB in Q15.16, mant
+// = c * 2^14 is 53 687 LSB), and the product loses at most ~1 LSB of the result. Wing fixed-point
+// reformulation (docs/fixed/wing.md); computed once in double at configure time.
+#pragma once
+
+#include "fw/core/scalar.hpp"
+
+namespace fw::wing {
+
+template <typename S>
+struct ScaledGain {
+  S mant = S(0);
+  S unscale = S(1);  ///< 2^-m
+  bool scaled = false;
+
+  /// m = the largest shift <= max_shift with |c| * 2^m < 0.5 * 2 (i.e. mant in [0.5, 1) when c is small).
+  static ScaledGain make(double c, int max_shift = 14) {
+    ScaledGain g;
+    const double a = c < 0.0 ? -c : c;
+    int m = 0;
+    double scale = 1.0;
+    while (a > 0.0 && a * scale * 2.0 < 1.0 && m < max_shift) {
+      scale *= 2.0;
+      ++m;
+    }
+    g.mant = S(c * scale);
+    g.unscale = S(1.0 / scale);
+    g.scaled = m > 0;
+    return g;
+  }
+  S apply(S x) const { return scaled ? S((x * mant) * unscale) : S(x * mant); }
+};
+
+}  // namespace fw::wing
+
+namespace fw::wing {
+
+/// c * y^k for a constant c of any magnitude (1e-5 ... 2e7 in the wing's K-filter inputs):
+///  - |c| >= 1: (g y)^k with g = |c|^(1/k) (sign applied last), so no constant exceeds ~30 and
+///    every intermediate (g y)^i lies between g y and the result;
+///  - |c| < 1: (mant y) y ... y * 2^-m (ScaledGain), every intermediate <= the result's
+///    magnitude times 2^m <= |y|.
+/// Equal to c * y^k in float/double up to k roundings.
+template <typename S>
+struct PowGain {
+  S g = S(0);
+  ScaledGain<S> small{};
+  bool large = false, negative = false;
+  unsigned k = 1;
+
+  static PowGain make(double c, unsigned power) {
+    PowGain p;
+    p.k = power;
+    const double a = c < 0.0 ? -c : c;
+    p.negative = c < 0.0;
+    p.large = a >= 1.0;
+    if (p.large) {
+      p.g = S(fw::exp(fw::log(a) / static_cast<double>(power)));
+    } else {
+      p.small = ScaledGain<S>::make(c);
+    }
+    return p;
+  }
+  S apply(S y) const {
+    if (large) {
+      const S v = g * y;
+      S r = v;
+      for (unsigned i = 1; i < k; ++i) r = r * v;
+      return negative ? S(-r) : r;
+    }
+    S r = small.mant * y;
+    for (unsigned i = 1; i < k; ++i) r = r * y;
+    return small.scaled ? S(r * small.unscale) : r;
+  }
+};
+
+}  // namespace fw::wing
