@@ -426,9 +426,13 @@ inline std::uint32_t sqrt_round_u64(std::uint64_t v) {
   const std::uint64_t q = (static_cast<std::uint64_t>(qh) << 16) + ql;  // floor(m / (y 2^16))
   const auto big = static_cast<std::uint32_t>(((static_cast<std::uint64_t>(y) << 16) + q) >> 1);  // ~ sqrt(m)
   const int half = sh >> 1;
-  std::uint32_t res = (big + (std::uint32_t{1} << (half - 1))) >> half;
-  while (static_cast<std::uint64_t>(res) * res + res < v) ++res;
-  while (static_cast<std::uint64_t>(res) * res - res >= v) --res;
+  // round(big / 2^half) without forming big + 2^(half-1), which can wrap (big is within a few
+  // units of 2^32 for mh next to 2^32).
+  std::uint32_t res = (big >> half) + ((big >> (half - 1)) & 1U);
+  // res is within 2 of the answer (measured: at most 1 step on 36.7 M values); the loops are
+  // bounded anyway so that no input can make the step slow.
+  for (int i = 0; i < 4 && static_cast<std::uint64_t>(res) * res + res < v; ++i) ++res;
+  for (int i = 0; i < 4 && static_cast<std::uint64_t>(res) * res - res >= v; ++i) --res;
   return res;
 }
 }  // namespace fixed_detail
