@@ -1,4 +1,5 @@
-// Flash image of the wing node (float) on the realistic MCU budget (1 MiB flash, 192 KiB RAM),
+// Flash image of the wing node (float; the fixed-point variant wing_fixed_node_image on the
+// Cortex-M3 uses fw::WingFixed) on the realistic MCU budget (1 MiB flash, 192 KiB RAM),
 // with the no-heap symbol check: WingNode<float> run by fw::app::ControlLoop on board SysTick.
 // Devices: the pitch sensor reads a decaying 9 rad/s pitch oscillation (a rotation recurrence
 // in float, 0.1 rad initial amplitude, -0.5 1/s decay: the flutter-mode frequency range of
@@ -6,11 +7,16 @@
 // sizes the node; the closed loop against the real plant is the host's (hil wing-u20).
 // Exits 0 if 2000 periods ran without a safe state and every command stayed inside the travel.
 #include <cstdint>
+#include <new>
 
 #include "board/clocks.hpp"
 #include "board/semihosting.hpp"
 #include "fw/app/loop.hpp"
 #include "fw/app/wing_node.hpp"
+
+#ifndef WING_IMAGE_SCALAR
+#define WING_IMAGE_SCALAR float  // wing_fixed_node_image (mps2-an385): fw::WingFixed
+#endif
 
 namespace {
 
@@ -68,10 +74,13 @@ int main() {
   fw::wing::FlutterParams p;
   p.ab.U = 20.0;
   p.ab.dt = 1e-3;
-  fw::app::WingNode<float> node(g_pitch, g_flap, p, 1e-3f);
+  // the node (5.4 kB) in static storage, not on main's stack (placement: no heap)
+  using Node = fw::app::WingNode<WING_IMAGE_SCALAR>;
+  alignas(Node) static unsigned char storage[sizeof(Node)];
+  auto& node = *new (storage) Node(g_pitch, g_flap, p, WING_IMAGE_SCALAR(1e-3));
   fw::app::LoopConfig lc;
   lc.step_budget_ns = 0xFFFFFFFFu;  // QEMU virtual time is not a deadline here
-  fw::app::ControlLoop<fw::app::WingNode<float>> loop(node, clk, lc);
+  fw::app::ControlLoop<Node> loop(node, clk, lc);
   for (std::uint32_t k = 0; k < 2000; ++k) {
     loop.run_once(k);
     g_pitch.advance();

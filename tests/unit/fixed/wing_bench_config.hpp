@@ -16,6 +16,7 @@
 // Host open-loop replay bounds (fixed_wing_replay_test), measured with margin (docs/fixed/wing.md).
 #define WING_U20_MAX_DCMD_URAD 5000  ///< measured 2097 µrad (period 2199)
 #define WING_U15_MAX_DE2 2.0         ///< measured 0.90 (a gate flip in the saturated switch-on)
+#define WING_U15_LATE_MAX_DCMD_URAD 8000  ///< from t = 20 s: measured 2728 µrad (float 1)
 
 // Bench bounds (fixed_wing_bench_test, host and target), measured with margin.
 #define WING_BENCH_U20_MAX_URAD 5000  // measured 1887 µrad (host fixed; float 11)

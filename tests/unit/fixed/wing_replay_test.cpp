@@ -58,8 +58,10 @@ struct Rig {
   }
 };
 
+constexpr long kLate = 20000;  ///< t = 20 s: wing-u15-lco 5 s after the switch-on (last saturation 18.3 s)
 struct Dev {
   std::int32_t max_fixed = 0, max_float = 0;  ///< max |cmd - cmd_double| [µrad]
+  std::int32_t late_fixed = 0, late_float = 0;  ///< the same from period kLate on (after the switch-on transient)
   long at_fixed = -1;
   long failed_fixed = 0;
   std::uint32_t saturations = 0;
@@ -95,6 +97,10 @@ Dev replay(const std::string& scenario, bool verbose, std::string* table = nullp
       d.at_fixed = k;
     }
     d.max_float = std::max(d.max_float, df);
+    if (k >= kLate) {
+      d.late_fixed = std::max(d.late_fixed, dx);
+      d.late_float = std::max(d.late_float, df);
+    }
     const auto& od = rd.node.last_output();
     const auto& ox = rx.node.last_output();
     const double e2d = od.ab.e2, e2x = static_cast<double>(ox.ab.e2);
@@ -124,8 +130,9 @@ Dev replay(const std::string& scenario, bool verbose, std::string* table = nullp
   if (table != nullptr) return d;
   std::printf(
       "[wing-fixed-replay] %s: %ld periods, max|d flap_cmd| fixed %d urad (period %ld), float %d urad, "
-      "max|d e2| fixed %.3g, fixed failed steps %ld, saturations %u\n",
-      scenario.c_str(), n, d.max_fixed, d.at_fixed, d.max_float, d.max_e2_dev, d.failed_fixed, d.saturations);
+      "max|d e2| fixed %.3g, fixed failed steps %ld, saturations %u; from t = 20 s: fixed %d urad, float %d urad\n",
+      scenario.c_str(), n, d.max_fixed, d.at_fixed, d.max_float, d.max_e2_dev, d.failed_fixed, d.saturations,
+      d.late_fixed, d.late_float);
   return d;
 }
 
@@ -152,6 +159,7 @@ TEST(WingFixedReplay, U15Lco) {
   EXPECT_EQ(d.saturations, 0U);
   EXPECT_EQ(d.failed_fixed, 0);
   EXPECT_LE(d.max_e2_dev, WING_U15_MAX_DE2);
+  EXPECT_LE(d.late_fixed, WING_U15_LATE_MAX_DCMD_URAD);
 }
 
 // Provenance of the target bench's replay tables (wing_replay_u20.inc, wing_replay_u15_lco.inc):

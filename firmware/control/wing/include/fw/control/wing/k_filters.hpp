@@ -94,18 +94,24 @@ class KFilterBank {
   KFilterBank() { configure(Design{}); }
   explicit KFilterBank(const Design& d) { configure(d); }
 
-  void configure(const Design& d) {
-    design_ = d;
+  /// Van Loan: exp([[A0, I, 0], [0, 0, I/h], [0, 0, 0]] h) = [[Phi, G0, G1], ...] (double,
+  /// init time; shared with ScaledKFilterBank).
+  static void discretise(const Design& d, Mat4<double>& phi, Mat4<double>& g0, Mat4<double>& g1) {
     const Mat4<double> A0 = kfilter_a0(d.k);
-    // Van Loan: exp([[A0, I, 0], [0, 0, I/h], [0, 0, 0]] h) = [[Phi, G0, G1], ...]
     Mat<double, 12, 12> M = Mat<double, 12, 12>::Zero();
     M.block<4, 4>(0, 0) = A0 * d.dt;
     M.block<4, 4>(0, 4) = Mat4<double>::Identity() * d.dt;
     M.block<4, 4>(4, 8) = Mat4<double>::Identity();
-    const Mat<double, 12, 12> E = expm<12>(M);
-    phi_d_ = E.block<4, 4>(0, 0);
-    g0_d_ = E.block<4, 4>(0, 4);
-    g1_d_ = E.block<4, 4>(0, 8);
+    M = expm<12>(M);
+    phi = M.block<4, 4>(0, 0);
+    g0 = M.block<4, 4>(0, 4);
+    g1 = M.block<4, 4>(0, 8);
+  }
+
+  void configure(const Design& d) {
+    design_ = d;
+    const Mat4<double> A0 = kfilter_a0(d.k);
+    discretise(d, phi_d_, g0_d_, g1_d_);
     phi_ = phi_d_.template cast<S>();
     g0_ = g0_d_.template cast<S>();
     g1_ = g1_d_.template cast<S>();
@@ -218,16 +224,15 @@ class ScaledKFilterBank {
     const double p = p_d_, h = d.dt;
     Vec4<double> dd;
     dd << 1.0, p, p * p, p * p * p;
-    KFilterBank<double> ref(d);
     // Phi, G0, G1 of the unscaled filter (Van Loan), transformed: X_s = D^-1 X D
     Mat4<double> phis, g0s, g1s;
-    const Mat4<double>& phi = ref.phi_double();
+    KFilterBank<double>::discretise(d, phis, g0s, g1s);
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) {
         const double t = dd(j) / dd(i);
-        phis(i, j) = phi(i, j) * t;
-        g0s(i, j) = ref.g0_double()(i, j) * t / h;
-        g1s(i, j) = ref.g1_double()(i, j) * t / h;
+        phis(i, j) *= t;
+        g0s(i, j) *= t / h;
+        g1s(i, j) *= t / h;
       }
     phis_d_ = phis;
     g0s_d_ = g0s;
