@@ -172,6 +172,34 @@ TEST(UuvClosedLoop, FloatControllerTracks) {
   EXPECT_GT(s.ss_max_ep, 0.045);
 }
 
+// Issue 8: the fixed-point controller (fw::UuvFixed, the scaled law of docs/fixed/uuv.md)
+// against the double plant, at the 1 kHz analysis rate and at the shipped 400 Hz
+// configuration (g2_max = 1000): inside the ball, close to double, no refused step. The
+// count of railed fixed-point operations (demands beyond the format during the flips, which
+// end on the actuator limits) is printed, not gated.
+TEST(UuvClosedLoop, FixedControllerTracks) {
+  for (const double rate : {1000.0, 400.0}) {
+    TrackConfig c;
+    if (rate == 400.0) {
+      c.rate_hz = 400.0;
+      c.g2_max = 1000.0;
+    }
+    TrackConfig cd = c;
+    c.scalar = "fixed";
+    std::vector<TrackRow> rows;
+    fw::fixed_reset_saturation_count();
+    const TrackSummary s = sim::uuv::run_track(c, "", &rows);
+    const std::uint32_t sat = fw::fixed_saturation_count();
+    const TrackSummary d = sim::uuv::run_track(cd, "", nullptr);
+    std::printf("[uuv-fixed] %.0f Hz: steady max |ep| fixed %.2f mm, double %.2f mm; torque saturated %.2f s / %.2f s; "
+                "fixed-point saturations %u\n",
+                rate, 1e3 * s.ss_max_ep, 1e3 * d.ss_max_ep, s.sat_u2_s, d.sat_u2_s, sat);
+    expect_bounded_and_within_limits(c, s, rows);
+    EXPECT_LT(s.ss_max_ep, c.ball_m);
+    EXPECT_LT(std::fabs(s.ss_max_ep - d.ss_max_ep), 0.25 * d.ss_max_ep);
+  }
+}
+
 // Theorem 4: the ball shrinks with the gain; measured ~ 1/mu, as the bias predicts.
 TEST(UuvClosedLoop, SweepBallShrinksWithMu) {
   double prev = 1e9;

@@ -61,3 +61,14 @@ if(TARGET fw_app_wing)
     target_compile_definitions(fixed_wing_bench_test PRIVATE BENCH_SCALAR=float)
   endif()
 endif()
+
+# UUV node replay bench (the scaled fixed-point law, docs/fixed/uuv.md): host fixed/float vs
+# double on recorded navigation words; target: fixed point on the Cortex-M3, float on the
+# Cortex-M4F, with instruction counts.
+if(TARGET fw_app_uuv)
+  fw_add_dual_test(fixed_uuv_bench_test SOURCES uuv_bench_test.cpp LIBS fw_app_uuv)
+  target_include_directories(fixed_uuv_bench_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(FW_TARGET AND FW_BOARD STREQUAL "mps2-an386")
+    target_compile_definitions(fixed_uuv_bench_test PRIVATE BENCH_SCALAR=float)
+  endif()
+endif()

@@ -2,7 +2,7 @@
 if(NOT FW_TARGET)
   fw_add_host_test(uuv_unit_test
     SOURCES dual_test.cpp trajectory_test.cpp kinematics_test.cpp error_dynamics_test.cpp ubar1_rate_test.cpp
-            controller_test.cpp node_test.cpp
+            controller_test.cpp node_test.cpp scaled_law_test.cpp
 
     LIBS fw_control_uuv fw_app_uuv sim_plant_uuv sim_scen_uuv)
 endif()

@@ -13,7 +13,7 @@
 #define FW_WING_FIXED_FRAC 16
 #endif
 #ifndef FW_UUV_FIXED_FRAC
-#define FW_UUV_FIXED_FRAC 12
+#define FW_UUV_FIXED_FRAC 13
 #endif
 
 namespace fw {

@@ -46,6 +46,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include "fw/control/uuv/dual.hpp"  // first: fw::sqrt etc. for Dual must precede the templates
 #include "fw/control/uuv/trajectory.hpp"
@@ -235,6 +236,16 @@ class RobustTracking {
   /// this static law and kept for the common controller signature).
   Output step(const Input& in, S dt) {
     (void)dt;
+    if constexpr (kScaledByDefault) {
+      return step_scaled(in);
+    } else {
+      return step_reference(in);
+    }
+  }
+
+  /// The law as written in the thesis's physical units (the reference formulation; THE
+  /// implementation for double and float).
+  Output step_reference(const Input& in) {
     Output o;  // ok = false, zero commands: the safe output
     if (!input_finite(in)) {
       ++st_.rejected;
@@ -306,6 +317,312 @@ class RobustTracking {
     o.ok = true;
     ++st_.steps;
     return o;
+  }
+
+
+  // ---- Scaled formulation (fixed point, issue 8; docs/fixed/uuv.md) ---------------------
+  // The same law (4.7)-(4.34), evaluated in internal units chosen so that every
+  // intermediate of the thesis run stays well inside an int32 Q format with ~13 fraction
+  // bits and keeps the resolution the commands need. All scale factors are powers of two
+  // (exact in double, float and fixed point); the re-expressed gains are formed once per
+  // step from Params (so any rate / gain cap the scenario passes is honoured).
+  //   kinematic chain (Dual): x_hat = kSig * x for p, p_d, v, p_d', p_d'', ep, ev, r
+  //     (value and time-derivative parts alike); u_bar1 and its parts physical;
+  //   u_bar1_dot = rate0 + rate_u u1 formed in kUd rad/s^2 (rate_u u1 reaches 4e5 N/s in the
+  //     thrust component at |u1| = 500 N);
+  //   rho2 in units of kRho N m; g2 evaluated as rho2_s kappa / (zm + eta) with kappa =
+  //     rho2_s / rho2_m, eta = eps2 / rho2_m, in units of 1 / kZ rad/s;
+  //   torques (u2, its terms, V) in kTau N m; |Bz u_bar1_dot| in units of kUd rad/s^2.
+  // tests/unit/uuv/scaled_law_test.cpp proves it equal in double to step_reference().
+  struct Scale {
+    static constexpr double kSig = 32.0;
+    static constexpr double kQ = 8.0;  ///< attitude quaternion inside the chain
+    static constexpr double kRho = 256.0;
+    static constexpr double kZ = 256.0;
+    static constexpr double kTau = 1024.0;
+    static constexpr double kUd = 64.0;
+    static constexpr double kUbar = 8.0;  ///< the 1/(delta1 kSig) factor is kUbar/(delta1 kSig) * (1/kUbar)
+  };
+  static constexpr bool kScaledByDefault = !std::is_floating_point_v<S>;
+
+  /// The u_bar1 chain in scaled units: ep, ev, r are kSig times the physical values,
+  /// ubar1 physical (N, rad/s).
+  template <typename T>
+  static Terms<T> ubar1_terms_scaled(const Params& P, const Quat<T>& q, const Vec3<T>& p_h, const Vec3<T>& v_h,
+                                     const Vec3<T>& pd_h, const Vec3<T>& pd1_h, const Vec3<T>& pd2_h) {
+    const S sig = S(Scale::kSig);
+    const S isig = S(1.0 / Scale::kSig);
+    // q_h = kQ q: rotation_transpose(q_h) = |q_h|^2 R' exactly (the form is quadratic), and
+    // dividing the products by n2 = |q_h|^2 removes both kQ^2 and the norm error of q
+    // (d n2/dt = 2 q.q_dot = 0 along (4.1)). In fixed point R' then carries ~6 more bits.
+    const S n2 = value_of(q.w) * value_of(q.w) + value_of(q.v(0)) * value_of(q.v(0)) +
+                 value_of(q.v(1)) * value_of(q.v(1)) + value_of(q.v(2)) * value_of(q.v(2));
+    const Mat3<T> rt = rotation_transpose(q);
+    Terms<T> o;
+    o.ep = div_by(Vec3<T>(rt * (p_h - pd_h)), n2);
+    const Vec3<T> rpd1 = div_by(Vec3<T>(rt * pd1_h), n2);
+    const Vec3<T> rpd2 = div_by(Vec3<T>(rt * pd2_h), n2);
+    for (int i = 0; i < 3; ++i) o.ev(i) = T(P.m[i]) * v_h(i) - rpd1(i);
+    o.r = o.ev + T(P.mu) * o.ep;
+    o.r(0) += T(sig * P.delta1);
+    const S eps_h = sig * sig * P.eps;  // eps in kSig^2 units
+    const T seps = T(fw::sqrt(eps_h));
+    const T vs = fw::sqrt(v_h.squaredNorm() + T(eps_h));  // kSig |v|_s
+    const T vm = vs - seps;
+    const T rm = fw::sqrt(o.r.squaredNorm() + T(eps_h)) - seps;  // kSig |r|_m
+    // rho1(s) = c0 + c1 s + c2 s^2 with s = s_hat / kSig.
+    const S c1 = P.rho1_c[1] * isig;
+    const S c2 = P.rho1_c[2] * isig * isig;
+    const T rho_s = T(P.rho1_c[0]) + T(c1) * vs + T(c2) * vs * vs;
+    const T rho_m = T(P.rho1_c[0]) + T(c1) * vm + T(c2) * vm * vm;
+    // rho_s^2 / (rho_m |r|_m + eps1) = kSig rho_s^2 / (rho_m rm_hat + kSig eps1), capped at
+    // g1_max; the cap is decided before the division (the uncapped quotient's time
+    // derivative, e.g. 40 000 1/s changing at 1e3 per step, would not fit, and is unused).
+    const T den = rho_m * rm + T(sig * P.eps1);
+    const S rho_sv = value_of(rho_s);
+    const bool capped = sig * rho_sv * rho_sv > P.g1_max * value_of(den);
+    const T robust_gain = capped ? T(P.g1_max) : (T(sig) * rho_s) * (rho_s / den);
+    // The bracket of (4.21) row by row with a row factor f folded into every term before it
+    // is multiplied by a gain: f = 1/kSig for the thrust row (its time-derivative part is the
+    // thrust rate, 6.4e4 N/s at start-up), f = 1/kUbar for the rate rows. Then
+    // Bd^-1: u1 = f0 b0 kSig = row 0; rates = -/+ (f b) * (kUbar / (delta1 kSig)).
+    Vec3<T> row;
+    for (int i = 0; i < 3; ++i) {
+      const S f = i == 0 ? isig : S(1.0 / Scale::kUbar);
+      const S mu_m = P.mu / P.m[i];
+      const S minv = S(1) / P.m[i];
+      const T fv = v_h(i) * T(f);
+      const T yth_f = -(T(P.th1_hat[2 * i]) + T(P.th1_hat[2 * i + 1] * isig) * fw::abs(v_h(i))) * fv;
+      row(i) = -T(mu_m) * (o.ev(i) * T(f)) + rpd2(i) * T(f) - T(mu_m - P.mu) * (rpd1(i) * T(f)) -
+               T(minv) * (o.ep(i) * T(f)) - yth_f - T(P.kr * f) * o.r(i) - (robust_gain * T(f)) * o.r(i);
+    }
+    const S c_rate = S(Scale::kUbar) / (sig * P.delta1);
+    o.ubar1(0) = row(0);
+    o.ubar1(1) = -row(2) * T(c_rate);
+    o.ubar1(2) = row(1) * T(c_rate);
+    return o;
+  }
+
+  /// x / c for a constant c, per component (a Dual's parts divided as its value: no
+  /// reciprocal is formed, so each result is rounded once in fixed point).
+  static Vec3<S> div_by(const Vec3<S>& x, S c) {
+    Vec3<S> r;
+    for (int i = 0; i < 3; ++i) r(i) = x(i) / c;
+    return r;
+  }
+  static Vec3<D> div_by(const Vec3<D>& x, S c) {
+    Vec3<D> r;
+    for (int i = 0; i < 3; ++i) {
+      r(i).a = x(i).a / c;
+      for (int j = 0; j < 2; ++j) r(i).d[j] = x(i).d[j] / c;
+    }
+    return r;
+  }
+
+  /// |x|_m = sqrt(|x|^2 + eps) - sqrt(eps) in the rationalised form |x|^2 / (sqrt(|x|^2 + eps)
+  /// + sqrt(eps)) for small |x| (no cancellation), scaled by `k` (a power of two).
+  static S smooth_m_scaled(S x2, S eps, S seps, S k) {
+    const S s = fw::sqrt(x2 + eps);
+    if (x2 > S(1)) return k * (s - seps);
+    return (k * x2) / (s + seps);
+  }
+
+  /// One step of the scaled formulation; inputs and outputs in the physical units of
+  /// Input/Output (converted once at the boundary).
+  Output step_scaled(const Input& in) {
+    Output o;  // the safe output
+    if (!input_finite(in)) {
+      ++st_.rejected;
+      return o;
+    }
+    Quat<S> q = in.q;
+    if (!q.normalize()) {
+      ++st_.rejected;
+      return o;
+    }
+    const Params& P = p_;
+    const S sig = S(Scale::kSig);
+    const S isig = S(1.0 / Scale::kSig);
+    const S itau = S(1.0 / Scale::kTau);
+
+    // v_dot model drift, kSig units.
+    Vec3<S> mv;
+    for (int i = 0; i < 3; ++i) mv(i) = P.m[i] * in.v(i);
+    const Vec3<S> cor = -(fw::skew(in.w) * mv);
+    Vec3<S> vdot_h;
+    for (int i = 0; i < 3; ++i) {
+      const S yth = -(P.th1_hat[2 * i] + P.th1_hat[2 * i + 1] * fw::abs(in.v(i))) * in.v(i);
+      vdot_h(i) = (sig * (cor(i) + yth)) / P.m[i];
+    }
+    // Seeds: direction 0 = d/dt, direction 1 = d/du1.
+    // q_h = kQ q (see ubar1_terms_scaled); p_dot_h = kSig R v = R(q_h) (kSig v) / |q_h|^2.
+    Quat<S> qh;
+    qh.w = S(Scale::kQ) * q.w;
+    qh.v = S(Scale::kQ) * q.v;
+    const S qn2 = qh.w * qh.w + qh.v.squaredNorm();
+    const Quat<S> qd = quat_rate(qh, in.w);
+    const Vec3<S> pdot_h = div_by(Vec3<S>(rotation(qh) * (sig * in.v)), qn2);
+    Quat<D> qq;
+    qq.w = D::variable(qh.w, qd.w, 0);
+    Vec3<D> pp, vv, r0, r1, r2;
+    for (int i = 0; i < 3; ++i) {
+      qq.v(i) = D::variable(qh.v(i), qd.v(i), 0);
+      pp(i) = D::variable(sig * in.p(i), pdot_h(i), 0);
+      vv(i) = D::variable(sig * in.v(i), vdot_h(i), 0);
+      r0(i) = D::variable(sig * in.ref.pd(i), sig * in.ref.pd1(i), 0);
+      r1(i) = D::variable(sig * in.ref.pd1(i), sig * in.ref.pd2(i), 0);
+      r2(i) = D::variable(sig * in.ref.pd2(i), sig * in.ref.pd3(i), 0);
+    }
+    vv(0).d[1] = sig / P.m[0];
+    const Terms<D> td = ubar1_terms_scaled<D>(P, qq, pp, vv, r0, r1, r2);
+
+    Vec3<S> ep_h, r_h, ub, rate0, rate_u;
+    for (int i = 0; i < 3; ++i) {
+      ep_h(i) = td.ep(i).a;
+      r_h(i) = td.r(i).a;
+      ub(i) = td.ubar1(i).a;
+      rate0(i) = td.ubar1(i).d[0];
+      rate_u(i) = td.ubar1(i).d[1];
+      o.ep(i) = ep_h(i) * isig;
+      o.ev(i) = td.ev(i).a * isig;
+      o.r(i) = r_h(i) * isig;
+    }
+    o.ubar1 = ub;
+    o.u1_raw = ub(0);
+    o.u1 = fw::saturate(o.u1_raw, -P.u1_max, P.u1_max);
+    o.sat_u1 = !(o.u1 == o.u1_raw);
+    const S iud = S(1.0 / Scale::kUd);
+    const Vec3<S> ubd_k = rate0 * iud + rate_u * (o.u1 * iud);  // kUd rad/s^2 (N/s for the thrust)
+
+    const S eps = P.eps;
+    const S seps = fw::sqrt(eps);
+    {
+      const S eps_h = sig * sig * eps;
+      const S vs_h = fw::sqrt((sig * in.v).squaredNorm() + eps_h);
+      const S c1 = P.rho1_c[1] * isig;
+      const S c2 = P.rho1_c[2] * isig * isig;
+      o.rho1 = P.rho1_c[0] + c1 * vs_h + c2 * vs_h * vs_h;
+    }
+
+    // z = w - Bz u_bar1 (4.20), physical rad/s.
+    o.z = in.w;
+    o.z(1) -= ub(1);
+    o.z(2) -= ub(2);
+    if constexpr (!std::is_floating_point_v<S>) {
+      // Range guard (fixed point only): beyond 4096 rad/s of rate error (kz |z| > 12 u2_max)
+      // every torque is on its limit; clamping keeps (kz + g2) z inside the format.
+      for (int i = 0; i < 3; ++i) o.z(i) = fw::saturate(o.z(i), S(-4096), S(4096));
+    }
+    // Y2 th2_hat in kTau N m.
+    Vec3<S> jw, y2th;
+    for (int i = 0; i < 3; ++i) jw(i) = (P.th2_hat[6 + i] * itau) * in.w(i);
+    const Vec3<S> wjw = fw::skew(in.w) * jw;
+    for (int i = 0; i < 3; ++i) {
+      const S gi = -((P.th2_hat[2 * i] * itau) + (P.th2_hat[2 * i + 1] * itau) * fw::abs(in.w(i))) * in.w(i);
+      const S jud = i == 0 ? S(0) : ((P.th2_hat[6 + i] * itau) * S(Scale::kUd)) * ubd_k(i);
+      y2th(i) = gi - wjw(i) - jud;
+    }
+    const Vec3<S> svmv = (fw::skew(in.v) * mv) * itau;
+    // Bz' Bd' r = [0, -d1 r3, d1 r2], r = r_hat / kSig, in kTau N m.
+    const S c_cr = P.delta1 * isig;
+    Vec3<S> cross_r;
+    cross_r << S(0), -((c_cr * r_h(2)) * itau), (c_cr * r_h(1)) * itau;
+    // rho2 in kRho N m: c0 + c1 |w|_s + c2 |w|_s^2 + c3 |Bz u_bar1_dot|.
+    const S irho = S(1.0 / Scale::kRho);
+    const S ws = fw::sqrt(in.w.squaredNorm() + eps);
+    const S wm = ws - seps;
+    // |Bz u_bar1_dot| in kUd rad/s^2; beyond 256 kUd as 16 |x / 16| (no overflow of the squares).
+    S ud_k;
+    if (fw::abs(ubd_k(1)) > S(256) || fw::abs(ubd_k(2)) > S(256)) {
+      ud_k = S(16) * fw::sqrt(fw::square(ubd_k(1) * S(1.0 / 16.0)) + fw::square(ubd_k(2) * S(1.0 / 16.0)));
+    } else {
+      ud_k = fw::sqrt(fw::square(ubd_k(1)) + fw::square(ubd_k(2)));
+    }
+    const S a0 = P.rho2_c[0] * irho;
+    const S a1 = P.rho2_c[1] * irho;
+    const S a2 = P.rho2_c[2] * irho;
+    const S a3 = (P.rho2_c[3] * irho) * S(Scale::kUd);
+    const S rho2_s = a0 + a1 * ws + a2 * ws * ws + a3 * ud_k;
+    const S rho2_m = a0 + a1 * wm + a2 * wm * wm + a3 * ud_k;
+    // g2 = rho2_s^2 / (rho2_m |z|_m + eps2) = rho2_s kappa / (|z|_m + eta), capped at g2_max,
+    // kappa = rho2_s / rho2_m, eta = eps2 / rho2_m. |z| <= 128 rad/s: in units of 1/kZ rad/s
+    // (zm_h = kZ |z|_m, eta_h = kZ eta; resolves the boundary layer); beyond (commanded rates
+    // of several 100 rad/s during the flips at 400 Hz): |z|_m = 16 |z/16|_m in rad/s.
+    const S kappa = rho2_s / rho2_m;
+    const S lhs = rho2_s * kappa;
+    const S zmax = o.z.cwiseAbs().maxCoeff();
+    S g2_t;  // g2 / kTau
+    if (zmax > S(64)) {
+      const S zk = zmax > S(1024) ? S(256) : S(16);  // |z / zk|^2 stays inside the format
+      const S zm = zk * fw::sqrt((o.z / zk).squaredNorm() + eps / (zk * zk)) - seps;
+      const S eta = (P.eps2 * irho) / rho2_m;
+      const S q2 = lhs / (zm + eta);  // g2 / kRho
+      g2_t = q2 >= P.g2_max * irho ? P.g2_max * itau : q2 * S(Scale::kRho / Scale::kTau);
+    } else {
+      const S zm_h = smooth_m_scaled(o.z.squaredNorm(), eps, seps, S(Scale::kZ));
+      const S eta_h = ((P.eps2 * S(Scale::kZ)) / rho2_m) * irho;
+      S den = zm_h + eta_h;
+      if (!(den > S(0))) den = Eigen::NumTraits<S>::epsilon();
+      const S c_cap = P.g2_max * S(1.0 / (Scale::kRho * Scale::kZ));  // g2 = kRho kZ lhs / den
+      if (c_cap * den <= lhs) {
+        g2_t = P.g2_max * itau;
+      } else {
+        constexpr double kG = Scale::kRho * Scale::kZ / Scale::kTau;  // 64
+        g2_t = lhs < S(1024) ? (lhs * S(kG)) / den : (lhs / den) * S(kG);
+      }
+    }
+    const Vec3<S> u2_t = svmv - y2th - (P.kz * itau + g2_t) * o.z - cross_r;
+    Vec3<S> u2_t_sat;
+    for (int i = 0; i < 3; ++i) {
+      const S lim = P.u2_max[i] * itau;
+      u2_t_sat(i) = fw::saturate(u2_t(i), -lim, lim);
+    }
+    o.sat_u2 = !(u2_t_sat == u2_t);
+    o.u2 = u2_t_sat * S(Scale::kTau);
+
+    // V (4.34): the 1/2 z'Jz part in 64 kTau units (2.5e5 at the 1 kHz start-up, more during
+    // the 400 Hz flips), the rest physical.
+    S jz = S(0);
+    for (int i = 0; i < 3; ++i) jz += ((P.j[i] * itau) * (o.z(i) * S(1.0 / 64.0))) * o.z(i);
+    const S v_t = S(0.5) * jz;
+    const S v_small = S(0.5) * (o.r.squaredNorm() + o.ep.squaredNorm());
+
+    // Refusal on a non-finite result. In fixed point a rail is the format's "beyond range"
+    // (inputs were checked above): the commands u1, u2 then go to their actuator limits
+    // (fw::saturate maps a rail to the limit), as a double law demanding 1e7 N m would be
+    // clipped; only a railed thrust demand is refused. Rails are counted by
+    // fw::fixed_saturation_count() (tests/closed_loop/uuv reports them).
+    bool finite_out = fw::isfinite(o.u1_raw);
+    if constexpr (std::is_floating_point_v<S>) {
+      finite_out = finite_out && all_finite(u2_t) && all_finite(ubd_k) && fw::isfinite(v_t) && fw::isfinite(rho2_s);
+    }
+    if (!finite_out) {
+      ++st_.rejected;
+      return Output{};
+    }
+    // Diagnostics back in physical units (clipped to the scalar's range in fixed point:
+    // u2_raw, rho2 and V of the thesis run's start-up exceed a Q18.13 format).
+    o.u2_raw = report(u2_t, S(Scale::kTau));
+    o.ubar1_dot = report(ubd_k, S(Scale::kUd));
+    o.rho2 = report(rho2_s, S(Scale::kRho));
+    o.V = report(v_t, S(64.0 * Scale::kTau)) + v_small;
+    o.ok = true;
+    ++st_.steps;
+    return o;
+  }
+
+  /// x * k for a diagnostic output; in fixed point clipped below the rail.
+  static S report(S x, S k) {
+    if constexpr (!std::is_floating_point_v<S>) {
+      const S lim = S(0.5) * (Eigen::NumTraits<S>::highest() / k);
+      x = fw::saturate(x, -lim, lim);
+    }
+    return x * k;
+  }
+  static Vec3<S> report(const Vec3<S>& x, S k) {
+    Vec3<S> r;
+    for (int i = 0; i < 3; ++i) r(i) = report(x(i), k);
+    return r;
   }
 
   static S rho2(const Params& P, S ws, S ud) {

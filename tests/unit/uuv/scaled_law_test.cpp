@@ -1,0 +1,145 @@
+// The scaled formulation of the UUV law (RobustTracking::step_scaled, the fixed-point
+// implementation, docs/fixed/uuv.md) is the thesis law (step_reference, the double/float
+// implementation) re-expressed in internal units: proven here in double over whole
+// closed-loop runs (every period's plant state and reference, fed to both), and the
+// comparison is shown to resolve a 1e-7 change of one gain (so it can fail).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "uuv_test_support.hpp"
+
+namespace {
+
+using uuvtest::Ctl;
+
+struct Dev {
+  double worst = 0.0;  ///< max over periods and signals of |scaled - ref| / max(|ref|, floor)
+  const char* what = "";
+  long period = -1;
+  long compared = 0;
+};
+
+/// Normwise relative difference with a floor (the signal's own peak over the run times 1e-9
+/// would be circular; a fixed floor per signal in its physical unit is used instead).
+double rel(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double floor) {
+  return (a - b).norm() / std::max(b.norm(), floor);
+}
+double rel(double a, double b, double floor) { return std::fabs(a - b) / std::max(std::fabs(b), floor); }
+
+void note(Dev& d, double e, const char* what, long k) {
+  if (e > d.worst || !std::isfinite(e)) {
+    d.worst = std::isfinite(e) ? e : 1e300;
+    d.what = what;
+    d.period = k;
+  }
+}
+
+Dev compare_run(const sim::uuv::TrackConfig& cfg, const Ctl::Params& p, const Ctl::Params& p_scaled) {
+  std::vector<sim::uuv::TrackRow> rows;
+  sim::uuv::run_track(cfg, "", &rows);
+  Ctl ref(p);
+  Ctl sc(p_scaled);
+  Dev d;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Ctl::Input in = uuvtest::input_of(rows[k].x, rows[k].t);
+    const Ctl::Output a = ref.step_reference(in);
+    const Ctl::Output b = sc.step_scaled(in);
+    if (a.ok != b.ok || a.sat_u1 != b.sat_u1 || a.sat_u2 != b.sat_u2) {
+      note(d, 1e300, "ok/sat flags", static_cast<long>(k));
+      continue;
+    }
+    const long kk = static_cast<long>(k);
+    // Floors: the HAL LSB for the commands (0.1 N, 0.01 N m: u1 is a difference of ~1e3 N
+    // terms), 1e-6 .. 1e-9 of the unit for the rest (r and ep are ~1e-9 at times).
+    note(d, rel(b.u1_raw, a.u1_raw, 0.1), "u1_raw", kk);  // floor: one thrust LSB
+    note(d, rel(b.u2_raw, a.u2_raw, 0.01), "u2_raw", kk);  // one torque LSB
+    note(d, rel(b.u2, a.u2, 0.01), "u2", kk);
+    note(d, rel(b.ubar1, a.ubar1, 1e-6), "ubar1", kk);
+    note(d, rel(b.ubar1_dot, a.ubar1_dot, 1e-3), "ubar1_dot", kk);
+    note(d, rel(b.z, a.z, 1e-6), "z", kk);
+    note(d, rel(b.r, a.r, 1e-9), "r", kk);
+    note(d, rel(b.ep, a.ep, 1e-9), "ep", kk);
+    note(d, rel(b.rho1, a.rho1, 1e-6), "rho1", kk);
+    note(d, rel(b.rho2, a.rho2, 1e-6), "rho2", kk);
+    note(d, rel(b.V, a.V, 1e-9), "V", kk);
+    ++d.compared;
+  }
+  return d;
+}
+
+sim::uuv::TrackConfig thesis() {
+  sim::uuv::TrackConfig c;
+  c.scalar = "double";
+  return c;
+}
+
+}  // namespace
+
+// The thesis run (120 s, 120 000 periods) and the offset start (large transient, thrust
+// saturated): both formulations on every period's state agree to < 1e-9 relative.
+TEST(UuvScaledLaw, EqualsReferenceInDoubleOverThesisRun) {
+  const auto c = thesis();
+  const auto p = sim::uuv::controller_params<double>(c);
+  const Dev d = compare_run(c, p, p);
+  std::printf("[uuv-scaled] thesis run: %ld periods, worst relative difference %.3g (%s, period %ld)\n",
+              d.compared, d.worst, d.what, d.period);
+  EXPECT_GT(d.compared, 119000);
+  EXPECT_LT(d.worst, 1e-9) << d.what << " at period " << d.period;
+}
+
+TEST(UuvScaledLaw, EqualsReferenceInDoubleOffsetStartAndOtherRate) {
+  auto c = thesis();
+  c.p0[0] = 0.5;
+  c.p0[1] = -0.3;
+  c.p0[2] = 0.2;
+  c.duration_s = 10.0;
+  const auto p = sim::uuv::controller_params<double>(c);
+  const Dev d = compare_run(c, p, p);
+  std::printf("[uuv-scaled] offset start, 10 s: worst relative difference %.3g (%s, period %ld)\n", d.worst,
+              d.what, d.period);
+  EXPECT_LT(d.worst, 1e-9) << d.what << " at period " << d.period;
+  // Another loop rate: the sampled-data caps come in through Params (g1_max, g2_max).
+  auto c2 = thesis();
+  c2.rate_hz = 2000.0;
+  c2.duration_s = 10.0;
+  const auto p2 = sim::uuv::controller_params<double>(c2);
+  const Dev d2 = compare_run(c2, p2, p2);
+  std::printf("[uuv-scaled] 2 kHz, 10 s: worst relative difference %.3g (%s, period %ld)\n", d2.worst, d2.what,
+              d2.period);
+  EXPECT_LT(d2.worst, 1e-9) << d2.what << " at period " << d2.period;
+  // The shipped CAN configuration: 400 Hz, g1_max = 0 (rate rule), g2_max = 1000.
+  auto c3 = thesis();
+  c3.rate_hz = 400.0;
+  c3.g2_max = 1000.0;
+  c3.duration_s = 20.0;
+  const auto p3 = sim::uuv::controller_params<double>(c3);
+  const Dev d3 = compare_run(c3, p3, p3);
+  std::printf("[uuv-scaled] 400 Hz, g2_max 1000, 20 s: worst relative difference %.3g (%s, period %ld)\n", d3.worst,
+              d3.what, d3.period);
+  EXPECT_LT(d3.worst, 1e-9) << d3.what << " at period " << d3.period;
+}
+
+// The comparison can fail: a 1e-7 relative change of kz or delta1 in the scaled controller is
+// seen far above the 1e-9 gate.
+TEST(UuvScaledLaw, ComparisonResolvesAGainChange) {
+  auto c = thesis();
+  c.duration_s = 2.0;
+  const auto p = sim::uuv::controller_params<double>(c);
+  auto pk = p;
+  pk.kz *= 1.0 + 1e-7;
+  EXPECT_GT(compare_run(c, p, pk).worst, 1e-8);
+  auto pd = p;
+  pd.delta1 *= 1.0 + 1e-7;
+  EXPECT_GT(compare_run(c, p, pd).worst, 1e-8);
+}
+
+// step() is the reference law for double and float and the scaled law for fixed point.
+TEST(UuvScaledLaw, DispatchPerScalar) {
+  EXPECT_FALSE(fw::uuv::RobustTracking<double>::kScaledByDefault);
+  EXPECT_FALSE(fw::uuv::RobustTracking<float>::kScaledByDefault);
+  EXPECT_TRUE(fw::uuv::RobustTracking<fw::UuvFixed>::kScaledByDefault);
+}
