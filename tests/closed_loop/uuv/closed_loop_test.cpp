@@ -1,6 +1,7 @@
 // Closed loop of the thesis simulation (4.47)-(4.49) through the in-process structure of
 // docs/architecture.md (plant -> UuvSensorMsg -> NavSensor -> UuvNode -> ControlLoop ->
-// Thrusters -> UuvActuatorMsg -> plant), 1 kHz, 120 s. Thresholds are the measured figures
+// Thrusters -> UuvActuatorMsg -> plant), 120 s, at 1 kHz (the analysis configuration) and at
+// the shipped 400 Hz (sim::uuv::scenario_config()). Thresholds are the measured figures
 // of docs/uuv.md plus a small margin; each one would fail on a detuned or broken loop.
 #include <gtest/gtest.h>
 
@@ -76,6 +77,24 @@ TEST(UuvClosedLoop, ThesisRunStaysInPredictedBall) {
   EXPECT_NEAR(s.ss_max_ep, s.predicted_ep, 0.1 * s.predicted_ep);
   EXPECT_EQ(s.entry_s, 0.0);
   EXPECT_LT(s.max_u1, 100.0);  // thrust never near its limit
+}
+
+// The configuration that ships (hil uuv-track, the CAN node, the demo): 400 Hz with the z-loop
+// cap for that rate (sim::uuv::scenario_config(), docs/uuv.md "Loop rate"). Same predicted
+// ball as at 1 kHz (the bias does not depend on the rate), and the torque never saturates
+// (measured 0 s; the 1 kHz cap rule at this rate saturates it 3.9 s of 120 s).
+TEST(UuvClosedLoop, ShippedConfigAt400HzStaysInPredictedBall) {
+  const TrackConfig c = sim::uuv::scenario_config();
+  ASSERT_EQ(c.rate_hz, 400.0);
+  std::vector<TrackRow> rows;
+  const TrackSummary s = sim::uuv::run_track(c, "", &rows);
+  expect_bounded_and_within_limits(c, s, rows);
+  EXPECT_LT(s.max_ep, 0.056);
+  EXPECT_GT(s.ss_max_ep, 0.045);
+  EXPECT_NEAR(s.ss_max_ep, s.predicted_ep, 0.1 * s.predicted_ep);
+  EXPECT_EQ(s.entry_s, 0.0);
+  EXPECT_EQ(s.sat_u2_s, 0.0);
+  EXPECT_LT(s.ss_rms_u2, 3.0e4);  // N m (measured 23.8 kN m; 1 kHz: 29.5 kN m)
 }
 
 // Offset start: |ep(0)| = 0.62 m. |ep| enters the 70 mm ball within 1.0 s and stays; V
