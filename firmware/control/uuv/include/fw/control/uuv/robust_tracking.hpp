@@ -243,19 +243,20 @@ class RobustTracking {
     }
   }
 
+  /// Entry check shared by both formulations: finite inputs, then a normalisable attitude q
+  /// (normalised in place). A failed check counts as rejected; the caller returns the safe output.
+  bool accept(const Input& in, Quat<S>& q) {
+    if (input_finite(in) && q.normalize()) return true;
+    ++st_.rejected;
+    return false;
+  }
+
   /// The law as written in the thesis's physical units (the reference formulation; THE
   /// implementation for double and float).
   Output step_reference(const Input& in) {
     Output o;  // ok = false, zero commands: the safe output
-    if (!input_finite(in)) {
-      ++st_.rejected;
-      return o;
-    }
     Quat<S> q = in.q;
-    if (!q.normalize()) {
-      ++st_.rejected;
-      return o;
-    }
+    if (!accept(in, q)) return o;
     const Params& P = p_;
     const Vec3<S> drift = v_dot_drift_model(P, in.v, in.w);
     const RateTerms rt = ubar1_with_rate(P, q, in.p, in.v, in.w, drift, in.ref);
@@ -431,15 +432,8 @@ class RobustTracking {
   /// Input/Output (converted once at the boundary).
   Output step_scaled(const Input& in) {
     Output o;  // the safe output
-    if (!input_finite(in)) {
-      ++st_.rejected;
-      return o;
-    }
     Quat<S> q = in.q;
-    if (!q.normalize()) {
-      ++st_.rejected;
-      return o;
-    }
+    if (!accept(in, q)) return o;
     const Params& P = p_;
     const S sig = S(Scale::kSig);
     const S isig = S(1.0 / Scale::kSig);
