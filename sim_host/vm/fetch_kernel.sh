@@ -7,6 +7,9 @@ set -eu
 CACHE=${1:?usage: fetch_kernel.sh CACHE_DIR}
 mkdir -p "$CACHE"
 CACHE=$(cd "$CACHE" && pwd)
+# One fetch at a time per cache (parallel tests share it); bounded, and says what it waits for.
+exec 9>"$CACHE/.lock"
+flock -w 600 9 || { echo "vm: waited 600 s for the kernel cache lock $CACHE/.lock; giving up" >&2; exit 1; }
 if [ -f "$CACHE/vmlinuz" ] && [ -f "$CACHE/modules/vcan.ko" ]; then
   echo "vm: kernel cached in $CACHE ($(cat "$CACHE/kernel.version"))"
   exit 0

@@ -27,6 +27,8 @@ done
 cp "$SCRIPT" "$ROOT/payload/run.sh"
 cat > "$ROOT/init" <<'INIT'
 #!/bin/busybox sh
+# First act: prove to run_vm.sh's boot watchdog that the kernel reached user space.
+echo "VMGUEST-BOOT"
 /bin/busybox --install -s /bin
 export PATH=/bin:/sbin:/payload
 mount -t proc proc /proc

@@ -1,4 +1,4 @@
-# Host-in-the-loop over real SocketCAN (issue 6): native vcan when the kernel has it, else the
+# Host-in-the-loop over real SocketCAN: native vcan when the kernel has it, else the
 # VM (sim_host/vm). Label "hil"; one VM boot runs the whole suite (tests/hil/hil_suite.py).
 # Not under sanitizers: the VM needs the statically linked can_hil (ASan cannot link -static).
 if(NOT FW_TARGET AND NOT FW_SANITIZE AND TARGET can_hil AND TARGET hil)
@@ -7,3 +7,13 @@ if(NOT FW_TARGET AND NOT FW_SANITIZE AND TARGET can_hil AND TARGET hil)
                    ${PROJECT_BINARY_DIR}/hil_can_suite --bus auto)
   set_tests_properties(hil_can_suite PROPERTIES LABELS "hil" TIMEOUT 2700)
 endif()
+
+# The VM runner's accelerator watchdog: a fake qemu-system-x86_64 that hangs under KVM must
+# be rejected within VM_KVM_BOOT_S and the run completed under TCG (tests/hil/vm_accel_test.sh).
+if(NOT FW_TARGET AND NOT FW_SANITIZE)
+  add_test(NAME vm_accel_fallback
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/vm_accel_test.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_SOURCE_DIR}/build/vmcache ${PROJECT_BINARY_DIR}/vm_accel_test)
+  set_tests_properties(vm_accel_fallback PROPERTIES LABELS "hil" TIMEOUT 900)
+endif()
+

@@ -150,6 +150,15 @@ def main():
     elapsed = time.time() - t0
 
     report = {"where": where, "bus": bus, "elapsed_s": elapsed, "scenarios": {}, "faults": {}, "realtime": {}}
+    if bus == "vm":
+        # run_vm.sh's verdict: which accelerator ran the guest, why, and the boot phases' times
+        acc = {}
+        for line in open(os.path.join(out, "vm-accel.txt")) if os.path.exists(os.path.join(out, "vm-accel.txt")) else []:
+            k, _, v = line.rstrip("\n").partition(" ")
+            acc[k] = v
+        report["vm"] = acc
+        print("hil_suite: VM accelerator %s (%s), boot %s s" % (acc.get("accel", "?"), acc.get("reason", "?"),
+                                                               acc.get("boot_s", "?")), flush=True)
     failures = []
 
     def check(cond, what):
