@@ -10,6 +10,9 @@ endif()
 
 add_executable(hil main.cpp)
 target_link_libraries(hil PRIVATE sim_hil_support ${SIM_SCENARIO_LIBS} fw_warnings)
+if(TARGET sim_can_hil)
+  target_compile_definitions(hil PRIVATE SIM_HAS_CAN)  # --fault specs are checked by sim::can::FaultSpec
+endif()
 foreach(sys IN LISTS FW_ALL_SYSTEMS)
   if(TARGET sim_scen_${sys})
     string(TOUPPER ${sys} _SYS)

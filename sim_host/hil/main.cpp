@@ -13,6 +13,10 @@
 #include <vector>
 
 #include "registry.hpp"
+#include "sim/cli.hpp"
+#ifdef SIM_HAS_CAN
+#include "sim/can/fault.hpp"
+#endif
 #include "run_support.hpp"
 
 namespace sim {
@@ -42,15 +46,20 @@ bool parse_options(const std::vector<std::string>& a, std::size_t i, sim::hil::R
   for (; i < a.size(); ++i) {
     const std::string& k = a[i];
     auto need = [&](const char* what) -> const std::string& {
-      if (i + 1 >= a.size()) throw std::runtime_error(std::string("missing value for ") + what);
+      if (i + 1 >= a.size()) throw sim::cli::BadArgument(std::string("missing value for ") + what);
       return a[++i];
     };
     if (k == "--out") o.out_dir = need("--out");
-    else if (k == "--bus") o.bus = need("--bus");
-    else if (k == "--mode") o.mode = need("--mode");
-    else if (k == "--scalar") o.scalar = need("--scalar");
-    else if (k == "--fault") o.fault = need("--fault");
-    else if (k == "--duration") o.duration_s = std::stod(need("--duration"));
+    else if (k == "--bus") o.bus = sim::cli::parse_bus(need("--bus"), true);
+    else if (k == "--mode") o.mode = sim::cli::parse_mode(need("--mode"));
+    else if (k == "--scalar") o.scalar = sim::cli::parse_scalar(need("--scalar"));
+    else if (k == "--fault") {
+      o.fault = need("--fault");
+#ifdef SIM_HAS_CAN
+      sim::can::FaultSpec::parse(o.fault);  // refused here, with the parser's message
+#endif
+    }
+    else if (k == "--duration") o.duration_s = sim::cli::parse_duration(need("--duration"));
     else if (k == "--no-plots") o.plots = false;
     else if (k.rfind("--", 0) == 0 && k.find('=') != std::string::npos) o.extra.push_back(k.substr(2));
     else {
@@ -112,6 +121,9 @@ int main(int argc, char** argv) {
       }
       return (*fn)(std::vector<std::string>(a.begin() + 2, a.end()));
     }
+  } catch (const sim::cli::BadArgument& e) {  // a bad command-line value: one line, exit 2
+    std::fprintf(stderr, "hil: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hil: %s\n", e.what());
     return 1;

@@ -25,6 +25,7 @@ struct RunResult {
   bool ok = false;                 ///< the scenario's own pass criterion
   std::string headline;            ///< e.g. "contour error (last 10 s) max 1.2 mm"
   std::map<std::string, double> metrics;
+  std::map<std::string, std::string> info;  ///< text facts for summary.json (e.g. vm_accel, vm_reason)
 };
 
 using RunFn = std::function<RunResult(const RunOptions&)>;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sim/json.hpp"
+#include "sim/process.hpp"
 #ifdef SIM_HAS_CAN
 #include "sim/can/hil_bridge.hpp"
 #endif
@@ -48,6 +49,11 @@ RunResult run_one(const Scenario& s, const RunOptions& opts) {
   j.begin_object("metrics");
   for (const auto& [k, v] : r.metrics) j.kv(k.c_str(), v);
   j.end_object();
+  if (!r.info.empty()) {
+    j.begin_object("info");
+    for (const auto& [k, v] : r.info) j.kv(k.c_str(), v);
+    j.end_object();
+  }
   j.end_object();
   j.save(opts.out_dir + "/summary.json");
   std::printf("[%s] %s: %s (wall %.2f s) -> %s\n", r.ok ? "PASS" : "FAIL", s.name.c_str(), r.headline.c_str(),
@@ -102,8 +108,7 @@ bool make_plots(const std::string& script, const std::string& dir, const RunOpti
     std::fprintf(stderr, "hil: plots skipped (%s or %s missing)\n", path.c_str(), SIM_PYTHON);
     return false;
   }
-  const std::string cmd = std::string(SIM_PYTHON) + " '" + path + "' '" + dir + "'";
-  const int rc = std::system(cmd.c_str());
+  const int rc = sim::process::run({SIM_PYTHON, path, dir}, 600.0);
   if (rc != 0) {
     std::fprintf(stderr, "hil: plot script %s failed (%d)\n", script.c_str(), rc);
     return false;

@@ -177,7 +177,7 @@ log "accelerator $ACC: $REASON"
   echo "reason $REASON"
   echo "boot_s ${BOOT_S:-nan}"
   echo "ready_s ${READY_AT:-nan}"
-  echo "vm_s ${RUN_S:-nan}"
+  echo "total_s ${RUN_S:-nan}"
   echo "kvm_probe_s ${KVM_PROBE_S:-0}"
 } > "$OUT/vm-accel.txt"
 

@@ -17,3 +17,10 @@ if(NOT FW_TARGET AND NOT FW_SANITIZE)
   set_tests_properties(vm_accel_fallback PROPERTIES LABELS "hil" TIMEOUT 900)
 endif()
 
+# Command-line values and argument passing of hil and can_hil (tests/hil/cli_test.sh).
+if(NOT FW_TARGET AND TARGET can_hil AND TARGET hil)
+  add_test(NAME runner_cli_bad_input
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hil> $<TARGET_FILE:can_hil>
+                   ${PROJECT_BINARY_DIR}/runner_cli_test)
+  set_tests_properties(runner_cli_bad_input PROPERTIES LABELS "host;can" TIMEOUT 120)
+endif()

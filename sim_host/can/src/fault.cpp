@@ -5,17 +5,29 @@
 #include <stdexcept>
 
 #include "hal/can/protocol.hpp"
+#include "sim/cli.hpp"
 
 namespace sim::can {
 
 namespace {
-Window parse_window(const std::string& v) {
+// Windows are periods of a 32-bit period counter: K in [0, 2^32), L in [1, 2^32), K + L <= 2^32.
+constexpr long long kPeriods = 1LL << 32;
+
+Window parse_window(const std::string& k, const std::string& v) {
   Window w;
   const auto c = v.find(':');
-  w.start = std::stoll(v.substr(0, c));
-  w.len = c == std::string::npos ? 10 : std::stoll(v.substr(c + 1));
-  if (w.start < 0 || w.len <= 0) throw std::runtime_error("fault window must be K[:L] with K >= 0, L > 0");
+  const std::string what = "fault " + k + "=K[:L]";
+  w.start = cli::parse_integer(what + " (K)", v.substr(0, c), 0, kPeriods - 1);
+  w.len = c == std::string::npos ? 10 : cli::parse_integer(what + " (L)", v.substr(c + 1), 1, kPeriods - 1);
+  if (w.start + w.len > kPeriods)
+    throw cli::BadArgument(what + " '" + v + "': the window ends past period 2^32");
   return w;
+}
+
+double parse_probability(const std::string& k, const std::string& v) {
+  const double p = cli::parse_number("fault " + k, v);
+  if (p < 0.0 || p > 1.0) throw cli::BadArgument("fault " + k + " '" + v + "': expected a probability in [0, 1]");
+  return p;
 }
 }  // namespace
 
@@ -26,21 +38,19 @@ FaultSpec FaultSpec::parse(const std::string& spec) {
   while (std::getline(ss, item, ',')) {
     if (item.empty()) continue;
     const auto eq = item.find('=');
-    if (eq == std::string::npos) throw std::runtime_error("fault '" + item + "': expected key=value");
+    if (eq == std::string::npos) throw cli::BadArgument("fault '" + item + "': expected key=value");
     const std::string k = item.substr(0, eq), v = item.substr(eq + 1);
-    if (k == "drop") s.drop = std::stod(v);
-    else if (k == "dup") s.dup = std::stod(v);
-    else if (k == "burst") s.burst = parse_window(v);
-    else if (k == "dlc") s.dlc = parse_window(v);
-    else if (k == "unknown") s.unknown = parse_window(v);
-    else if (k == "stale") s.stale = parse_window(v);
-    else if (k == "range") s.range = parse_window(v);
-    else if (k == "nan") s.nan = parse_window(v);
-    else if (k == "ifdown") s.ifdown = parse_window(v);
-    else if (k == "seed") s.seed = std::stoull(v);
-    else throw std::runtime_error("unknown fault '" + k + "' (drop dup burst dlc unknown stale range nan ifdown seed)");
-    if ((k == "drop" || k == "dup") && (s.drop < 0 || s.drop > 1 || s.dup < 0 || s.dup > 1))
-      throw std::runtime_error("fault probability must be in [0, 1]");
+    if (k == "drop") s.drop = parse_probability(k, v);
+    else if (k == "dup") s.dup = parse_probability(k, v);
+    else if (k == "burst") s.burst = parse_window(k, v);
+    else if (k == "dlc") s.dlc = parse_window(k, v);
+    else if (k == "unknown") s.unknown = parse_window(k, v);
+    else if (k == "stale") s.stale = parse_window(k, v);
+    else if (k == "range") s.range = parse_window(k, v);
+    else if (k == "nan") s.nan = parse_window(k, v);
+    else if (k == "ifdown") s.ifdown = parse_window(k, v);
+    else if (k == "seed") s.seed = static_cast<std::uint64_t>(cli::parse_integer("fault seed", v, 0, 0x7FFFFFFFFFFFFFFFLL));
+    else throw cli::BadArgument("unknown fault '" + k + "' (drop dup burst dlc unknown stale range nan ifdown seed)");
   }
   return s;
 }

@@ -11,6 +11,7 @@
 
 #include "sim/can/runtime.hpp"
 #include "sim/can/systems.hpp"
+#include "sim/process.hpp"
 
 #ifndef SIM_CAN_HIL_EXE
 #define SIM_CAN_HIL_EXE "can_hil"
@@ -69,15 +70,17 @@ sim::hil::RunResult run_hil(const sim::hil::Scenario& s, const sim::hil::RunOpti
   a.duration = o.duration_s;
   a.plots = false;
   a.extra = o.extra;
-  // can_hil runs both processes (natively or in the VM) and merges the trace.
-  std::string cmd = std::string("'") + SIM_CAN_HIL_EXE + "' run";
-  for (const auto& w : a.to_argv()) cmd += " '" + w + "'";
-  cmd += " --bus '" + a.bus + "'";
+  // can_hil runs both processes (natively or in the VM) and merges the trace. Its own waits
+  // are bounded (plant 1800 s, the VM by run_vm.sh); this is the backstop.
+  std::vector<std::string> argv = {SIM_CAN_HIL_EXE, "run"};
+  for (const auto& w : a.to_argv()) argv.push_back(w);
+  argv.insert(argv.end(), {"--bus", a.bus});
   fs::create_directories(a.out);
   fs::remove(a.out + "/summary_can.txt");
-  const int rc = std::system(cmd.c_str());
+  std::string err;
+  const int rc = process::run(argv, 4 * 3600.0, {}, {}, &err);
   KvFile kv;
-  if (!kv.load(a.out + "/summary_can.txt")) kv.headline = "can_hil run failed (" + std::to_string(rc) + ")";
+  if (!kv.load(a.out + "/summary_can.txt")) kv.headline = "can_hil run failed (" + std::to_string(rc) + (err.empty() ? "" : ": " + err) + ")";
   sim::hil::RunResult r;
   if (kv.headline.rfind("no CAN backend", 0) == 0) {
     // e.g. uuv-sweep (an analysis of several runs): stays in-process, and says so
@@ -90,6 +93,7 @@ sim::hil::RunResult run_hil(const sim::hil::Scenario& s, const sim::hil::RunOpti
   r.ok = kv.ok;
   r.headline = kv.headline;
   r.metrics = kv.values;
+  r.info = kv.text;
   if (!kv.ok) return r;
 
   // The same scenario in-process: scenario.json, the reference trace and the headline.
@@ -128,8 +132,8 @@ sim::hil::RunResult run_hil(const sim::hil::Scenario& s, const sim::hil::RunOpti
   // Plots from the merged trace, on the host (the VM has no python).
   const std::string script = std::string(SIM_SOURCE_DIR) + "/sim_host/plots/plot_" + s.system + ".py";
   if (o.plots && fs::exists(script) && fs::exists(SIM_PYTHON)) {
-    const std::string plot = std::string(SIM_PYTHON) + " '" + script + "' '" + o.out_dir + "' >/dev/null 2>&1";
-    if (std::system(plot.c_str()) != 0) std::fprintf(stderr, "hil: plot script %s failed on the CAN trace\n", script.c_str());
+    if (process::run({SIM_PYTHON, script, o.out_dir}, 600.0, "/dev/null", "/dev/null") != 0)
+      std::fprintf(stderr, "hil: plot script %s failed on the CAN trace\n", script.c_str());
   }
   return r;
 }

@@ -18,6 +18,7 @@
 #include "sim/can/dbc.hpp"
 #include "sim/can/runtime.hpp"
 #include "sim/can/systems.hpp"
+#include "sim/cli.hpp"
 
 namespace {
 std::string self_exe() {
@@ -80,6 +81,9 @@ int main(int argc, char** argv) {
                   kv.headline.c_str());
       return kv.ok ? 0 : 1;
     }
+  } catch (const sim::cli::BadArgument& e) {  // a bad command-line value: one line, exit 2
+    std::fprintf(stderr, "can_hil: %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "can_hil: %s\n", e.what());
     return 1;

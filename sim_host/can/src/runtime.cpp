@@ -18,6 +18,8 @@
 #include <stdexcept>
 
 #include "hal/can/protocol.hpp"
+#include "sim/cli.hpp"
+#include "sim/process.hpp"
 
 #ifndef SIM_SOURCE_DIR
 #define SIM_SOURCE_DIR "."
@@ -51,22 +53,23 @@ CanArgs CanArgs::parse(const std::vector<std::string>& a, std::size_t i) {
   for (; i < a.size(); ++i) {
     const std::string& k = a[i];
     auto need = [&]() -> const std::string& {
-      if (i + 1 >= a.size()) throw std::runtime_error("missing value for " + k);
+      if (i + 1 >= a.size()) throw cli::BadArgument("missing value for " + k);
       return a[++i];
     };
     if (k == "--out") c.out = need();
-    else if (k == "--bus") c.bus = need();
-    else if (k == "--if") c.ifname = need();
-    else if (k == "--mode") c.mode = need();
-    else if (k == "--scalar") c.scalar = need();
+    else if (k == "--bus") c.bus = cli::parse_bus(need(), false);
+    else if (k == "--if") c.ifname = cli::parse_bus("vcan:" + need(), false).substr(5);
+    else if (k == "--mode") c.mode = cli::parse_mode(need());
+    else if (k == "--scalar") c.scalar = cli::parse_scalar(need());
     else if (k == "--fault") c.fault = need();
-    else if (k == "--duration") c.duration = std::stod(need());
-    else if (k == "--tick-timeout-ms") c.tick_timeout_ms = std::stoi(need());
+    else if (k == "--duration") c.duration = cli::parse_duration(need());
+    else if (k == "--tick-timeout-ms") c.tick_timeout_ms = cli::parse_tick_timeout_ms(need());
     else if (k == "--no-plots") c.plots = false;
     else if (k.rfind("--", 0) == 0 && k.find('=') != std::string::npos) c.extra.push_back(k.substr(2));
-    else throw std::runtime_error("unknown option " + k);
+    else throw cli::BadArgument("unknown option " + k);
   }
-  if (c.mode != "lockstep" && c.mode != "realtime") throw std::runtime_error("--mode lockstep|realtime");
+  if (c.out.empty()) throw cli::BadArgument("--out: expected a directory");
+  FaultSpec::parse(c.fault);  // a malformed spec is refused here, before any process starts
   if (c.bus.rfind("vcan:", 0) == 0) c.ifname = c.bus.substr(5);
   return c;
 }
@@ -81,6 +84,9 @@ bool KvFile::load(const std::string& path) {
       headline = line.substr(9);
     } else if (line.rfind("ok ", 0) == 0) {
       ok = line.substr(3) == "1";
+    } else if (line.rfind("text ", 0) == 0) {
+      const std::size_t sp = line.find(' ', 5);
+      if (sp != std::string::npos) text[line.substr(5, sp - 5)] = line.substr(sp + 1);
     } else {
       std::istringstream ls(line);
       std::string k;
@@ -91,11 +97,23 @@ bool KvFile::load(const std::string& path) {
   return true;
 }
 
+namespace {
+// One line of a key/value file: control characters (a child's stderr in a headline brings
+// newlines) become spaces, so no text can start a line of its own and forge a key.
+std::string one_line(const std::string& s) {
+  std::string o = s;
+  for (char& ch : o)
+    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F) ch = ' ';
+  return o;
+}
+}  // namespace
+
 void KvFile::save(const std::string& path) const {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) return;
-  std::fprintf(f, "ok %d\nheadline %s\n", ok ? 1 : 0, headline.c_str());
-  for (const auto& [k, v] : values) std::fprintf(f, "%s %.17g\n", k.c_str(), v);
+  std::fprintf(f, "ok %d\nheadline %s\n", ok ? 1 : 0, one_line(headline).c_str());
+  for (const auto& [k, v] : values) std::fprintf(f, "%s %.17g\n", one_line(k).c_str(), v);
+  for (const auto& [k, v] : text) std::fprintf(f, "text %s %s\n", one_line(k).c_str(), one_line(v).c_str());
   std::fclose(f);
 }
 
@@ -389,38 +407,6 @@ const CanScenario* find_can_scenario(const std::string& name) {
 
 // ---- orchestration ---------------------------------------------------------------------
 namespace {
-pid_t spawn(const std::string& exe, const std::string& sub, const std::vector<std::string>& args, const std::string& log) {
-  std::vector<std::string> all = {exe, sub};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& s : all) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::FILE* f = std::freopen(log.c_str(), "w", stderr);
-    (void)f;
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int wait_for(pid_t pid, double timeout_s) {
-  const auto t0 = std::chrono::steady_clock::now();
-  for (;;) {
-    int st = 0;
-    const pid_t r = waitpid(pid, &st, WNOHANG);
-    if (r == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &st, 0);
-      return 124;
-    }
-    timespec ts{0, 2000000};
-    nanosleep(&ts, nullptr);
-  }
-}
-
 std::string slurp(const std::string& p) {
   std::ifstream f(p);
   std::stringstream s;
@@ -435,7 +421,7 @@ std::string resolve_auto(const std::string& ifname, std::string* why) {
     return "vcan:" + ifname;
   }
   std::string err;
-  if (std::system("modprobe vcan >/dev/null 2>&1") == 0 || true) {
+  if (process::run({"modprobe", "vcan"}, 30.0, "/dev/null", "/dev/null") == 0 || true) {
     if (hal::linux_can::SocketCan::create_vcan(ifname, &err)) {
       if (why) *why = "native vcan: created " + ifname;
       return "vcan:" + ifname;
@@ -482,11 +468,29 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
       for (const auto& e : fs::directory_iterator(tmp + "/run"))
         fs::copy(e.path(), a.out + "/" + e.path().filename().string(), fs::copy_options::overwrite_existing | fs::copy_options::recursive);
     }
-    for (const char* f : {"guest.log", "vm-console.txt"})
+    for (const char* f : {"guest.log", "vm-console.txt", "vm-accel.txt", "vm.log"})
       if (fs::exists(tmp + "/" + f)) fs::copy_file(tmp + "/" + f, a.out + "/" + f, fs::copy_options::overwrite_existing);
     fs::remove_all(tmp);
     kv.load(a.out + "/summary_can.txt");
     kv.values["vm_wall_s"] = vm_s;
+    // Which accelerator ran the VM and why (run_vm.sh's boot watchdog), for summary.json.
+    if (std::ifstream acc(a.out + "/vm-accel.txt"); acc) {
+      std::string line;
+      while (std::getline(acc, line)) {
+        const std::size_t sp = line.find(' ');
+        if (sp == std::string::npos) continue;
+        const std::string k = line.substr(0, sp), v = line.substr(sp + 1);
+        if (k == "accel" || k == "reason") {
+          kv.text["vm_" + k] = v;
+        } else {
+          char* end = nullptr;
+          const double d = std::strtod(v.c_str(), &end);
+          if (end != v.c_str()) kv.values["vm_" + k] = d;
+        }
+      }
+      std::printf("hil: VM accelerator %s (%s)\n", kv.text["vm_accel"].c_str(), kv.text["vm_reason"].c_str());
+      std::fflush(stdout);
+    }
     kv.values.erase("bus_vcan");
     kv.values["bus_vm"] = 1;
     if (!ok && kv.headline.empty()) kv.headline = "VM run failed: " + err;
@@ -507,10 +511,22 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
     fs::remove(a.out + "/" + f);
   const auto args = a.to_argv();
   const auto t0 = std::chrono::steady_clock::now();
-  const pid_t node = spawn(self_exe, "node", args, a.out + "/node.stderr");
-  const pid_t plant = spawn(self_exe, "plant", args, a.out + "/plant.stderr");
-  const int rp = wait_for(plant, 1800.0);
-  const int rn = wait_for(node, rp == 0 ? 30.0 : 5.0);
+  auto argv_of = [&](const char* role) {
+    std::vector<std::string> v = {self_exe, role};
+    v.insert(v.end(), args.begin(), args.end());
+    return v;
+  };
+  std::string spawn_err;
+  const pid_t node = process::spawn(argv_of("node"), {}, a.out + "/node.stderr", &spawn_err);
+  const pid_t plant = node > 0 ? process::spawn(argv_of("plant"), {}, a.out + "/plant.stderr", &spawn_err) : -1;
+  if (node <= 0 || plant <= 0) {
+    if (node > 0) process::wait_for(node, 0.0);  // kills and reaps the node started alone
+    kv.headline = "cannot start the " + std::string(node > 0 ? "plant" : "node") + " process: " + spawn_err;
+    kv.save(a.out + "/summary_can.txt");
+    return kv;
+  }
+  const int rp = process::wait_for(plant, 1800.0);
+  const int rn = process::wait_for(node, rp == 0 ? 30.0 : 5.0);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   kv.load(a.out + "/result.txt");
   KvFile nk;
@@ -531,6 +547,15 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
   return kv;
 }
 
+std::string sh_quote(const std::string& w) {
+  std::string q = "'";
+  for (char ch : w) {
+    if (ch == '\'') q += "'\\''";
+    else q += ch;
+  }
+  return q + "'";
+}
+
 bool run_in_vm(const std::vector<std::vector<std::string>>& guest_cmds, const std::string& out_dir,
                const std::string& self_exe, std::string* err) {
   fs::create_directories(out_dir);
@@ -539,15 +564,19 @@ bool run_in_vm(const std::vector<std::vector<std::string>>& guest_cmds, const st
     std::ofstream s(script);
     s << "set -u\nrc=0\n";
     for (std::size_t i = 0; i < guest_cmds.size(); ++i) {
-      for (const auto& w : guest_cmds[i]) s << "'" << w << "' ";
+      for (const auto& w : guest_cmds[i]) s << sh_quote(w) << ' ';
       s << "|| rc=1\n";
     }
     s << "exit $rc\n";
   }
-  const std::string cmd = std::string("'") + SIM_SOURCE_DIR + "/sim_host/vm/run_vm.sh' '" + SIM_VM_CACHE + "' '" + out_dir +
-                          "' '" + script + "' '" + self_exe + "' 2>'" + out_dir + "/vm.stderr'";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0 && err) *err = "run_vm.sh failed (" + std::to_string(rc) + "): " + slurp(out_dir + "/vm.stderr");
+  // run_vm.sh prints its progress (accelerator, boot, what it waits for) on stderr as it goes
+  // and keeps a copy in OUT/vm.log. Its own phases are bounded (docs/can.md, "Accelerator");
+  // the backstop here is VM_TIMEOUT plus the boot, ready and kernel-cache bounds.
+  const char* vt = std::getenv("VM_TIMEOUT");
+  const double backstop_s = (vt != nullptr ? std::strtod(vt, nullptr) : 900.0) + 1200.0;
+  const int rc = process::run({std::string(SIM_SOURCE_DIR) + "/sim_host/vm/run_vm.sh", SIM_VM_CACHE, out_dir, script, self_exe},
+                              backstop_s);
+  if (rc != 0 && err) *err = "run_vm.sh failed (" + std::to_string(rc) + "): " + slurp(out_dir + "/vm.log");
   return rc == 0;
 }
 

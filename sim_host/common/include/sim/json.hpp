@@ -95,12 +95,23 @@ class Json {
   }
   void str(const std::string& s) {
     out_ += '"';
+    // RFC 8259: '"', '\\' and every control character below 0x20 must be escaped.
     for (char ch : s) {
+      const auto u = static_cast<unsigned char>(ch);
       if (ch == '"' || ch == '\\') {
         out_ += '\\';
         out_ += ch;
       } else if (ch == '\n') {
         out_ += "\\n";
+      } else if (ch == '\r') {
+        out_ += "\\r";
+      } else if (ch == '\t') {
+        out_ += "\\t";
+      } else if (u < 0x20) {
+        static const char* hex = "0123456789abcdef";
+        out_ += "\\u00";
+        out_ += hex[u >> 4U];
+        out_ += hex[u & 0xFU];
       } else {
         out_ += ch;
       }

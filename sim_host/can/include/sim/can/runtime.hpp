@@ -49,6 +49,7 @@ struct KvFile {
   std::string headline;
   bool ok = false;
   std::map<std::string, double> values;
+  std::map<std::string, std::string> text;  ///< `text KEY VALUE...` lines (VM accelerator, reason)
   bool load(const std::string& path);
   void save(const std::string& path) const;
 };
@@ -181,6 +182,9 @@ std::string resolve_auto(const std::string& ifname, std::string* why);
 
 /// The VM path: boot sim_host/vm/run_vm.sh with the static can_hil and run the listed
 /// guest command lines; results unpack into out_dir/<i>/... as the guest wrote them.
+/// `w` as one word of a POSIX sh command line (single quotes; a quote inside becomes '\'').
+std::string sh_quote(const std::string& w);
+
 bool run_in_vm(const std::vector<std::vector<std::string>>& guest_cmds, const std::string& out_dir,
                const std::string& self_exe, std::string* err);
 

@@ -1,0 +1,46 @@
+#!/bin/sh
+# The runners' command lines as a user meets them (hil, can_hil):
+#   cli_test.sh HIL CAN_HIL WORK_DIR
+# - every bad value gives one line on stderr and exit status 2, before anything runs;
+# - an --out or --fault containing a quote, a ';' or $(...) is data, never a shell command.
+set -u
+HIL=$1; CAN=$2; W=$3
+rm -rf "$W"; mkdir -p "$W"
+fails=0
+ok() { echo "ok   $*"; }
+bad() { echo "FAIL $*"; fails=$((fails + 1)); }
+refused() {  # refused WHAT CMD...: exit 2 and exactly one line on stderr
+  what=$1; shift
+  timeout 20 "$@" > "$W/out.txt" 2> "$W/err.txt" < /dev/null; rc=$?
+  n=$(wc -l < "$W/err.txt")
+  if [ "$rc" -eq 2 ] && [ "$n" -eq 1 ]; then ok "$what: $(cat "$W/err.txt")"; else bad "$what: rc $rc, $n stderr lines: $(head -c 300 "$W/err.txt")"; fi
+}
+# Every case names a CAN interface that does not exist: a value that is wrongly accepted
+# then ends the run at once ("no CAN interface", exit 1) instead of starting a VM.
+N=vcan:nosuchcan0
+for exe in "$HIL" "$CAN"; do
+  name=$(basename "$exe")
+  refused "$name --duration nan" "$exe" run robot-vfc --bus $N --out "$W/o" --duration nan
+  refused "$name --duration inf" "$exe" run robot-vfc --bus $N --out "$W/o" --duration inf
+  refused "$name --duration -2" "$exe" run robot-vfc --bus $N --out "$W/o" --duration -2
+  refused "$name --scalar quad" "$exe" run robot-vfc --bus $N --out "$W/o" --scalar quad
+  refused "$name --mode fast" "$exe" run robot-vfc --bus $N --out "$W/o" --mode fast
+  refused "$name --bus usb" "$exe" run robot-vfc --out "$W/o" --bus usb
+  refused "$name --fault drop=nan" "$exe" run robot-vfc --bus $N --out "$W/o" --fault drop=nan
+  refused "$name --fault burst=huge" "$exe" run robot-vfc --bus $N --out "$W/o" --fault burst=9223372036854775807:10
+  refused "$name --duration (missing)" "$exe" run robot-vfc --bus $N --out "$W/o" --duration
+done
+refused "can_hil --tick-timeout-ms 1e12" "$CAN" run robot-vfc --bus $N --out "$W/o" --tick-timeout-ms 1000000000000
+refused "hil --unknown" "$HIL" run robot-vfc --bus $N --out "$W/o" --unknown
+refused "hil unknown scenario" "$HIL" run no-such-scenario --bus $N --out "$W/o"
+[ -e "$W/o" ] && bad "a refused run created its output directory" || ok "no refused run wrote an output"
+
+# Injection: --out with a quote. The bus is an interface that does not exist, so can_hil
+# stops at once ("no CAN interface"); a shell command line would have run `touch`.
+M="$W/pwned"
+timeout 60 "$HIL" run robot-vfc --bus vcan:nosuchcan0 --out "$W/x'; touch $M; echo '" --no-plots > "$W/inj.txt" 2>&1
+timeout 60 "$HIL" run robot-vfc --bus vcan:nosuchcan0 --out "$W/y\$(touch $M)" --no-plots >> "$W/inj.txt" 2>&1
+[ -e "$M" ] && bad "a quote in --out ran a command ($M exists)" || ok "--out with quotes and \$(...) ran no command"
+ls "$W" | grep -q "x'; touch" && ok "the output went to the directory named literally" || bad "no directory with the literal name: $(ls "$W")"
+[ "$fails" -eq 0 ] && echo "cli_test: all passed" || echo "cli_test: $fails failed"
+[ "$fails" -eq 0 ]

@@ -1,0 +1,195 @@
+// The host runners' own input and output handling: child processes (sim/process.hpp), the
+// command-line values (sim/cli.hpp, CanArgs, FaultSpec), the key/value result files and the
+// JSON writer. Each test states the defect it guards against.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sim/can/fault.hpp"
+#include "sim/can/runtime.hpp"
+#include "sim/cli.hpp"
+#include "sim/json.hpp"
+#include "sim/process.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using sim::can::CanArgs;
+using sim::can::FaultSpec;
+using sim::can::KvFile;
+
+std::string tmpdir(const std::string& name) {
+  const std::string d = (fs::temp_directory_path() / ("runner_test_" + std::to_string(getpid()) + "_" + name)).string();
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const std::string& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// ---- child processes -------------------------------------------------------------------
+
+// A pid that is not a child (spawn failed: -1) must be neither waited for with waitpid(-1),
+// which reaps any child, nor killed with kill(-1), which signals every process the user may
+// signal. A sibling child must survive wait_for(-1) untouched.
+TEST(RunnerProcess, WaitForRefusesPidsThatAreNotAChild) {
+  const pid_t sibling = sim::process::spawn({"sleep", "5"});
+  ASSERT_GT(sibling, 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(sim::process::wait_for(-1, 0.05), sim::process::kNotStarted);
+  EXPECT_EQ(sim::process::wait_for(0, 0.05), sim::process::kNotStarted);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 0.05);
+  EXPECT_EQ(kill(sibling, 0), 0) << "the sibling child was killed or reaped";
+  EXPECT_EQ(sim::process::wait_for(sibling, 0.0), sim::process::kTimedOut);  // killed and reaped now
+  EXPECT_NE(kill(sibling, 0), 0);
+}
+
+TEST(RunnerProcess, ExitStatusTimeoutAndExecFailure) {
+  EXPECT_EQ(sim::process::run({"sh", "-c", "exit 3"}, 10.0), 3);
+  EXPECT_EQ(sim::process::run({"/nonexistent/program"}, 10.0), 127);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(sim::process::run({"sleep", "10"}, 0.2), sim::process::kTimedOut);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  std::string err;
+  EXPECT_EQ(sim::process::run({}, 1.0, {}, {}, &err), sim::process::kNotStarted);
+  EXPECT_FALSE(err.empty());
+}
+
+// Arguments travel as a vector: a quote, a semicolon or $(...) in a word is data, never a
+// command. (A shell command line built by wrapping words in single quotes runs `touch`.)
+TEST(RunnerProcess, ArgumentsAreNeverParsedByAShell) {
+  const std::string d = tmpdir("argv");
+  const std::string marker = d + "/pwned";
+  const std::string nasty = "x'; touch " + marker + "; echo '$(touch " + marker + ")";
+  const std::string out = d + "/out.txt";
+  EXPECT_EQ(sim::process::run({"printf", "%s", nasty}, 10.0, out), 0);
+  EXPECT_EQ(slurp(out), nasty);
+  EXPECT_FALSE(fs::exists(marker));
+}
+
+// The guest script of the VM is sh: every word is quoted so that sh gives back the same word.
+TEST(RunnerProcess, ShQuoteRoundTripsThroughSh) {
+  const std::string d = tmpdir("shq");
+  const std::string marker = d + "/pwned";
+  for (const std::string& w : {std::string("plain"), std::string("a'b"), std::string("'"), std::string("''"),
+                              std::string("x'; touch ") + marker + "; echo '", std::string("$(touch ") + marker + ")",
+                              std::string("tab\there \"dq\" \\back"), std::string("")}) {
+    const std::string out = d + "/w.txt";
+    ASSERT_EQ(sim::process::run({"sh", "-c", "printf %s " + sim::can::sh_quote(w)}, 10.0, out), 0) << w;
+    EXPECT_EQ(slurp(out), w);
+  }
+  EXPECT_FALSE(fs::exists(marker));
+}
+
+// ---- command-line values ---------------------------------------------------------------
+
+CanArgs parse(std::vector<std::string> v) { return CanArgs::parse(v, 0); }
+
+TEST(RunnerCli, DurationMustBeFinitePositiveAndBounded) {
+  EXPECT_DOUBLE_EQ(parse({"robot-vfc", "--duration", "2.5"}).duration, 2.5);
+  for (const char* bad : {"nan", "NaN", "inf", "-inf", "-1", "0", "1e300", "abc", "2s", "", "1e999"})
+    EXPECT_THROW(parse({"robot-vfc", "--duration", bad}), sim::cli::BadArgument) << bad;
+}
+
+TEST(RunnerCli, TickTimeoutIsAWholeNumberOfMillisecondsInRange) {
+  EXPECT_EQ(parse({"x", "--tick-timeout-ms", "20"}).tick_timeout_ms, 20);
+  for (const char* bad : {"0", "-5", "60001", "2147483648", "99999999999999999999", "1e3", "abc", "20ms"})
+    EXPECT_THROW(parse({"x", "--tick-timeout-ms", bad}), sim::cli::BadArgument) << bad;
+}
+
+TEST(RunnerCli, ScalarModeAndBusAreChecked) {
+  EXPECT_EQ(parse({"x", "--scalar", "fixed"}).scalar, "fixed");
+  EXPECT_THROW(parse({"x", "--scalar", "quad"}), sim::cli::BadArgument);
+  EXPECT_THROW(parse({"x", "--scalar", "Double"}), sim::cli::BadArgument);
+  EXPECT_THROW(parse({"x", "--mode", "fast"}), sim::cli::BadArgument);
+  EXPECT_EQ(parse({"x", "--bus", "vcan:vcan1"}).ifname, "vcan1");
+  for (const char* bad : {"vcan:", "vcan:a/b", "vcan:has space", "vcan:0123456789abcdef", "usb", "inproc"})
+    EXPECT_THROW(parse({"x", "--bus", bad}), sim::cli::BadArgument) << bad;  // can_hil has no inproc bus
+  EXPECT_EQ(sim::cli::parse_bus("inproc", true), "inproc");
+  EXPECT_THROW(parse({"x", "--if", "../x"}), sim::cli::BadArgument);
+  EXPECT_THROW(parse({"x", "--out"}), sim::cli::BadArgument);
+  EXPECT_THROW(parse({"x", "--out", ""}), sim::cli::BadArgument);
+  EXPECT_THROW(parse({"x", "--bogus"}), sim::cli::BadArgument);
+}
+
+TEST(RunnerCli, FaultSpecsRejectNanProbabilitiesAndOverflowingWindows) {
+  EXPECT_DOUBLE_EQ(FaultSpec::parse("drop=0.25").drop, 0.25);
+  const FaultSpec w = FaultSpec::parse("burst=4294967286:10");
+  EXPECT_TRUE(w.burst.active(4294967295U));
+  for (const char* bad : {"drop=nan", "dup=nan", "drop=-0.1", "dup=1.5", "drop=inf", "drop=", "burst=9223372036854775807:10",
+                          "burst=10:9223372036854775807", "stale=4294967295:2", "stale=abc", "range=5:0", "nan=5:x",
+                          "ifdown=-1", "seed=-1", "seed=x", "drop"})
+    EXPECT_THROW(FaultSpec::parse(bad), sim::cli::BadArgument) << bad;
+  // and CanArgs refuses them before any process starts
+  EXPECT_THROW(parse({"x", "--fault", "drop=nan"}), sim::cli::BadArgument);
+}
+
+// ---- result files ----------------------------------------------------------------------
+
+// A headline carries a child's stderr; its newlines must not start lines of their own, or
+// "ok 1" in that text would turn a failed run into a passed one when the file is read back.
+TEST(RunnerKvFile, HeadlineWithNewlinesCannotForgeKeys) {
+  const std::string d = tmpdir("kv");
+  KvFile k;
+  k.ok = false;
+  k.headline = "plant failed:\nok 1\nbad_commands 0\r\ntext vm_accel kvm";
+  k.values["bad_commands"] = 7;
+  k.text["vm_reason"] = "line one\nok 1";
+  k.save(d + "/r.txt");
+  KvFile r;
+  ASSERT_TRUE(r.load(d + "/r.txt"));
+  EXPECT_FALSE(r.ok);
+  EXPECT_DOUBLE_EQ(r.values.at("bad_commands"), 7.0);
+  EXPECT_EQ(r.text.count("vm_accel"), 0U);
+  EXPECT_EQ(r.headline.find('\n'), std::string::npos);
+  EXPECT_NE(r.headline.find("plant failed:"), std::string::npos);
+  EXPECT_EQ(r.text.at("vm_reason"), "line one ok 1");
+}
+
+// JSON strings: every control character is escaped (RFC 8259 section 7), so a headline with
+// a tab, a carriage return or an escape sequence still gives a file that parses.
+TEST(RunnerJson, EscapesEveryControlCharacter) {
+  sim::Json j;
+  std::string s = "a\"b\\c\nd\re\tf";
+  for (int c = 1; c < 0x20; ++c) s += static_cast<char>(c);
+  s += "\x7f" "end";
+  j.begin_object();
+  j.kv("headline", s);
+  j.end_object();
+  for (char ch : j.text()) {
+    if (ch == '\n') continue;  // the writer's own line breaks between members
+    EXPECT_GE(static_cast<unsigned char>(ch), 0x20U) << "raw control character " << static_cast<int>(ch);
+  }
+  EXPECT_NE(j.text().find("\\r"), std::string::npos);
+  EXPECT_NE(j.text().find("\\t"), std::string::npos);
+  EXPECT_NE(j.text().find("\\u001b"), std::string::npos);
+  EXPECT_NE(j.text().find("\\u0001"), std::string::npos);
+  const std::string d = tmpdir("json");
+  j.save(d + "/s.json");
+  const std::string py = "/usr/bin/python3";
+  if (fs::exists(py)) {
+    const std::string out = d + "/back.txt";
+    ASSERT_EQ(sim::process::run({py, "-c", "import json,sys; sys.stdout.write(json.load(open(sys.argv[1]))['headline'])",
+                                 d + "/s.json"},
+                                30.0, out),
+              0);
+    EXPECT_EQ(slurp(out), s);
+  }
+}
+
+}  // namespace
