@@ -52,6 +52,8 @@ fw::app::RobotNodeConfig<S> cast_config(const fw::app::RobotNodeConfig<double>& 
   v.k1 = S(cv.k1);
   v.k2 = S(cv.k2);
   v.rho = S(cv.rho);
+  v.gradient = cv.gradient;
+  v.adapt = cv.adapt;
   cast_arr(v.gamma, cv.gamma, 5);
   cast_arr(v.theta0, cv.theta0, 5);
   v.min_abs_det = S(cv.min_abs_det);
@@ -73,6 +75,7 @@ fw::app::RobotNodeConfig<S> cast_config(const fw::app::RobotNodeConfig<double>& 
   cast_arr(n.gamma, cn.gamma, 5);
   cast_arr(n.theta0, cn.theta0, 5);
   n.lyap_gamma = S(cn.lyap_gamma);
+  n.adapt = cn.adapt;
   n.min_abs_det = S(cn.min_abs_det);
   return o;
 }
@@ -123,6 +126,7 @@ void write_config_json(const ScenarioConfig& c, const std::string& scalar, const
   j.kv("p1_true", p.p1()).kv("p2_true", p.p2()).kv("p3_true", p.p3());
   j.kv("fd1_true", p.fd1).kv("fd2_true", p.fd2);
   j.kv("tau_max1_Nm", p.tau_max1).kv("tau_max2_Nm", p.tau_max2);
+  j.kv("payload_kg", p.payload_kg);
   j.kv("substeps", p.substeps);
   j.kv("encoder_counts_per_rev", static_cast<int>(hal::units::kEncoderCountsPerRev));
   j.kv("encoder_quantisation", "round to nearest count");
@@ -143,6 +147,9 @@ void write_config_json(const ScenarioConfig& c, const std::string& scalar, const
   const double kk[2] = {v.k1, v.k2};
   j.kv_vec("K", kk, 2);
   j.kv("rho", v.rho);
+  j.kv("gradient_V", v.gradient == fw::robot::GradientTerm::kTaskHalfNorm ? "task 0.5 x^T x (Appendix A)"
+                                                                         : "joint q^T q (vfc.cpp)");
+  j.kv("adapt", v.adapt);
   j.kv_vec("Gamma1", v.gamma, 5).kv_vec("theta0", v.theta0, 5);
   j.kv("min_abs_det", v.min_abs_det);
   j.end_object();
@@ -157,6 +164,7 @@ void write_config_json(const ScenarioConfig& c, const std::string& scalar, const
   j.kv("workspace_radius_m", f.world.r0);
   j.kv_vec("obstacle_cx_m", f.world.cx, 4).kv_vec("obstacle_cy_m", f.world.cy, 4).kv_vec("obstacle_r_m", f.world.r, 4);
   j.kv("kappa", f.world.kappa).kv("k", f.k);
+  j.kv("adapt", f.adapt);
   j.kv_vec("Gamma2", f.gamma, 5).kv_vec("theta0", f.theta0, 5);
   j.kv("lyapunov_gamma", f.lyap_gamma).kv("min_abs_det", f.min_abs_det);
   j.end_object();
@@ -242,7 +250,9 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
 
   const long steps = std::lround(cfg.duration_s / cfg.dt_s);
   const double t_window = cfg.duration_s - cfg.metrics_window_s;
-  double contour_err_last = 0.0, eta_max_last = 0.0, eta_max_all = 0.0;
+  double contour_err_last = 0.0, eta_max_last = 0.0, eta_max_all = 0.0, contour_sq_last = 0.0;
+  long n_last = 0;
+  double goal_err_integral = 0.0;
   double ang_prev = 0.0, ang_unwrapped = 0.0, ang_at_window = 0.0;
   bool have_ang = false, have_window = false;
   double t_reach_contour = -1.0;
@@ -320,6 +330,8 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
           have_window = true;
         }
         contour_err_last = std::max(contour_err_last, std::fabs(cerr));
+        contour_sq_last += cerr * cerr;
+        ++n_last;
         eta_max_last = std::max(eta_max_last, em);
       }
     } else {
@@ -330,6 +342,7 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
         t_goal = -1.0;
       }
       final_err = e;
+      if (k < steps) goal_err_integral += e * cfg.dt_s;
     }
 
     if (write) {
@@ -351,6 +364,7 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
     const std::string n = std::to_string(i + 1);
     mv["theta_hat" + n + "_min"] = th_min[i];
     mv["theta_hat" + n + "_max"] = th_max[i];
+    mv["theta_hat" + n + "_end"] = static_cast<double>(node.internals().theta_hat(i));
     if (!std::isfinite(th_min[i]) || !std::isfinite(th_max[i]) || std::fabs(th_min[i]) > 100.0 ||
         std::fabs(th_max[i]) > 100.0)
       bounded = false;
@@ -369,6 +383,7 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
     const double dang = ang_unwrapped - ang_at_window;
     const double lap = dang > 0.0 ? 2.0 * kPi * cfg.metrics_window_s / dang : std::numeric_limits<double>::infinity();
     mv["contour_err_max_last_window_m"] = contour_err_last;
+    mv["contour_err_rms_last_window_m"] = n_last > 0 ? std::sqrt(contour_sq_last / static_cast<double>(n_last)) : 0.0;
     mv["lap_time_s"] = lap;
     mv["laps_total"] = ang_unwrapped / (2.0 * kPi);
     mv["eta1_abs_max_all_rad_s"] = eta_max_all;
@@ -383,6 +398,7 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
                   bounded ? "yes" : "no");
   } else {
     mv["final_error_m"] = final_err;
+    mv["goal_error_integral_m_s"] = goal_err_integral;
     mv["t_reach_goal_s"] = t_goal;
     mv["min_clearance_m"] = min_clear;
     mv["min_workspace_clearance_m"] = min_ws_clear;
@@ -399,8 +415,25 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
   return m;
 }
 
+template <typename S>
+Metrics run_with_frozen(const ScenarioConfig& cfg, const std::string& out_dir) {
+  ScenarioConfig on = cfg, frozen = cfg;
+  on.node.vfc.adapt = on.node.nf.adapt = true;
+  frozen.node.vfc.adapt = frozen.node.nf.adapt = false;
+  frozen.name = cfg.name + " (frozen)";
+  Metrics m = run_scenario<S>(on, out_dir);
+  const Metrics f = run_scenario<S>(frozen, out_dir.empty() ? out_dir : out_dir + "/frozen");
+  for (const auto& kv : f.values) m.values["frozen_" + kv.first] = kv.second;
+  m.headline += " | frozen: " + f.headline;
+  return m;
+}
+
 template Metrics run_scenario<double>(const ScenarioConfig&, const std::string&);
 template Metrics run_scenario<float>(const ScenarioConfig&, const std::string&);
 template Metrics run_scenario<fw::RobotFixed>(const ScenarioConfig&, const std::string&);  // issue 8
+
+template Metrics run_with_frozen<double>(const ScenarioConfig&, const std::string&);
+template Metrics run_with_frozen<float>(const ScenarioConfig&, const std::string&);
+template Metrics run_with_frozen<fw::RobotFixed>(const ScenarioConfig&, const std::string&);
 
 }  // namespace sim::robot

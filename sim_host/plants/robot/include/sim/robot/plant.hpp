@@ -5,7 +5,8 @@
 //   M = [a1 + 2 a2 c2, a3 + a2 c2; a3 + a2 c2, a3],  h = a2 s2
 //   c(q, q̇) = [-h (2 q̇1 q̇2 + q̇2²), h q̇1²],   q̈ = M⁻¹ (τ − c − Fd q̇)
 //   a1 = I1 + m1 lc1² + Jr1 + I2 + m2 (l1² + lc2²) + Jr2,  a2 = m2 l1 lc2,  a3 = I2 + m2 lc2² + Jr2
-// (a1, a2, a3) are the thesis's true (p1, p2, p3). Sensors: absolute joint encoders,
+// (a1, a2, a3) are the thesis's true (p1, p2, p3). A point payload mp at the tip (distance l2
+// from joint 2) adds mp (l1² + l2²), mp l1 l2, mp l2² to them. Sensors: absolute joint encoders,
 // 4096 counts/rev, rounded to the nearest count. Actuators: motor torque saturation.
 #pragma once
 
@@ -33,10 +34,13 @@ struct PlantParams {
   double tau_max1 = 40.0;  ///< motor torque limits N m (project choice)
   double tau_max2 = 20.0;
   int substeps = 10;       ///< RK4 substeps per control period
+  double payload_kg = 0.0;  ///< point mass at the tool point (end of link 2), unknown to the controller
 
-  double p1() const { return I1 + m1 * lc1 * lc1 + Jr1 + I2 + m2 * (l1 * l1 + lc2 * lc2) + Jr2; }
-  double p2() const { return m2 * l1 * lc2; }
-  double p3() const { return I2 + m2 * lc2 * lc2 + Jr2; }
+  double p1() const {
+    return I1 + m1 * lc1 * lc1 + Jr1 + I2 + m2 * (l1 * l1 + lc2 * lc2) + Jr2 + payload_kg * (l1 * l1 + l2 * l2);
+  }
+  double p2() const { return m2 * l1 * lc2 + payload_kg * l1 * l2; }
+  double p3() const { return I2 + m2 * lc2 * lc2 + Jr2 + payload_kg * l2 * l2; }
 };
 
 class Plant {

@@ -23,6 +23,7 @@ struct ScenarioConfig {
   fw::app::RobotNodeConfig<double> node{};             ///< controller params (cast to the run's scalar)
   double metrics_window_s = 10.0;                       ///< VFC: figures over the last window
   double goal_tolerance_m = 1e-3;                       ///< NF: "reached" = within this of x* and stays
+  bool compare_frozen = false;                          ///< hil: also run with θ̂ frozen (run_with_frozen)
 };
 
 /// The two scenarios of the thesis with this project's choices (docs/robot.md).
@@ -39,6 +40,11 @@ struct Metrics {
 /// writes out_dir/trace.csv and out_dir/scenario.json.
 template <typename S>
 Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir);
+
+/// The run with adaptation on (into out_dir) and the same run with θ̂ frozen at theta0 (into
+/// out_dir/frozen); the frozen run's metrics are added with the prefix "frozen_".
+template <typename S>
+Metrics run_with_frozen(const ScenarioConfig& cfg, const std::string& out_dir);
 
 /// Cast every controller parameter to S.
 template <typename S>

@@ -13,7 +13,7 @@
 //   Mx η̇s = −Cx ηs + Ys θ + τs,   Ys θ = Mx H ẋ + Cx ∇φ − Fx ẋ       (2.27)-(2.29)
 //          = J⁻ᵀ [M a + Vm b + Fd c],  a = J⁻¹ (H ẋ − J̇ J⁻¹ ∇φ),  b = J⁻¹ ∇φ,  c = −q̇
 //   τs = −k ηs − Ys θ̂2,   τ = Jᵀ τs = −k Jᵀ ηs − Y(q, q̇; a, b, c) θ̂2   (2.31)
-//   θ̂̇2 = Γ2 Ysᵀ ηs                                                  (2.32)
+//   θ̂̇2 = Γ2 Ysᵀ ηs   (θ̂̇2 = 0 with Params::adapt = false)             (2.32)
 //   V2 = φ + γ (½ ηsᵀ Mx ηs + ½ θ̃2ᵀ Γ2⁻¹ θ̃2)                           (2.36)
 //   V̇2 = −‖∇φ‖² + ∇φᵀ ηs − γ k ‖ηs‖² ≤ −½‖∇φ‖² − (γk − ½)‖ηs‖²,  so k > 1/(2γ)   (2.38)-(2.39)
 // (the ½ on the θ̃ term is what makes the cross terms cancel; the extracted text lost it).
@@ -41,6 +41,7 @@ class AdaptiveNavigation {
     S gamma[5] = {S(0.02), S(0.01), S(0.01), S(1.0), S(1.0)};  ///< Γ2 (thesis) + friction entries
     S theta0[5] = {S(1.5), S(0.35), S(0.2), S(5.0), S(3.0)};   ///< initial θ̂ (project choice)
     S lyap_gamma = S(0.0125);                                  ///< γ of (2.36); must exceed 1/(2k)
+    bool adapt = true;  ///< false: θ̂2 stays at theta0 (update law (2.32) off)
     S min_abs_det = S(1e-3);
   };
 
@@ -128,7 +129,7 @@ class AdaptiveNavigation {
     Theta<S> thd = ys.transpose() * t.eta;
     for (int i = 0; i < 5; ++i) thd(i) = p_.gamma[i] * thd(i);
     State next = s_;
-    detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, dt);
+    if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, dt);
     const Theta<S> th = detail::to_vec(next.theta);
     const Vec2<S> tau_s = -t.eta * p_.k - ys * th;
     const Vec2<S> tau = t.j.transpose() * tau_s;

@@ -2,8 +2,8 @@
 //
 //   η1 = q̇ − ϑ(q)                                                  (2.5)
 //   Y1 θ = M(q) (∂ϑ/∂q) q̇ + Vm(q, q̇) ϑ(q) + Fd q̇                   (2.8) (+ friction, as run)
-//   τ = −(K + ρ ‖∂V/∂q‖²) η1 + Y1 θ̂1,   ∂V/∂q = 2q (V = qᵀq)         (2.9)
-//   θ̂̇1 = −Γ1 Y1ᵀ η1                                                 (2.10)
+//   τ = −(K + ρ ‖∂V/∂q‖²) η1 + Y1 θ̂1                                (2.9)
+//   θ̂̇1 = −Γ1 Y1ᵀ η1   (θ̂̇1 = 0 with Params::adapt = false)            (2.10)
 //   V1 = ½ η1ᵀ M η1 + ½ θ̃1ᵀ Γ1⁻¹ θ̃1,   θ̃1 = θ − θ̂1                   (2.21), V̇1 = −η1ᵀ(K+ρ‖∂V/∂q‖²)η1
 //
 // θ = [p1 p2 p3 fd1 fd2] (the 5-parameter form of vfc.cpp). The update law is integrated with
@@ -12,8 +12,15 @@
 // The state is kept in plain arrays so that State is trivially copyable (Eigen matrices are
 // not); a unit test proves the update is bit-identical to fw::Trapezoid.
 //
+// The function V of the norm-squared gradient term (Params::gradient):
+//   kJointQuadratic  V = qᵀq,      ∂V/∂q = 2q,     ‖∂V/∂q‖² = 4‖q‖²    (vfc.cpp, the default)
+//   kTaskHalfNorm    V = ½ xᵀx,    ∂V/∂q = xᵀJ(q), ‖∂V/∂q‖² = ‖Jᵀx‖²   (Appendix A, (A.4))
+// Appendix A proves (A.1) for V = ½xᵀx; vfc.cpp runs 4‖q‖². Both keep V̇1 ≤ 0 (the term only
+// adds damping); docs/robot.md gives the contour error with each.
+//
 // Project choices (the thesis leaves them open, docs/robot.md): ρ = 0.1 (vfc.cpp scales the
 // norm-squared term by an unlisted gain), Γ1 friction entries 5, initial θ̂ from vfc.cpp.
+// Params::adapt = false freezes θ̂1 at θ̂1(0) (the non-adaptive comparison of docs/robot.md).
 #pragma once
 
 #include <cstddef>
@@ -49,6 +56,12 @@ Vec<S, static_cast<int>(N)> to_vec(const S (&a)[N]) {
 }
 }  // namespace detail
 
+/// V(q) of the norm-squared gradient term in (2.9).
+enum class GradientTerm : std::uint8_t {
+  kJointQuadratic = 0,  ///< V = qᵀq, ‖∂V/∂q‖² = 4‖q‖² (vfc.cpp)
+  kTaskHalfNorm = 1,    ///< V = ½ xᵀx, ‖∂V/∂q‖² = ‖J(q)ᵀ x‖² (Appendix A, (A.4))
+};
+
 template <typename S>
 class AdaptiveVelocityField {
  public:
@@ -57,7 +70,9 @@ class AdaptiveVelocityField {
     ContourFieldParams<S> field{};
     S k1 = S(25);             ///< K = diag(25, 15) (thesis)
     S k2 = S(15);
-    S rho = S(0.1);           ///< weight of ‖∂V/∂q‖² = 4‖q‖² in (2.9) (project choice)
+    S rho = S(0.1);           ///< weight of ‖∂V/∂q‖² in (2.9) (project choice)
+    GradientTerm gradient = GradientTerm::kJointQuadratic;  ///< V of the ‖∂V/∂q‖² term
+    bool adapt = true;        ///< false: θ̂1 stays at theta0 (update law (2.10) off)
     S gamma[5] = {S(3), S(1), S(5), S(5), S(5)};        ///< Γ1 = diag(3, 1, 5) (thesis) + friction entries
     S theta0[5] = {S(0.5), S(-0.5), S(0.5), S(5.0), S(5.0)};  ///< initial θ̂ (vfc.cpp startControl)
     S min_abs_det = S(1e-3);  ///< |det J| = l1 l2 |sin q2| below this: singular (q2 ≈ 0.35°)
@@ -113,9 +128,9 @@ class AdaptiveVelocityField {
     Theta<S> thd = y.transpose() * eta;
     for (int i = 0; i < 5; ++i) thd(i) = -p_.gamma[i] * thd(i);
     State next = s_;
-    detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, dt);
+    if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, dt);
     const Theta<S> th = detail::to_vec(next.theta);
-    const S extra = p_.rho * S(4) * in.q.squaredNorm();
+    const S extra = p_.rho * gradient_norm_sq(jf, in.q);
     Vec2<S> tau = y * th;
     tau(0) -= (p_.k1 + extra) * eta(0);
     tau(1) -= (p_.k2 + extra) * eta(1);
@@ -145,6 +160,12 @@ class AdaptiveVelocityField {
       v += S(0.5) * e * e / p_.gamma[i];
     }
     return v;
+  }
+
+  /// ‖∂V/∂q‖² of (2.9) for the configured V (jf: the field terms at q).
+  S gradient_norm_sq(const JointField<S>& jf, const Vec2<S>& q) const {
+    if (p_.gradient == GradientTerm::kTaskHalfNorm) return (jf.j.transpose() * jf.x).squaredNorm();
+    return S(4) * q.squaredNorm();
   }
 
   Theta<S> theta_hat() const { return detail::to_vec(s_.theta); }
