@@ -103,6 +103,12 @@ void register_scenarios(hil::Registry& reg) {
   reg.add({"robot-nf", "robot",
            "2-link WAM, adaptive navigation-function control (2.31)-(2.32) through 4 obstacles, 20 s",
            [](const hil::RunOptions& o) { return run(nf_config(), o); }});
+  reg.add({"robot-vfc-adapt", "robot",
+           "robot-vfc twice: adaptation (2.10) on, and theta-hat frozen at its start (DIR/frozen), 30 s",
+           [](const hil::RunOptions& o) { return run(vfc_adapt_config(), o); }});
+  reg.add({"robot-nf-adapt", "robot",
+           "robot-nf from theta-hat(0) = theta/2, adaptation (2.32) on and frozen (DIR/frozen), 20 s",
+           [](const hil::RunOptions& o) { return run(nf_adapt_config(), o); }});
 }
 
 }  // namespace sim::robot

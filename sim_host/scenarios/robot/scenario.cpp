@@ -90,8 +90,19 @@ ScenarioConfig vfc_config() {
   c.mode = fw::app::RobotMode::kVelocityField;
   c.node.mode = c.mode;
   c.duration_s = 30.0;
-  // (2.53): WAM joints [0 90 90 60 90 20 0] deg; joints 1 and 4 are driven.
-  c.q0 = {0.0 * kDeg, 60.0 * kDeg};
+  // (2.53): WAM joints [0 90 90 60 90 20 0] deg; joints 1 and 4 are driven. Joint 4 maps to
+  // q2 = -60 deg, the mapping (2.56) needs (q2 = -140.72 deg puts x(0) inside the NF
+  // workspace, +140.72 deg puts it 0.25 m outside): both experiments lock joints 2 and 3 at
+  // 90 deg, so the plane of links 1 and 4 and the sign of joint 4 in it are the same in both.
+  // x(0) = (0.7035, -0.2520) m, 137 mm outside the contour.
+  c.q0 = {0.0 * kDeg, -60.0 * kDeg};
+  return c;
+}
+
+ScenarioConfig vfc_adapt_config() {
+  ScenarioConfig c = vfc_config();
+  c.name = "robot-vfc-adapt";
+  c.compare_frozen = true;
   return c;
 }
 
@@ -107,6 +118,18 @@ ScenarioConfig nf_config() {
   return c;
 }
 
+ScenarioConfig nf_adapt_config() {
+  ScenarioConfig c = nf_config();
+  c.name = "robot-nf-adapt";
+  c.compare_frozen = true;
+  // θ̂2(0) = ½ θ: the farthest start along θ̂ = s θ for which (2.44) holds (V2(0) = 0.958 < 1;
+  // the shipped start gives 0.624).
+  const PlantParams& p = c.plant;
+  const double th[5] = {p.p1(), p.p2(), p.p3(), p.fd1, p.fd2};
+  for (int i = 0; i < 5; ++i) c.node.nf.theta0[i] = 0.5 * th[i];
+  return c;
+}
+
 namespace {
 
 void write_config_json(const ScenarioConfig& c, const std::string& scalar, const std::string& path) {
@@ -116,6 +139,7 @@ void write_config_json(const ScenarioConfig& c, const std::string& scalar, const
   j.kv("mode", c.mode == fw::app::RobotMode::kVelocityField ? "velocity_field" : "navigation_function");
   j.kv("duration_s", c.duration_s).kv("dt_s", c.dt_s);
   j.kv("q0_rad", std::vector<double>{c.q0[0], c.q0[1]});
+  j.kv("compare_frozen", c.compare_frozen);
   j.kv("metrics_window_s", c.metrics_window_s).kv("goal_tolerance_m", c.goal_tolerance_m);
   const auto& p = c.plant;
   j.begin_object("plant");
@@ -251,6 +275,7 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
   const long steps = std::lround(cfg.duration_s / cfg.dt_s);
   const double t_window = cfg.duration_s - cfg.metrics_window_s;
   double contour_err_last = 0.0, eta_max_last = 0.0, eta_max_all = 0.0, contour_sq_last = 0.0;
+  double eta_sq_last = 0.0;
   long n_last = 0;
   double goal_err_integral = 0.0;
   double ang_prev = 0.0, ang_unwrapped = 0.0, ang_at_window = 0.0;
@@ -331,6 +356,7 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
         }
         contour_err_last = std::max(contour_err_last, std::fabs(cerr));
         contour_sq_last += cerr * cerr;
+        eta_sq_last += eta_true.squaredNorm();
         ++n_last;
         eta_max_last = std::max(eta_max_last, em);
       }
@@ -383,6 +409,7 @@ Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
     const double dang = ang_unwrapped - ang_at_window;
     const double lap = dang > 0.0 ? 2.0 * kPi * cfg.metrics_window_s / dang : std::numeric_limits<double>::infinity();
     mv["contour_err_max_last_window_m"] = contour_err_last;
+    mv["eta1_rms_last_window_rad_s"] = n_last > 0 ? std::sqrt(eta_sq_last / static_cast<double>(n_last)) : 0.0;
     mv["contour_err_rms_last_window_m"] = n_last > 0 ? std::sqrt(contour_sq_last / static_cast<double>(n_last)) : 0.0;
     mv["lap_time_s"] = lap;
     mv["laps_total"] = ang_unwrapped / (2.0 * kPi);

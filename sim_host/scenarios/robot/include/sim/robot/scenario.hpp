@@ -19,7 +19,7 @@ struct ScenarioConfig {
   double duration_s = 30.0;
   double dt_s = 1e-3;
   PlantParams plant{};
-  std::array<double, 2> q0{0.0, 1.0471975511965976};  ///< rad
+  std::array<double, 2> q0{0.0, -1.0471975511965976};  ///< rad
   fw::app::RobotNodeConfig<double> node{};             ///< controller params (cast to the run's scalar)
   double metrics_window_s = 10.0;                       ///< VFC: figures over the last window
   double goal_tolerance_m = 1e-3;                       ///< NF: "reached" = within this of x* and stays
@@ -29,6 +29,10 @@ struct ScenarioConfig {
 /// The two scenarios of the thesis with this project's choices (docs/robot.md).
 ScenarioConfig vfc_config();
 ScenarioConfig nf_config();
+/// The same runs with adaptation on and θ̂ frozen side by side (run_with_frozen): the VFC from
+/// its shipped estimates, the NF from θ̂2(0) = ½ θ (docs/robot.md "Does the adaptation matter").
+ScenarioConfig vfc_adapt_config();
+ScenarioConfig nf_adapt_config();
 
 struct Metrics {
   bool ok = false;
