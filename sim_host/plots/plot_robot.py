@@ -8,6 +8,10 @@ robot-vfc: fig2_2_trajectory.png (end effector vs desired contour), fig2_3_track
            fig2_5_torques.png, lyapunov.png
 robot-nf:  fig2_6_trajectory.png (obstacle map, path, goal), fig2_7_estimates.png,
            fig2_8_torques.png, lyapunov.png (V2 and phi)
+If DIR/frozen/ holds the same run with the estimates frozen (robot-vfc-adapt, robot-nf-adapt,
+or --compare_frozen=1), the estimate figure shows both and adaptation_on_vs_frozen.png compares
+the task metric (VFC: contour error and |eta1|; NF: goal error and clearance); the frozen
+run's own figures go to DIR/frozen/.
 """
 import json
 import os
@@ -33,14 +37,16 @@ def save(fig, d, name):
     plt.close(fig)
 
 
-def estimates(cfg, tr, d, name, key):
+def estimates(cfg, tr, d, name, key, frozen=None):
     th0 = cfg[key]["theta0"]
     true = [cfg["plant"]["p1_true"], cfg["plant"]["p2_true"], cfg["plant"]["p3_true"],
             cfg["plant"]["fd1_true"], cfg["plant"]["fd2_true"]]
     labels = ["p1 [kg m²]", "p2 [kg m²]", "p3 [kg m²]", "fd1 [N m s]", "fd2 [N m s]"]
     fig, ax = plt.subplots(5, 1, figsize=(7, 9), sharex=True)
     for i in range(5):
-        ax[i].plot(tr["t"], tr["th%d" % (i + 1)], label="estimate")
+        ax[i].plot(tr["t"], tr["th%d" % (i + 1)], label="estimate (adaptation on)")
+        if frozen is not None:
+            ax[i].plot(frozen["t"], frozen["th%d" % (i + 1)], color="C3", lw=0.8, label="frozen")
         ax[i].axhline(true[i], color="k", ls="--", lw=0.8, label="plant (true)")
         ax[i].axhline(th0[i], color="gray", ls=":", lw=0.8, label="initial")
         ax[i].set_ylabel(labels[i])
@@ -65,7 +71,54 @@ def torques(cfg, tr, d, name):
     save(fig, d, name)
 
 
-def vfc(cfg, tr, d):
+def load_frozen(d):
+    f = os.path.join(d, "frozen")
+    if not os.path.isfile(os.path.join(f, "trace.csv")):
+        return None
+    return load(f)[1]
+
+
+def compare_vfc(cfg, tr, fr, d):
+    w = cfg["metrics_window_s"]
+    fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for data, lab, c in ((tr, "adaptation on", "C0"), (fr, "frozen at θ̂(0)", "C3")):
+        last = data["t"] >= data["t"][-1] - w
+        rms = 1e3 * np.sqrt(np.mean(data["contour_err"][last] ** 2))
+        ax[0].plot(data["t"], 1e3 * data["contour_err"], lw=0.5, color=c,
+                   label="%s (rms last %.0f s %.2f mm)" % (lab, w, rms))
+        ax[1].plot(data["t"], np.hypot(data["eta_true1"], data["eta_true2"]), lw=0.5, color=c, label=lab)
+    ax[0].set_ylabel("‖x−xc‖−r0 [mm]")
+    ax[0].set_ylim(-8, 8)
+    ax[1].set_ylabel("‖η1‖ [rad/s]")
+    ax[1].set_ylim(0, 0.3)
+    for x in ax:
+        x.grid(True, alpha=0.3)
+        x.legend(fontsize=7, loc="upper right")
+    ax[-1].set_xlabel("t [s]")
+    fig.suptitle("VFC: adaptation on vs frozen (%s)" % cfg["scenario"])
+    save(fig, d, "adaptation_on_vs_frozen.png")
+
+
+def compare_nf(cfg, tr, fr, d):
+    g1, g2 = cfg["nf"]["goal_m"]
+    fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for data, lab, c in ((tr, "adaptation on", "C0"), (fr, "frozen at θ̂(0)", "C3")):
+        err = np.hypot(data["x1"] - g1, data["x2"] - g2)
+        ax[0].semilogy(data["t"], np.maximum(err, 1e-7), lw=0.8, color=c, label=lab)
+        ax[1].plot(data["t"], 1e3 * data["clearance"], lw=0.8, color=c, label=lab)
+    ax[0].axhline(cfg["goal_tolerance_m"], color="k", ls=":", lw=0.8)
+    ax[0].set_ylabel("‖x − x*‖ [m]")
+    ax[1].set_ylabel("clearance [mm]")
+    ax[0].set_xlim(0, min(5.0, tr["t"][-1]))
+    for x in ax:
+        x.grid(True, alpha=0.3)
+        x.legend(fontsize=7, loc="upper right")
+    ax[-1].set_xlabel("t [s]")
+    fig.suptitle("NF: adaptation on vs frozen (%s)" % cfg["scenario"])
+    save(fig, d, "adaptation_on_vs_frozen.png")
+
+
+def vfc(cfg, tr, d, frozen=None):
     v = cfg["vfc"]
     fig, ax = plt.subplots(figsize=(6, 6))
     a = np.linspace(0, 2 * np.pi, 400)
@@ -92,7 +145,9 @@ def vfc(cfg, tr, d):
     ax[-1].set_xlabel("t [s]")
     fig.suptitle("Fig 2.3: velocity field tracking errors (true state)")
     save(fig, d, "fig2_3_tracking_errors.png")
-    estimates(cfg, tr, d, "fig2_4_estimates.png", "vfc")
+    estimates(cfg, tr, d, "fig2_4_estimates.png", "vfc", frozen)
+    if frozen is not None:
+        compare_vfc(cfg, tr, frozen, d)
     torques(cfg, tr, d, "fig2_5_torques.png")
 
     fig, ax = plt.subplots(figsize=(7, 3.5))
@@ -103,7 +158,7 @@ def vfc(cfg, tr, d):
     save(fig, d, "lyapunov.png")
 
 
-def nf(cfg, tr, d):
+def nf(cfg, tr, d, frozen=None):
     n = cfg["nf"]
     fig, ax = plt.subplots(figsize=(6, 6))
     a = np.linspace(0, 2 * np.pi, 400)
@@ -138,7 +193,9 @@ def nf(cfg, tr, d):
     ax.legend(loc="lower left", fontsize=7)
     ax.set_title("Fig 2.6: NF trajectory (φ level sets 0.1..0.9)")
     save(fig, d, "fig2_6_trajectory.png")
-    estimates(cfg, tr, d, "fig2_7_estimates.png", "nf")
+    estimates(cfg, tr, d, "fig2_7_estimates.png", "nf", frozen)
+    if frozen is not None:
+        compare_nf(cfg, tr, frozen, d)
     torques(cfg, tr, d, "fig2_8_torques.png")
 
     fig, ax = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
@@ -163,10 +220,12 @@ def main():
         return 2
     d = sys.argv[1]
     cfg, tr = load(d)
-    if cfg["mode"] == "velocity_field":
-        vfc(cfg, tr, d)
-    else:
-        nf(cfg, tr, d)
+    frozen = load_frozen(d)
+    draw = vfc if cfg["mode"] == "velocity_field" else nf
+    draw(cfg, tr, d, frozen)
+    if frozen is not None:
+        fd = os.path.join(d, "frozen")
+        draw(load(fd)[0], frozen, fd)
     return 0
 
 
