@@ -194,3 +194,76 @@ TEST(RobotControllers, LyapunovFunctionsMatchDefinitions) {
   for (int i = 0; i < 5; ++i) inner += 0.5 * std::pow(th(i) - n.params().theta0[i], 2) / n.params().gamma[i];
   EXPECT_NEAR(n.lyapunov(qn, qd, th), t.phi + n.params().lyap_gamma * inner, 1e-12);
 }
+
+// Params::adapt = false: θ̂ stays bit-exactly at theta0 over many steps, and the torque is the
+// law (2.9) / (2.31) with θ̂ = theta0; with adapt = true the same inputs move θ̂.
+TEST(RobotControllers, FrozenAdaptationKeepsInitialEstimates) {
+  Vfc::Params pv;
+  pv.adapt = false;
+  Vfc frozen(pv), adaptive;
+  Nf::Params pn;
+  pn.adapt = false;
+  Nf nfrozen(pn), nadaptive;
+  const D2 q(0.1, -1.0), qd(0.3, -0.4);
+  const D2 qn(58.84 * kDeg, -140.72 * kDeg), qdn(0.2, 0.1);
+  for (int k = 0; k < 50; ++k) {
+    const Vfc::Output o = frozen.step({q, qd}, 1e-3);
+    const Vfc::Output a = adaptive.step({q, qd}, 1e-3);
+    const Nf::Output on = nfrozen.step({qn, qdn}, 1e-3);
+    const Nf::Output an = nadaptive.step({qn, qdn}, 1e-3);
+    ASSERT_EQ(o.status, Status::kOk);
+    ASSERT_EQ(on.status, Status::kOk);
+    for (int i = 0; i < 5; ++i) {
+      EXPECT_EQ(o.theta_hat(i), pv.theta0[i]);
+      EXPECT_EQ(on.theta_hat(i), pn.theta0[i]);
+    }
+    if (k == 49) {
+      EXPECT_GT((a.theta_hat - o.theta_hat).norm(), 1e-4);
+      EXPECT_GT((an.theta_hat - on.theta_hat).norm(), 1e-6);
+    }
+  }
+  // Torque with the frozen estimate = the law at θ̂ = theta0 (a fresh adaptive controller's
+  // first step from zero rate differs by dt Γ Yᵀη only; recompute directly instead).
+  fw::robot::JointField<double> jf;
+  ASSERT_EQ(fw::robot::contour_field_joint(pv.geometry, pv.field, q, pv.min_abs_det, jf), Status::kOk);
+  const D2 eta = qd - jf.v;
+  const fw::robot::Regressor<double> y = fw::robot::regressor(q, qd, D2(jf.dv_dq * qd), jf.v, qd);
+  fw::robot::Theta<double> th0;
+  for (int i = 0; i < 5; ++i) th0(i) = pv.theta0[i];
+  D2 tau = y * th0;
+  const double gn = pv.rho * 4.0 * q.squaredNorm();
+  tau(0) -= (pv.k1 + gn) * eta(0);
+  tau(1) -= (pv.k2 + gn) * eta(1);
+  const Vfc::Output o = frozen.step({q, qd}, 1e-3);
+  EXPECT_NEAR(o.tau(0), tau(0), 1e-12 * (1.0 + std::fabs(tau(0))));
+  EXPECT_NEAR(o.tau(1), tau(1), 1e-12 * (1.0 + std::fabs(tau(1))));
+}
+
+// The two V of the norm-squared term in (2.9): V = qᵀq gives 4‖q‖²; V = ½xᵀx (Appendix A)
+// gives ‖∂V/∂q‖² with ∂V/∂q = J(q)ᵀx, checked against central differences of ½‖x(q)‖².
+TEST(AdaptiveVfc, GradientTermOfBothV) {
+  Vfc::Params p;
+  const Vfc cq(p);
+  p.gradient = fw::robot::GradientTerm::kTaskHalfNorm;
+  const Vfc cx(p);
+  const fw::robot::ArmGeometry<double> g = p.geometry;
+  auto half_x2 = [&](const D2& q) {
+    const D2 x(g.l1 * std::cos(q(0)) + g.l2 * std::cos(q(0) + q(1)), g.l1 * std::sin(q(0)) + g.l2 * std::sin(q(0) + q(1)));
+    return 0.5 * x.squaredNorm();
+  };
+  for (int n = 0; n < 20; ++n) {
+    const D2 q(0.3 * std::sin(0.7 * n), -0.4 - 0.1 * n);
+    fw::robot::JointField<double> jf;
+    if (fw::robot::contour_field_joint(p.geometry, p.field, q, p.min_abs_det, jf) != Status::kOk) continue;
+    EXPECT_DOUBLE_EQ(cq.gradient_norm_sq(jf, q), 4.0 * q.squaredNorm());
+    const double h = 1e-6;
+    D2 grad;
+    for (int i = 0; i < 2; ++i) {
+      D2 a = q, b = q;
+      a(i) += h;
+      b(i) -= h;
+      grad(i) = (half_x2(a) - half_x2(b)) / (2.0 * h);
+    }
+    EXPECT_NEAR(cx.gradient_norm_sq(jf, q), grad.squaredNorm(), 1e-8);
+  }
+}
