@@ -199,6 +199,7 @@ TEST(RobotScenario, WritesTraceAndConfig) {
   std::ifstream j(dir + "/scenario.json");
   const std::string js((std::istreambuf_iterator<char>(j)), std::istreambuf_iterator<char>());
   for (const char* key : {"\"p1_true\"", "\"p2_true\"", "\"p3_true\"", "\"goal_m\"", "\"substeps\"", "\"theta0\"",
-                          "\"obstacle_cx_m\"", "\"velocity_wn_rad_s\""})
+                          "\"obstacle_cx_m\"", "\"velocity_wn_rad_s\"", "\"adapt\"", "\"gradient_V\"",
+                          "\"payload_kg\"", "\"compare_frozen\""})
     EXPECT_NE(js.find(key), std::string::npos) << key;
 }
