@@ -18,7 +18,7 @@ WingPlant::Z WingPlant::rhs(const Z& z, double u) const {
   const auto& p = c_.wing;
   const double U = c_.U;
   const double h = z[0], al = z[1], hd = z[2], ad = z[3];
-  const double beta = c_.servo ? z[4] : std::clamp(u, -c_.travel, c_.travel);
+  const double beta = c_.servo ? z[4] : ideal_flap(u);
   // quasi-steady aerodynamics (3.2)
   const double eff = al + hd / U + (0.5 - p.a) * p.b * ad / U;
   const double L = p.rho * U * U * p.b * p.cla * eff + p.rho * U * U * p.b * p.clb * beta;
@@ -39,6 +39,8 @@ WingPlant::Z WingPlant::rhs(const Z& z, double u) const {
   }
   return d;
 }
+
+double WingPlant::ideal_flap(double u) const { return c_.unlimited ? u : std::clamp(u, -c_.travel, c_.travel); }
 
 void WingPlant::limit(Z& z) const {
   if (!c_.servo) return;
@@ -68,14 +70,15 @@ void WingPlant::advance(double dt) {
     limit(z_);
   }
   if (!c_.servo) {
-    z_[4] = std::clamp(u_, -c_.travel, c_.travel);
+    z_[4] = ideal_flap(u_);
     z_[5] = 0.0;
   }
   t_ += dt;
 }
 
 void WingPlant::actuate(const hal::WingActuatorMsg& m) {
-  u_ = std::clamp(static_cast<double>(m.flap_cmd_urad) * hal::units::kFlapAnglePerLsb, -c_.travel, c_.travel);
+  u_ = static_cast<double>(m.flap_cmd_urad) * hal::units::kFlapAnglePerLsb;
+  if (!(c_.unlimited && !c_.servo)) u_ = std::clamp(u_, -c_.travel, c_.travel);
   if (!c_.servo) z_[4] = u_;
 }
 

@@ -16,7 +16,10 @@ namespace sim::wing {
 struct PlantConfig {
   fw::wing::WingParams wing{};
   double U = 20.0;                 ///< freestream [m/s]
-  bool servo = true;               ///< false: beta = command (ideal actuator)
+  bool servo = true;               ///< false: beta = command (no servo dynamics, travel still clamped)
+  /// true (with servo = false): the thesis's ideal flap of (3.39), beta = command with no
+  /// travel and no rate limit (the run's flap angle is bounded only by the command word).
+  bool unlimited = false;
   double servo_wn = 100.0;         ///< servo natural frequency [rad/s] (p2 = wn^2)
   double servo_zeta = 0.7;         ///< servo damping (p1 = 2 zeta wn)
   double travel = 0.26;            ///< flap travel +- [rad] (15 deg)
@@ -54,6 +57,7 @@ class WingPlant {
 
  private:
   void limit(Z& z) const;
+  double ideal_flap(double u) const;  ///< servo = false: the flap angle for command u
   PlantConfig c_;
   Z z_{};
   double u_ = 0.0;

@@ -11,13 +11,27 @@ namespace sim::wing {
 
 namespace {
 
-hil::RunResult run_named(const std::string& name, const hil::RunOptions& o) {
-  ScenarioConfig c = make_config(name);
+void apply_options(ScenarioConfig& c, const hil::RunOptions& o) {
   if (o.duration_s > 0) c.duration = o.duration_s;
   for (const auto& kv : o.extra) {
     const auto eq = kv.find('=');
     const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
     if (k == "init-fraction") c.ctl.ab.initial_fraction = std::stod(v);
+    else if (k == "ideal") {
+      if (v != "0") apply_ideal_actuator(c);
+    } else if (k == "law") {
+      c.ctl.ab.law = v == "normalised" ? fw::wing::UpdateLaw::kNormalisedGradient : fw::wing::UpdateLaw::kThesisGradient;
+    } else if (k == "nu") {
+      c.ctl.ab.nu = std::stod(v);
+    } else if (k == "theta-min") {
+      c.ctl.ab.theta_bar_min = std::stod(v);
+    } else if (k == "theta-max") {
+      c.ctl.ab.theta_bar_max = std::stod(v);
+    } else if (k == "gamma1") {
+      c.ctl.ab.gamma1 = std::stod(v);
+    } else if (k == "gamma2") {
+      c.ctl.ab.gamma2 = std::stod(v);
+    }
     else if (k == "actuator") {
       c.ctl.act.mode = v == "cascade" ? fw::wing::ActuatorMode::kCascade
                        : v == "none"  ? fw::wing::ActuatorMode::kNone
@@ -52,13 +66,23 @@ hil::RunResult run_named(const std::string& name, const hil::RunOptions& o) {
     } else if (k == "filter-pole") {
       c.ctl.ab.filter_pole = std::stod(v);
     } else {
-      std::fprintf(stderr, "wing: unknown option --%s (init-fraction, actuator, gamma)\n", kv.c_str());
+      std::fprintf(stderr, "wing: unknown option --%s (see docs/wing.md)\n", kv.c_str());
     }
   }
+}
+
+hil::RunResult result_of(const ScenarioConfig& c, const Metrics& m);
+
+hil::RunResult run_named(const std::string& name, const hil::RunOptions& o) {
+  ScenarioConfig c = make_config(name);
+  apply_options(c, o);
   const RunOutput r = run_scenario(c, o.scalar, o.out_dir);
   hil::make_plots("plot_wing.py", o.out_dir, o);
+  return result_of(c, r.m);
+}
+
+hil::RunResult result_of(const ScenarioConfig& c, const Metrics& m) {
   hil::RunResult res;
-  const Metrics& m = r.m;
   res.ok = m.ok;
   char buf[256];
   if (c.control_on_time > 0) {
@@ -77,6 +101,8 @@ hil::RunResult run_named(const std::string& name, const hil::RunOptions& o) {
                  {"v2_start", m.v2_start}, {"v2_end", m.v2_end}, {"v2_max_rise", m.v2_max_rise},
                  {"v2_rel_rise", m.v2_rel_rise},
                  {"last_saturation_s", m.last_saturation}, {"v2_rel_rise_after_last_saturation", m.v2_rel_rise_unsat}, {"theta_norm_max", m.theta_norm_max},
+                 {"theta_bar0_norm_end", m.thb0_end}, {"theta_bar1_norm_end", m.thb1_end},
+                 {"max_abs_alpha_on_rad", m.max_abs_alpha_on}, {"iae_alpha_rad_s", m.iae_alpha},
                  {"safe_periods", static_cast<double>(m.safe_periods)}};
   return res;
 }

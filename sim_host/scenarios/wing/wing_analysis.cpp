@@ -62,6 +62,9 @@ Boundary stability_boundary(const fw::wing::WingParams& p, double u_lo, double u
 }
 
 int analyze(const std::vector<std::string>& args) {
+  for (const auto& a : args) {
+    if (a == "--sweep") return sweep(args);
+  }
   double U = 20.0;
   bool boundary = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -69,7 +72,7 @@ int analyze(const std::vector<std::string>& args) {
     else if (args[i].rfind("--U=", 0) == 0) U = std::stod(args[i].substr(4));
     else if (args[i] == "--boundary") boundary = true;
     else {
-      std::fprintf(stderr, "usage: hil analyze wing [--U m/s] [--boundary]\n");
+      std::fprintf(stderr, "usage: hil analyze wing [--U m/s] [--boundary] | --sweep [...] (docs/wing.md)\n");
       return 2;
     }
   }

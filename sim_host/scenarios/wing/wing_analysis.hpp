@@ -20,5 +20,8 @@ std::vector<std::complex<double>> open_loop_eigenvalues(const fw::wing::WingPara
 std::vector<std::complex<double>> zero_dynamics(double b2, double b3, double b4);
 Boundary stability_boundary(const fw::wing::WingParams& p, double u_lo, double u_hi);
 int analyze(const std::vector<std::string>& args);
+/// `hil analyze wing --sweep ...`: closed-loop runs over lists of U, actuator mode, gamma and
+/// initial estimates (wing_sweep.cpp); one markdown row per run.
+int sweep(const std::vector<std::string>& args);
 
 }  // namespace sim::wing

@@ -39,6 +39,17 @@ ScenarioConfig make_config(const std::string& name) {
   return c;
 }
 
+void apply_ideal_actuator(ScenarioConfig& c) {
+  c.plant.servo = false;
+  c.plant.unlimited = true;
+  c.ctl.act.mode = fw::wing::ActuatorMode::kNone;
+  c.ctl.travel = 1000.0;
+  c.ctl.flap_plausible = 1000.0;
+  c.ctl.freeze_on_saturation = false;
+  c.ctl.ab.adapt_e2_max = 0.0;
+  c.ctl.ab.theta_bar_max = 1e6;
+}
+
 std::string config_json(const ScenarioConfig& c, const std::string& scalar) {
   Json j;
   j.begin_object();
@@ -54,7 +65,7 @@ std::string config_json(const ScenarioConfig& c, const std::string& scalar) {
   j.end_object();
   const auto& p = c.plant;
   j.begin_object("plant");
-  j.kv("servo", p.servo).kv("servo_wn_rad_s", p.servo_wn).kv("servo_zeta", p.servo_zeta);
+  j.kv("servo", p.servo).kv("flap_unlimited_without_servo", p.unlimited).kv("servo_wn_rad_s", p.servo_wn).kv("servo_zeta", p.servo_zeta);
   j.kv("p1", p.p1()).kv("p2", p.p2()).kv("flap_travel_rad", p.travel).kv("flap_rate_limit_rad_s", p.rate_limit);
   j.kv("pitch_encoder_bits", p.pitch_encoder_bits).kv("flap_encoder_bits", p.flap_encoder_bits);
   j.kv("flap_rate_lsb_rad_s", p.flap_rate_lsb).kv("rk4_substeps", p.substeps);
@@ -67,6 +78,9 @@ std::string config_json(const ScenarioConfig& c, const std::string& scalar) {
   j.kv("initial_estimate_fraction_of_nominal", a.initial_fraction);
   j.kv("theta_bar_max_projection", a.theta_bar_max).kv("adapt_only_while_abs_e2_below", a.adapt_e2_max);
   j.kv("freeze_adaptation_after_saturated_period", c.ctl.freeze_on_saturation);
+  j.kv("update_law", fw::wing::to_string(a.law)).kv("normalised_gradient_nu", a.nu);
+  j.kv("known_sign_box_theta_bar_min", a.theta_bar_min);
+  j.kv("node_flap_plausible_rad", c.ctl.flap_plausible);
   j.kv("update_law_integration", "trapezoid on sampled derivatives");
   j.kv("kfilter_discretisation", "exact for first-order-hold inputs (Van Loan), Phi/G0/G1 in double at init");
   j.kv("normalisation", "theta_bar_i = theta_i / |nominal theta_i| (design model at U); Gamma_raw = gamma diag(sigma^2)");
@@ -93,11 +107,9 @@ namespace {
 template <typename S>
 RunOutput run_t(const ScenarioConfig& c, const std::string& scalar, const std::string& out_dir) {
   using Node = fw::app::WingNode<S>;
-  typename Node::Controller::Params cp;
-  // cast-free: the controller's Params are double-valued for every S
-  cp.ab = c.ctl.ab;
-  cp.act = c.ctl.act;
-  cp.travel = c.ctl.travel;
+  // cast-free: the controller's Params are double-valued for every S; copied whole, so every
+  // field of the scenario's controller configuration reaches the node
+  const typename Node::Controller::Params cp = c.ctl;
   WingPlant plant(c.plant);
   InprocWingBus bus;
   Node node(bus.pitch(), bus.flap(), cp, S(c.dt));
@@ -174,6 +186,8 @@ RunOutput run_t(const ScenarioConfig& c, const std::string& scalar, const std::s
     out.s.e1.push_back(e1);
     out.s.e2.push_back(e2);
     out.s.th_norm.push_back(std::max(nb0, nb1));
+    m.thb0_end = nb0;
+    m.thb1_end = nb1;
     for (double v : z) m.finite = m.finite && std::isfinite(v);
     if (rep.safe) ++m.safe_periods;
     if (on) {
@@ -181,6 +195,8 @@ RunOutput run_t(const ScenarioConfig& c, const std::string& scalar, const std::s
       m.max_abs_u = std::max(m.max_abs_u, std::fabs(u));
       m.max_flap_rate = std::max(m.max_flap_rate, std::fabs(z[5]));
       m.theta_norm_max = std::max(m.theta_norm_max, std::max(nb0, nb1));
+      m.max_abs_alpha_on = std::max(m.max_abs_alpha_on, std::fabs(z[1]));
+      m.iae_alpha += std::fabs(z[1]) * c.dt;
       if (v2_on < 0) v2_on = v2;
       v2_min = std::min(v2_min, v2);
       m.v2_max_rise = std::max(m.v2_max_rise, v2 - v2_min);

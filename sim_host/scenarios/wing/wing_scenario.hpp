@@ -24,6 +24,14 @@ struct ScenarioConfig {
 /// wing-u20 / wing-u15-lco with the project's chosen values.
 ScenarioConfig make_config(const std::string& name);
 
+/// The thesis's simulation conditions for (3.39): an ideal flap (no servo, no travel and no
+/// rate limit: the plant's flap angle is the command) and the thesis's update laws without
+/// this project's additions (no adaptation gate, no freeze on saturation, no projection in
+/// practice: |thb| <= 1e6). The controller's actuator extension is off (u = beta_d); the
+/// travel becomes 1000 rad (a bound on the int32 command word, never reached in a
+/// reported run unless stated).
+void apply_ideal_actuator(ScenarioConfig& c);
+
 struct Series {
   std::vector<double> t, h, alpha, beta, u, v2, e1, e2, th_norm;
 };
@@ -46,6 +54,9 @@ struct Metrics {
   double last_saturation = -1;    ///< last time the flap command was at the travel limit [s]
   double v2_rel_rise_unsat = 0;   ///< v2 rise (as v2_rel_rise) after last_saturation, relative to V2 there
   double theta_norm_max = 0;  ///< max of the normalised estimate norm
+  double thb0_end = 0, thb1_end = 0;  ///< |theta0_bar|, |theta1_bar| at the end of the run
+  double max_abs_alpha_on = 0;  ///< max |alpha| while control on [rad]
+  double iae_alpha = 0;         ///< integral of |alpha| dt while control on [rad s]
   int safe_periods = 0;
   bool finite = true;
 };

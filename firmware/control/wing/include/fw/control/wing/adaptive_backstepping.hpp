@@ -67,6 +67,20 @@ struct Alpha2dGrad {
   Vec<S, kNumTheta0> th0 = Vec<S, kNumTheta0>::Zero();
 };
 
+/// Update law of the estimates.
+///  - kThesisGradient: (3.30), (3.41) in the normalised parameters, thb' = gamma w e.
+///  - kNormalisedGradient: thb' = gamma w e / (1 + nu w.w), separately for theta0 (w = w1b,
+///    e = e1, sign(b2) as in 3.30) and theta1 (w = w2b, e = e2). Not in the thesis: the
+///    normalised gradient of Ioannou & Sun (Robust Adaptive Control, sec. 4.3 and 8.5) bounds
+///    the adaptation rate by gamma |e| / (2 sqrt(nu)) however large the regressor grows, so
+///    gamma can be large enough to move the estimates O(1) within the open-loop divergence
+///    time without the per-step increment blowing up when |w| is large.
+enum class UpdateLaw : std::uint8_t { kThesisGradient = 0, kNormalisedGradient = 1 };
+
+inline const char* to_string(UpdateLaw l) {
+  return l == UpdateLaw::kNormalisedGradient ? "normalised_gradient" : "thesis_gradient";
+}
+
 /// Gains and design model. Thesis gives none of the gains; the values are this project's
 /// (docs/wing.md, "Chosen values"): A0 poles -8, c11 = c22 = 5, d11 = d22 = 0.1.
 struct BacksteppingParams {
@@ -88,6 +102,15 @@ struct BacksteppingParams {
   /// designed u_beta is not applied and one update step moves the estimates far (anti-windup;
   /// docs/wing.md).
   double adapt_e2_max = 1.0;
+  UpdateLaw law = UpdateLaw::kThesisGradient;  ///< thesis (3.30), (3.41) unless stated
+  double nu = 1.0;  ///< kNormalisedGradient: normalisation weight of w.w
+  /// Known-sign bound (not in the thesis; < 0: off, the symmetric box |thb_i| <= theta_bar_max
+  /// above). >= 0: the estimates are projected onto the box
+  /// sign(nominal_i) thb_i in [theta_bar_min, theta_bar_max] (each parameter known to within
+  /// the factors theta_bar_min..theta_bar_max of its design value, sign known -- the
+  /// projection operator of Krstic, Kanellakopoulos & Kokotovic 1995, sec. 4.4, on a box).
+  /// An initial estimate outside the box (e.g. the thesis's 0) is projected onto it at reset.
+  double theta_bar_min = -1.0;
 };
 
 /// Ground truth for the Lyapunov function (simulation only).
@@ -192,6 +215,12 @@ class AdaptiveBackstepping {
     g2h_ = ScaledGain<S>::make(p.gamma2 * kThetaScale * 0.5 * p.dt);
     inv_scale_ = S(1.0 / kThetaScale);
     bound_ = S(p.theta_bar_max * kThetaScale);
+    for (int i = 0; i < kNumTheta0; ++i) {
+      set_box(lo0_[i], hi0_[i], t0(i), p);
+      set_box(lo1_[i], hi1_[i], t1(i), p);
+    }
+    normalised_ = p.law == UpdateLaw::kNormalisedGradient;
+    nu_ = S(p.nu);
     dt_s_ = S(p.dt);
     adapt_e2_ = S(p.adapt_e2_max);
     P_ = lyapunov_p(kfilter_a0(fd.k));
@@ -206,6 +235,10 @@ class AdaptiveBackstepping {
     for (int i = 0; i < kNumTheta0; ++i) {
       s_.thb0[i] = S(kThetaScale * (p_.initial_fraction * t0(i) / sigma0_d_(i)));
       s_.thb1[i] = S(kThetaScale * (p_.initial_fraction * t1(i) / sigma1_d_(i)));
+      if (p_.theta_bar_min >= 0.0) {  // known-sign box: the initial estimate is projected onto it
+        s_.thb0[i] = saturate(s_.thb0[i], lo0_[i], hi0_[i]);
+        s_.thb1[i] = saturate(s_.thb1[i], lo1_[i], hi1_[i]);
+      }
     }
   }
 
@@ -244,6 +277,7 @@ class AdaptiveBackstepping {
     // half-step increment kThetaScale thb0' dt/2 (the scaled derivative itself reaches ~1e5)
     V19 we1;
     for (int i = 0; i < kNumTheta0; ++i) we1(i) = w1b(i) * e1;
+    if (normalised_) we1 *= normaliser(w1b);
 
     // measurable part of a2d' (3.35)
     const Vec<S, kNumFilters> d1 = filters_.row1_rate(F, in.y, in.u_beta);
@@ -277,13 +311,14 @@ class AdaptiveBackstepping {
         inc0(i) = g1h_.apply(we1(i));
         inc1(i) = g2h_.apply(S(w2b(i) * e2));
       }
+      if (normalised_) inc1 *= normaliser(w2b);
       if (!(dt == dt_s_)) {  // a period other than the configured one: rescale the increments
         const S ratio = dt / dt_s_;
         inc0 *= ratio;
         inc1 *= ratio;
       }
-      integrate(s_.thb0, s_.thb0_dot, inc0, s_.adapt_primed);
-      integrate(s_.thb1, s_.thb1_dot, inc1, s_.adapt_primed);
+      integrate(s_.thb0, s_.thb0_dot, inc0, s_.adapt_primed, lo0_, hi0_);
+      integrate(s_.thb1, s_.thb1_dot, inc1, s_.adapt_primed, lo1_, hi1_);
       s_.adapt_primed = true;
     } else {
       s_.adapt_primed = false;  // a later switch-on starts with an Euler step
@@ -368,14 +403,33 @@ class AdaptiveBackstepping {
  private:
   /// Trapezoid rule on sampled derivatives (the thesis listings' rule), in half-step
   /// increments inc = x' dt/2: x += inc + inc_prev; Euler (x += 2 inc) on the first step.
-  void integrate(S* x, S* prev, const V19& inc, bool primed) const {
+  /// The result is projected onto the box [lo_i, hi_i] (stored scale).
+  void integrate(S* x, S* prev, const V19& inc, bool primed, const S* lo, const S* hi) const {
     Eigen::Map<V19> X(x);
     Eigen::Map<V19> Pv(prev);
     for (int i = 0; i < kNumTheta0; ++i) {
       const S d = primed ? S(inc(i) + Pv(i)) : S(inc(i) + inc(i));
-      X(i) = saturate(S(X(i) + d), bound_);
+      X(i) = saturate(S(X(i) + d), lo[i], hi[i]);
     }
     Pv = inc;
+  }
+
+  /// 1 / (1 + nu w.w) of the normalised gradient law.
+  S normaliser(const V19& w) const { return S(1) / (S(1) + nu_ * w.squaredNorm()); }
+
+  /// Projection box of one normalised estimate (stored scale): symmetric +-theta_bar_max, or
+  /// with theta_bar_min >= 0 the known-sign interval sign(nominal) [theta_bar_min, theta_bar_max].
+  static void set_box(S& lo, S& hi, double nominal, const Params& p) {
+    if (p.theta_bar_min < 0.0) {
+      lo = S(-p.theta_bar_max * kThetaScale);
+      hi = S(p.theta_bar_max * kThetaScale);
+    } else if (nominal < 0.0) {
+      lo = S(-p.theta_bar_max * kThetaScale);
+      hi = S(-p.theta_bar_min * kThetaScale);
+    } else {
+      lo = S(p.theta_bar_min * kThetaScale);
+      hi = S(p.theta_bar_max * kThetaScale);
+    }
   }
 
   Params p_{};
@@ -387,6 +441,9 @@ class AdaptiveBackstepping {
   S nb_ = S(0), nb_p2_ = S(0), sig11_ = S(0), b2abs_ = S(0), p_s_ = S(0);
   S sign_b2_ = S(1), cd1_ = S(0), c22_ = S(0), d22_ = S(0), k2_over_p2_ = S(0);
   S inv_scale_ = S(1), bound_ = S(0), dt_s_ = S(0), adapt_e2_ = S(0);
+  S lo0_[kNumTheta0] = {}, hi0_[kNumTheta0] = {}, lo1_[kNumTheta1] = {}, hi1_[kNumTheta1] = {};
+  bool normalised_ = false;
+  S nu_ = S(1);
   ScaledGain<S> g1u_{}, g1h_{}, g2h_{};
   Mat4<double> P_;
 };

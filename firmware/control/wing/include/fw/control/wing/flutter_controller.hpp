@@ -17,6 +17,9 @@ struct FlutterParams {
   BacksteppingParams ab{};
   FlapActuatorParams act{};
   double travel = 0.26;  ///< flap command limit [rad] (= the plant's flap travel)
+  /// The node's plausibility range of the measured flap angle [rad]: outside it the period is
+  /// a failed step (safe command). Above the travel, so a healthy servo never trips it.
+  double flap_plausible = 0.5;
   /// Freeze the update laws in a period that follows a saturated flap command (anti-windup;
   /// not in the thesis, whose Lyapunov argument assumes the designed u_beta is applied).
   bool freeze_on_saturation = true;
