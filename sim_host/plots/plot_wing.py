@@ -33,6 +33,13 @@ def estimates(ax, t, ctl, style="-", tag=""):
     ax.set_ylabel("estimate / true")
 
 
+def estimate_change(ax, t, ctl, style="-", tag=""):
+    """How far adaptation moved each estimate: (estimate(t) - estimate(0)) / |true|."""
+    for col, lab, truth in EST:
+        ax.plot(t["t"], (t[col] - t[col][0]) / abs(truth(ctl)), style, lw=0.9, label=tag + lab)
+    ax.set_ylabel("(est - est(0)) / |true|")
+
+
 def run_plots(d):
     t = np.genfromtxt(d + "/trace.csv", delimiter=",", names=True)
     with open(d + "/scenario.json") as f:
@@ -79,10 +86,13 @@ def plot_run(d, t, on, t_on, ctl):
     for a in ax: a.grid(True); mark(a)
     fig.tight_layout(); fig.savefig(d + "/wing_internals.png", dpi=110); plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(8, 5))
-    estimates(ax, t, ctl)
-    mark(ax); ax.grid(True); ax.legend(ncol=3, fontsize=8); ax.set_xlabel("t [s]")
-    ax.set_title("Parameter estimates (update law %s)" % ctl.get("update_law", "thesis_gradient"))
+    fig, ax = plt.subplots(2, 1, sharex=True, figsize=(8, 7))
+    estimates(ax[0], t, ctl)
+    estimate_change(ax[1], t, ctl)
+    for a in ax:
+        mark(a); a.grid(True); a.legend(ncol=3, fontsize=8)
+    ax[1].set_xlabel("t [s]")
+    ax[0].set_title("Parameter estimates (update law %s)" % ctl.get("update_law", "thesis_gradient"))
     fig.tight_layout(); fig.savefig(d + "/wing_estimates.png", dpi=110); plt.close(fig)
 
 
@@ -92,7 +102,7 @@ if os.path.exists(d + "/trace.csv"):
 else:
     runs = sorted(x for x in os.listdir(d) if os.path.exists(os.path.join(d, x, "trace.csv")))
     data = [(x,) + run_plots(os.path.join(d, x)) for x in runs]
-    fig, ax = plt.subplots(4, 1, sharex=True, figsize=(9, 10))
+    fig, ax = plt.subplots(5, 1, sharex=True, figsize=(9, 12))
     for name, t, ctl, t_on in data:
         ax[0].plot(t["t"], t["alpha"], lw=0.8, label=name)
         ax[1].plot(t["t"], t["beta"], lw=0.8, label=name)
@@ -101,8 +111,9 @@ else:
     styles = ["-", "--", ":", "-."]
     for i, (name, t, ctl, t_on) in enumerate(data):
         estimates(ax[3], t, ctl, styles[i % len(styles)], name + ": ")
+        estimate_change(ax[4], t, ctl, styles[i % len(styles)], name + ": ")
     ax[0].set_ylabel("alpha [rad]"); ax[1].set_ylabel("flap beta [rad]"); ax[2].set_ylabel("normalised estimates")
-    ax[3].set_xlabel("t [s]")
+    ax[4].set_xlabel("t [s]")
     for a in ax:
         a.grid(True); a.legend(fontsize=7, ncol=2)
     fig.suptitle("Side by side: " + ", ".join(x[0] for x in data))

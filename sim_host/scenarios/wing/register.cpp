@@ -1,6 +1,8 @@
 // Wing scenarios and analysis for the hil runner.
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <vector>
 
 #include "registry.hpp"
 #include "run_support.hpp"
@@ -17,7 +19,9 @@ void apply_options(ScenarioConfig& c, const hil::RunOptions& o) {
     const auto eq = kv.find('=');
     const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
     if (k == "init-fraction") c.ctl.ab.initial_fraction = std::stod(v);
-    else if (k == "ideal") {
+    else if (k == "rate-hz") {
+      set_loop_rate(c, std::stod(v));
+    } else if (k == "ideal") {
       if (v != "0") apply_ideal_actuator(c);
     } else if (k == "law") {
       c.ctl.ab.law = v == "normalised" ? fw::wing::UpdateLaw::kNormalisedGradient : fw::wing::UpdateLaw::kThesisGradient;
@@ -107,6 +111,47 @@ hil::RunResult result_of(const ScenarioConfig& c, const Metrics& m) {
   return res;
 }
 
+/// One side-by-side scenario: the same base scenario run once per variant, each into
+/// DIR/<label>/ (trace.csv, scenario.json, plots), plus DIR/wing_compare.png.
+struct Variant {
+  std::string label;
+  void (*apply)(ScenarioConfig&);
+};
+
+hil::RunResult run_compare(const std::string& base, double duration, void (*common)(ScenarioConfig&),
+                           const std::vector<Variant>& vs, const hil::RunOptions& o) {
+  hil::RunResult all;
+  all.ok = true;
+  std::string head;
+  for (const auto& v : vs) {
+    ScenarioConfig c = make_config(base);
+    c.duration = duration;
+    common(c);
+    v.apply(c);
+    c.name = base + "/" + v.label;
+    apply_options(c, o);
+    const std::string dir = o.out_dir + "/" + v.label;
+    std::filesystem::create_directories(dir);
+    const RunOutput r = run_scenario(c, o.scalar, dir);
+    const hil::RunResult one = result_of(c, r.m);
+    head += (head.empty() ? "" : "; ") + v.label + ": " + one.headline;
+    for (const auto& kv : one.metrics) all.metrics[v.label + "." + kv.first] = kv.second;
+  }
+  hil::make_plots("plot_wing.py", o.out_dir, o);
+  all.headline = head;
+  return all;
+}
+
+void zero_estimates(ScenarioConfig& c) { c.ctl.ab.initial_fraction = 0.0; }
+void forty_percent(ScenarioConfig& c) { c.ctl.ab.initial_fraction = 0.4; }
+void thesis_law(ScenarioConfig&) {}
+void known_sign_box(ScenarioConfig& c) { c.ctl.ab.theta_bar_min = 0.5; }
+void adaptive(ScenarioConfig&) {}
+void frozen(ScenarioConfig& c) {
+  c.ctl.ab.gamma1 = 0.0;
+  c.ctl.ab.gamma2 = 0.0;
+}
+
 }  // namespace
 
 void register_scenarios(hil::Registry& reg) {
@@ -114,6 +159,21 @@ void register_scenarios(hil::Registry& reg) {
            [](const hil::RunOptions& o) { return run_named("wing-u20", o); }});
   reg.add({"wing-u15-lco", "wing", "U = 15 m/s, open loop 15 s (LCO), then control (figs 3.3-3.4)",
            [](const hil::RunOptions& o) { return run_named("wing-u15-lco", o); }});
+  reg.add({"wing-u20-zero-box", "wing",
+           "U = 20, zero initial estimates (3.51), shipped actuator: thesis law vs known-sign box 0.5..4 (side by side)",
+           [](const hil::RunOptions& o) {
+             return run_compare("wing-u20", 20.0, zero_estimates, {{"thesis", thesis_law}, {"box", known_sign_box}}, o);
+           }});
+  reg.add({"wing-u15-zero-box", "wing",
+           "U = 15 LCO switch-on, zero initial estimates, shipped actuator: thesis law vs known-sign box (side by side)",
+           [](const hil::RunOptions& o) {
+             return run_compare("wing-u15-lco", 40.0, zero_estimates, {{"thesis", thesis_law}, {"box", known_sign_box}}, o);
+           }});
+  reg.add({"wing-u20-adapt40", "wing",
+           "U = 20, estimates at 40 % of nominal, 60 s: adaptation on (gamma 0.003) vs frozen (side by side)",
+           [](const hil::RunOptions& o) {
+             return run_compare("wing-u20", 60.0, forty_percent, {{"adaptive", adaptive}, {"frozen", frozen}}, o);
+           }});
   reg.add_analysis("wing", [](const std::vector<std::string>& a) { return analyze(a); });
 }
 

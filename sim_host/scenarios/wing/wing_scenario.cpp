@@ -45,9 +45,16 @@ void apply_ideal_actuator(ScenarioConfig& c) {
   c.ctl.act.mode = fw::wing::ActuatorMode::kNone;
   c.ctl.travel = 1000.0;
   c.ctl.flap_plausible = 1000.0;
+  c.ctl.pitch_plausible = 1000.0;
   c.ctl.freeze_on_saturation = false;
   c.ctl.ab.adapt_e2_max = 0.0;
   c.ctl.ab.theta_bar_max = 1e6;
+}
+
+void set_loop_rate(ScenarioConfig& c, double rate_hz) {
+  c.dt = 1.0 / rate_hz;
+  c.ctl.ab.dt = c.dt;
+  c.ctl.act.dt = c.dt;
 }
 
 std::string config_json(const ScenarioConfig& c, const std::string& scalar) {
@@ -80,7 +87,7 @@ std::string config_json(const ScenarioConfig& c, const std::string& scalar) {
   j.kv("freeze_adaptation_after_saturated_period", c.ctl.freeze_on_saturation);
   j.kv("update_law", fw::wing::to_string(a.law)).kv("normalised_gradient_nu", a.nu);
   j.kv("known_sign_box_theta_bar_min", a.theta_bar_min);
-  j.kv("node_flap_plausible_rad", c.ctl.flap_plausible);
+  j.kv("node_flap_plausible_rad", c.ctl.flap_plausible).kv("node_pitch_plausible_rad", c.ctl.pitch_plausible);
   j.kv("update_law_integration", "trapezoid on sampled derivatives");
   j.kv("kfilter_discretisation", "exact for first-order-hold inputs (Van Loan), Phi/G0/G1 in double at init");
   j.kv("normalisation", "theta_bar_i = theta_i / |nominal theta_i| (design model at U); Gamma_raw = gamma diag(sigma^2)");

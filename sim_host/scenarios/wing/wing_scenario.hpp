@@ -28,9 +28,13 @@ ScenarioConfig make_config(const std::string& name);
 /// rate limit: the plant's flap angle is the command) and the thesis's update laws without
 /// this project's additions (no adaptation gate, no freeze on saturation, no projection in
 /// practice: |thb| <= 1e6). The controller's actuator extension is off (u = beta_d); the
-/// travel becomes 1000 rad (a bound on the int32 command word, never reached in a
-/// reported run unless stated).
+/// travel becomes 1000 rad (a bound inside the int32 µrad command word; a run that reaches
+/// it is reported as such) and the node's plausibility ranges of pitch and flap 1000 rad.
 void apply_ideal_actuator(ScenarioConfig& c);
+
+/// Loop rate other than the shipped 1 kHz (controller discretisation and plant period; the
+/// plant keeps 10 RK4 substeps per period).
+void set_loop_rate(ScenarioConfig& c, double rate_hz);
 
 struct Series {
   std::vector<double> t, h, alpha, beta, u, v2, e1, e2, th_norm;

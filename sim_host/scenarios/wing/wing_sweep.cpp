@@ -1,6 +1,6 @@
 // hil analyze wing --sweep [--U=20,15] [--modes=ideal,shipped] [--gammas=1e-4,...]
 //                          [--fractions=0,0.2,0.5] [--law=thesis|normalised] [--nu=N]
-//                          [--theta-min=F] [--duration=S] [--csv=FILE]
+//                          [--theta-min=F] [--duration=S] [--rate-hz=R] [--csv=FILE]
 // Runs the Cartesian product of the lists through the lockstep scenario (double, no trace)
 // and prints one markdown row per run: regulated or not, settling (or suppression) time,
 // peak flap angle, the normalised estimate norms at the end. gamma = 0 is adaptation frozen
@@ -44,7 +44,7 @@ int sweep(const std::vector<std::string>& args) {
   std::vector<double> gammas{1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0};
   std::vector<double> fractions{0.0};
   std::string law = "thesis", csv;
-  double nu = 1.0, theta_min = -1.0, duration = -1.0;
+  double nu = 1.0, theta_min = -1.0, duration = -1.0, rate_hz = -1.0;
   for (const auto& a : args) {
     const auto eq = a.find('=');
     const std::string k = a.substr(0, eq), v = eq == std::string::npos ? "" : a.substr(eq + 1);
@@ -57,6 +57,7 @@ int sweep(const std::vector<std::string>& args) {
     else if (k == "--nu") nu = std::stod(v);
     else if (k == "--theta-min") theta_min = std::stod(v);
     else if (k == "--duration") duration = std::stod(v);
+    else if (k == "--rate-hz") rate_hz = std::stod(v);
     else if (k == "--csv") csv = v;
     else {
       std::fprintf(stderr, "wing --sweep: unknown option %s\n", a.c_str());
@@ -78,6 +79,7 @@ int sweep(const std::vector<std::string>& args) {
           ScenarioConfig c = make_config(U < 17.5 ? "wing-u15-lco" : "wing-u20");
           if (mode == "ideal") apply_ideal_actuator(c);
           if (duration > 0) c.duration = duration;
+          if (rate_hz > 0) set_loop_rate(c, rate_hz);
           c.ctl.ab.initial_fraction = fr;
           c.ctl.ab.gamma1 = g;
           c.ctl.ab.gamma2 = g;

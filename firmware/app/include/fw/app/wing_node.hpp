@@ -2,7 +2,7 @@
 // fw::app::ControlLoop (Node concept in fw/app/loop.hpp). Safe command: flap neutral (0).
 //  - read(): pitch (hal::PitchSensor, µrad) and the servo's measured flap angle/rate
 //    (hal::FlapActuator::read); the worst status of the two.
-//  - step(): range checks (|alpha| <= 1 rad, |beta| <= flap_plausible (0.5 rad), |beta'| <= 50 rad/s: outside
+//  - step(): range checks (|alpha| <= pitch_plausible (1 rad), |beta| <= flap_plausible (0.5 rad), |beta'| <= 50 rad/s: outside
 //    is a failed step -> safe this period), controller step, travel limit, µrad rounding.
 //  - on_recover(): the K-filters restart from the new measurement (their stored history is
 //    stale after an outage); the parameter estimates are kept.
@@ -50,7 +50,7 @@ class WingNode {
     const S y = fw::from_lsb<S>(m.pitch.value, hal::units::kPitchPerLsb);
     const S beta = fw::from_lsb<S>(m.flap.value.angle_urad, hal::units::kFlapAnglePerLsb);
     const S beta_dot = fw::from_lsb<S>(m.flap.value.rate_10urad_s, hal::units::kFlapRatePerLsb);
-    if (!(fw::abs(y) <= S(1)) || !(fw::abs(beta) <= S(ctl_.params().flap_plausible)) || !(fw::abs(beta_dot) <= S(50))) return false;
+    if (!(fw::abs(y) <= S(ctl_.params().pitch_plausible)) || !(fw::abs(beta) <= S(ctl_.params().flap_plausible)) || !(fw::abs(beta_dot) <= S(50))) return false;
     typename Controller::Input in;
     in.y = y;
     in.beta = beta;

@@ -20,6 +20,7 @@ struct FlutterParams {
   /// The node's plausibility range of the measured flap angle [rad]: outside it the period is
   /// a failed step (safe command). Above the travel, so a healthy servo never trips it.
   double flap_plausible = 0.5;
+  double pitch_plausible = 1.0;  ///< the same for the measured pitch [rad]
   /// Freeze the update laws in a period that follows a saturated flap command (anti-windup;
   /// not in the thesis, whose Lyapunov argument assumes the designed u_beta is applied).
   bool freeze_on_saturation = true;
