@@ -10,11 +10,20 @@
 //    the command; valid when the servo is fast.
 //  - kInterconnected (3.47)-(3.48): r = beta~' + lambda beta~ (the thesis has lambda = 1),
 //    u = (beta_c'' + p1 beta' + p2 beta + lambda beta~' + ku r - mu U^2 e2) / p2, which gives
-//    r' = -ku r + mu U^2 e2 (thesis: mu = 1). The mu U^2 e2 term is the interconnection:
-//    with V3 = V2 + r^2 / (2 mu) it cancels the U^2 e2 r cross term that the flap tracking
-//    error leaves in e2' (3.46). mu = 1 would put an e2 feedback of gain ~U^4/ku = 3200 1/s
-//    into the loop at U = 20 -- beyond a 1 kHz loop -- so mu is a gain here, default
-//    mu = lambda_e2 ku / U^4 (lambda_e2 = the extra e2 damping it adds at low frequency).
+//    r' = -ku r + mu U^2 e2 (thesis: mu = 1). In the thesis the cancellation is exact: its
+//    beta_d (3.47) ends in a U^2 term whose symbol the text lost -- by the sentence after it
+//    (a "U^2 r mismatched term" is left) it is -beta~', so that the flap error leaves
+//    -U^2 (beta~' + beta~) = -U^2 r in e2' and V3 = V2 + r^2/2 cancels it against the
+//    +U^2 e2 r of r'. (With beta~ = beta_d - beta that makes (3.47) the implicit equation
+//    beta_d' + beta_d = beta_d(3.39) + beta': a 1-s lag on the designed flap angle.) Here
+//    beta_d is (3.39) without that term, so the residual in e2' is
+//    -U^2 beta~ (plus the command filter lag), not -U^2 r: the mu U^2 e2 term does NOT cancel
+//    it, it is a damping term. Its low-frequency effect: r -> mu U^2 e2 / ku,
+//    beta~ -> r / lambda, so e2' gains -mu U^4 / (ku lambda) e2. mu = 1 with the thesis's
+//    lambda = 1 would be U^4/ku = 20^4/100 = 1600 1/s at U = 20 (beyond a 1 kHz loop); with
+//    lambda = ku = 100 it is 16 1/s. mu is therefore a gain here, mu = lambda_e2 ku / U^4,
+//    giving the low-frequency e2 damping lambda_e2 / lambda (0.02 1/s with the defaults:
+//    the term is nearly inactive; measured effect of mu = 1 in docs/wing.md).
 //  - kNone: u = beta_d (no actuator model, the thesis's first design).
 #pragma once
 
@@ -46,7 +55,7 @@ struct FlapActuatorParams {
   double zeta_f = 1.0;     ///< command filter damping (critically damped: no overshoot)
   double lambda = 100.0;   ///< r = beta~' + lambda beta~ [1/s]
   double ku = 100.0;       ///< r' = -ku r + ... [1/s]
-  double lambda_e2 = 2.0;  ///< extra low-frequency e2 damping of the interconnection [1/s]
+  double lambda_e2 = 2.0;  ///< mu = lambda_e2 ku / U^4: low-frequency e2 damping lambda_e2 / lambda [1/s]
   double U = 20.0;         ///< freestream [m/s] (for mu)
   double travel = 0.26;    ///< |beta_d| limit before the command filter [rad]
   double dt = 1e-3;
