@@ -134,6 +134,7 @@ hil::RunResult run_compare(const std::string& base, double duration, void (*comm
     std::filesystem::create_directories(dir);
     const RunOutput r = run_scenario(c, o.scalar, dir);
     const hil::RunResult one = result_of(c, r.m);
+    all.ok = all.ok && r.m.finite;  // a comparison passes when every variant ran to the end finite
     head += (head.empty() ? "" : "; ") + v.label + ": " + one.headline;
     for (const auto& kv : one.metrics) all.metrics[v.label + "." + kv.first] = kv.second;
   }

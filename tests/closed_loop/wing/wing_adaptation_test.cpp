@@ -40,7 +40,8 @@ TEST(WingIdealActuator, PlantAppliesCommandBeyondTravel) {
 }
 
 // With the shipped actuator (servo, +-0.26 rad, 10 rad/s, extension, gate), the thesis law
-// from zero estimates does not regulate at U = 20 (measured: |alpha| -> 0.73 rad); the
+// from zero estimates does not regulate at U = 20 (measured: a growing oscillation, max
+// |alpha| 0.73 rad over the last second); the
 // known-sign box sign(nominal) thb in [0.5, 4] -- the initial 0 projected onto it, update
 // law (3.30)/(3.41) otherwise -- regulates (measured 4.29 s, max|beta| 0.140). A box of
 // [0.4, 4] does not (measured: 0.0076 rad residual oscillation): the prior must be that good.
