@@ -109,12 +109,19 @@ std::string one_line(const std::string& s) {
 }  // namespace
 
 void KvFile::save(const std::string& path) const {
-  std::FILE* f = std::fopen(path.c_str(), "w");
+  // Whole or absent: written under a temporary name, renamed when complete.
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
   if (f == nullptr) return;
   std::fprintf(f, "ok %d\nheadline %s\n", ok ? 1 : 0, one_line(headline).c_str());
   for (const auto& [k, v] : values) std::fprintf(f, "%s %.17g\n", one_line(k).c_str(), v);
   for (const auto& [k, v] : text) std::fprintf(f, "text %s %s\n", one_line(k).c_str(), one_line(v).c_str());
-  std::fclose(f);
+  const bool written = std::ferror(f) == 0;
+  if (std::fclose(f) != 0 || !written) {
+    std::remove(tmp.c_str());
+    return;
+  }
+  std::rename(tmp.c_str(), path.c_str());
 }
 
 bool Csv::open(const std::string& path, const std::vector<std::string>& cols) {
@@ -155,14 +162,39 @@ struct Table {
   std::vector<std::string> cols;
   std::vector<std::vector<std::string>> rows;
 };
-bool load_table(const std::string& path, Table& t) {
+// Reads a CSV whose rows all have the header's width. A process killed while writing leaves
+// a short (or unterminated) last row: it is dropped and reported in `note`. Any other row of
+// the wrong width makes the file unusable (false, reason in `err`).
+bool load_table(const std::string& path, Table& t, std::string* err, std::string* note) {
   std::ifstream f(path);
-  if (!f) return false;
+  const std::string name = fs::path(path).filename().string();
+  if (!f) {
+    if (err) *err = "no " + name;
+    return false;
+  }
   std::string line;
-  if (!std::getline(f, line)) return false;
+  if (!std::getline(f, line)) {
+    if (err) *err = name + " is empty";
+    return false;
+  }
   t.cols = split(line);
+  std::size_t lineno = 1;
   while (std::getline(f, line)) {
-    if (!line.empty()) t.rows.push_back(split(line));
+    ++lineno;
+    if (line.empty()) continue;
+    const bool terminated = !f.eof();
+    std::vector<std::string> r = split(line);
+    if (r.size() != t.cols.size() || !terminated) {
+      if (f.peek() == std::ifstream::traits_type::eof()) {
+        if (note) *note += (note->empty() ? "" : "; ") + name + ": incomplete last row (line " + std::to_string(lineno) + ", " +
+                           std::to_string(r.size()) + " of " + std::to_string(t.cols.size()) + " columns) dropped";
+        break;
+      }
+      if (err) *err = name + " line " + std::to_string(lineno) + ": " + std::to_string(r.size()) + " columns, the header has " +
+                      std::to_string(t.cols.size());
+      return false;
+    }
+    t.rows.push_back(std::move(r));
   }
   return true;
 }
@@ -176,11 +208,14 @@ int col(const Table& t, const std::string& c) {
 bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& args, std::string* err) {
   const std::vector<std::string>& order = sc.trace_columns;
   Table p, n;
-  if (!load_table(dir + "/plant.csv", p)) {
-    if (err) *err = "no plant.csv";
+  std::string note;
+  fs::remove(dir + "/trace.csv");  // no trace of an earlier run survives a failed merge
+  if (!load_table(dir + "/plant.csv", p, err, &note)) return false;
+  std::string node_err;
+  if (!load_table(dir + "/node.csv", n, &node_err, &note) && fs::exists(dir + "/node.csv") && !n.cols.empty()) {
+    if (err) *err = node_err;  // a node.csv that exists but is corrupt (a missing one: no node rows)
     return false;
   }
-  load_table(dir + "/node.csv", n);  // may be empty
   const int pk = col(p, "k"), nk = col(n, "k");
   std::map<std::string, std::size_t> node_row;
   if (nk >= 0) {
@@ -202,8 +237,13 @@ bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& a
   }
   CanScenario::Deriver deriver;
   if (!sc.derived.empty() && sc.make_deriver) deriver = sc.make_deriver(args);
-  std::FILE* f = std::fopen((dir + "/trace.csv").c_str(), "w");
-  if (f == nullptr) return false;
+  // Written under a temporary name and renamed when complete: trace.csv is whole or absent.
+  const std::string final_path = dir + "/trace.csv", tmp_path = final_path + ".tmp";
+  std::FILE* f = std::fopen(tmp_path.c_str(), "w");
+  if (f == nullptr) {
+    if (err) *err = "cannot write " + tmp_path;
+    return false;
+  }
   for (std::size_t i = 0; i < order.size(); ++i) std::fprintf(f, "%s%s", i ? "," : "", order[i].c_str());
   std::fputc('\n', f);
   const std::string nan = "nan";
@@ -242,7 +282,19 @@ bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& a
     }
     std::fputc('\n', f);
   }
-  std::fclose(f);
+  const bool written = std::ferror(f) == 0;
+  if (std::fclose(f) != 0 || !written) {
+    fs::remove(tmp_path);
+    if (err) *err = "writing " + tmp_path + " failed";
+    return false;
+  }
+  std::error_code ec;
+  fs::rename(tmp_path, final_path, ec);
+  if (ec) {
+    if (err) *err = "rename " + tmp_path + ": " + ec.message();
+    return false;
+  }
+  if (err) *err = note;  // success; a dropped incomplete row is reported here
   return true;
 }
 
@@ -537,9 +589,10 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
   const double sim_s = kv.values.count("sim_time_s") ? kv.values["sim_time_s"] : 0.0;
   kv.values["wall_s"] = wall;
   kv.values["x_realtime"] = wall > 0 ? sim_s / wall : 0.0;
+  if (merged && !err.empty()) kv.text["trace_note"] = err;
   if (rp != 0 || rn != 0 || !merged) {
     kv.ok = false;
-    kv.headline = "CAN run failed (plant rc " + std::to_string(rp) + ", node rc " + std::to_string(rn) + (merged ? "" : ", " + err) +
+    kv.headline = "CAN run failed (plant rc " + std::to_string(rp) + ", node rc " + std::to_string(rn) + (err.empty() ? "" : ", " + err) +
                   "): " + slurp(a.out + "/plant.stderr").substr(0, 300) + slurp(a.out + "/node.stderr").substr(0, 300);
   }
   kv.values["bus_vcan"] = 1;

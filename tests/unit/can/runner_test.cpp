@@ -192,4 +192,53 @@ TEST(RunnerJson, EscapesEveryControlCharacter) {
   }
 }
 
+// ---- merged trace ----------------------------------------------------------------------
+
+// A process killed mid-write leaves a short, unterminated last row. The merge used to index
+// it by the header's width (out of bounds); it is dropped and reported. A wrong-width row
+// elsewhere is a corrupt file: the merge fails and leaves no trace.csv behind.
+TEST(RunnerMerge, IncompleteLastRowIsDroppedAndReported) {
+  const std::string d = tmpdir("merge_short");
+  {
+    std::ofstream p(d + "/plant.csv");
+    p << "k,t,x\n0,0,1.5\n1,0.001,2.5\n2,0.0";  // killed while writing row 2
+    std::ofstream n(d + "/node.csv");
+    n << "k,u\n0,10\n1,20\n2,3";  // and the node too
+  }
+  sim::can::CanScenario sc;
+  sc.trace_columns = {"t", "u", "x"};
+  std::string err;
+  ASSERT_TRUE(sim::can::merge_trace(d, sc, CanArgs{}, &err)) << err;
+  EXPECT_EQ(slurp(d + "/trace.csv"), "t,u,x\n0,10,1.5\n0.001,20,2.5\n");
+  EXPECT_NE(err.find("plant.csv: incomplete last row"), std::string::npos) << err;
+  EXPECT_NE(err.find("node.csv: incomplete last row"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(d + "/trace.csv.tmp"));
+}
+
+TEST(RunnerMerge, CorruptRowFailsAndLeavesNoTrace) {
+  const std::string d = tmpdir("merge_corrupt");
+  {
+    std::ofstream t(d + "/trace.csv");
+    t << "stale trace of an earlier run\n";
+    std::ofstream p(d + "/plant.csv");
+    p << "k,t,x\n0,0\n1,0.001,2.5\n";
+  }
+  sim::can::CanScenario sc;
+  sc.trace_columns = {"t", "x"};
+  std::string err;
+  EXPECT_FALSE(sim::can::merge_trace(d, sc, CanArgs{}, &err));
+  EXPECT_NE(err.find("plant.csv line 2"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(d + "/trace.csv"));
+}
+
+TEST(RunnerKvFile, SaveLeavesNoTemporaryFile) {
+  const std::string d = tmpdir("kvtmp");
+  KvFile k;
+  k.ok = true;
+  k.headline = "fine";
+  k.save(d + "/r.txt");
+  EXPECT_TRUE(fs::exists(d + "/r.txt"));
+  EXPECT_FALSE(fs::exists(d + "/r.txt.tmp"));
+}
+
 }  // namespace
