@@ -35,11 +35,54 @@ namespace {
 
 void usage() {
   std::fprintf(stderr,
-               "usage: hil list\n"
-               "       hil run <scenario> --out DIR [--bus inproc|vcan:IF|vm|auto] [--mode lockstep|realtime]\n"
-               "               [--scalar double|float|fixed] [--duration S] [--fault SPEC] [--no-plots]\n"
-               "       hil demo --out DIR [same options]\n"
-               "       hil analyze <system> [args...]\n");
+               "usage: hil list | run <scenario> [options] | demo [options] | analyze <system> [args] | help [verb]\n"
+               "       (hil --help for the options and their defaults)\n");
+}
+
+const char* const kOptions =
+    "options of run and demo [default]:\n"
+    "  --out DIR      output directory [run: out/<scenario>, demo: out/demo]\n"
+    "  --bus B        inproc | auto | vm | vcan:IF [auto: native vcan when the kernel has it, else the VM]\n"
+    "  --mode M       lockstep | realtime [lockstep]\n"
+    "  --scalar S     double | float | fixed (the controller's scalar) [double]\n"
+    "  --duration S   simulated seconds, 0 < S <= 86400 [the scenario's own]\n"
+    "  --fault SPEC   plant-side CAN faults, e.g. drop=0.01,burst=100:5 (docs/can.md) [none]\n"
+    "  --no-plots     skip the PNG plots [plots on]\n"
+    "  --key=value    scenario options (docs/robot.md, docs/wing.md, docs/uuv.md)\n"
+    "environment: VM_ACCEL=auto|kvm|tcg [auto], VM_TIMEOUT=S [900] (docs/can.md, \"Accelerator\")\n"
+    "outputs per run: trace.csv, scenario.json, summary.json, timing.json, can.log (CAN buses), PNG plots\n";
+
+void help(const sim::hil::Registry& reg, const std::string& verb) {
+  if (verb == "run" || verb == "demo") {
+    std::printf("hil %s\n  %s\n\n%s", verb == "run" ? "run <scenario> [options]" : "demo [options]",
+                verb == "run" ? "one scenario; prints [PASS]/[FAIL] <scenario>: <headline>; exit 0 when it passes"
+                              : "every scenario, then a summary table; exit 0 when all pass",
+                kOptions);
+    if (verb == "run") {
+      std::printf("\nscenarios:\n");
+      for (const auto& s : reg.scenarios()) std::printf("  %-20s %s\n", s.name.c_str(), s.description.c_str());
+    }
+    return;
+  }
+  if (verb == "analyze") {
+    std::printf("hil analyze <system> [args]\n  offline analyses: wing (--U 20, --boundary, --sweep; docs/wing.md)\n");
+    return;
+  }
+  std::printf(
+      "hil: the scenario runner of lonkar-fw (the thesis controllers against simulated plants)\n\n"
+      "usage: hil <verb> [options]\n"
+      "  list                      the scenarios: name, system, what each shows\n"
+      "  run <scenario> [options]  one scenario\n"
+      "  demo [options]            every scenario, then a summary table\n"
+      "  analyze <system> [args]   offline analyses\n"
+      "  help [verb]               this text, or one verb's (also: hil <verb> --help)\n\n%s",
+      kOptions);
+}
+
+bool wants_help(const std::vector<std::string>& a, std::size_t from) {
+  for (std::size_t i = from; i < a.size(); ++i)
+    if (a[i] == "--help" || a[i] == "-h") return true;
+  return false;
 }
 
 bool parse_options(const std::vector<std::string>& a, std::size_t i, sim::hil::RunOptions& o) {
@@ -89,6 +132,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    if (a[0] == "--help" || a[0] == "-h" || a[0] == "help") {
+      help(reg, a.size() >= 2 ? a[1] : "");
+      return 0;
+    }
+    if (wants_help(a, 1)) {
+      help(reg, a[0]);
+      return 0;
+    }
     if (a[0] == "list") {
       for (const auto& s : reg.scenarios()) std::printf("%-16s %-6s %s\n", s.name.c_str(), s.system.c_str(), s.description.c_str());
       return 0;
@@ -100,7 +151,7 @@ int main(int argc, char** argv) {
         return 2;
       }
       sim::hil::RunOptions o;
-      o.bus = "auto";  // DESIGN.md / issue 6: real SocketCAN by default (native vcan, else the VM)
+      o.bus = "auto";  // real SocketCAN by default (native vcan, else the VM)
       o.out_dir = "out/" + s->name;
       if (!parse_options(a, 2, o)) return 2;
       const auto r = sim::hil::run_one(*s, o);
@@ -121,6 +172,13 @@ int main(int argc, char** argv) {
       }
       return (*fn)(std::vector<std::string>(a.begin() + 2, a.end()));
     }
+    if (a[0] == "run" || a[0] == "analyze") {
+      std::fprintf(stderr, "hil: %s needs a %s (hil %s --help)\n", a[0].c_str(), a[0] == "run" ? "scenario" : "system",
+                   a[0].c_str());
+      return 2;
+    }
+    std::fprintf(stderr, "hil: unknown verb '%s' (hil --help)\n", a[0].c_str());
+    return 2;
   } catch (const sim::cli::BadArgument& e) {  // a bad command-line value: one line, exit 2
     std::fprintf(stderr, "hil: %s\n", e.what());
     return 2;
@@ -128,6 +186,4 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hil: %s\n", e.what());
     return 1;
   }
-  usage();
-  return 2;
 }

@@ -33,6 +33,20 @@ done
 refused "can_hil --tick-timeout-ms 1e12" "$CAN" run robot-vfc --bus $N --out "$W/o" --tick-timeout-ms 1000000000000
 refused "hil --unknown" "$HIL" run robot-vfc --bus $N --out "$W/o" --unknown
 refused "hil unknown scenario" "$HIL" run no-such-scenario --bus $N --out "$W/o"
+refused "hil unknown verb" "$HIL" runn robot-vfc
+refused "hil run without a scenario" "$HIL" run
+# Help: exit 0, on stdout, names every option run accepts and every scenario.
+for h in "--help" "help" "run --help" "run robot-vfc --help"; do
+  # shellcheck disable=SC2086
+  timeout 20 "$HIL" $h > "$W/help.txt" 2> "$W/err.txt"; rc=$?
+  miss=""
+  for o in --out --bus --mode --scalar --duration --fault --no-plots VM_ACCEL; do
+    grep -q -- "$o" "$W/help.txt" || miss="$miss $o"
+  done
+  if [ "$rc" -eq 0 ] && [ -z "$miss" ] && [ ! -s "$W/err.txt" ]; then ok "hil $h"; else bad "hil $h: rc $rc, missing:$miss"; fi
+done
+timeout 20 "$HIL" run --help > "$W/help.txt" 2>&1
+for s in $("$HIL" list | awk '{print $1}'); do grep -q "^  $s " "$W/help.txt" || bad "hil run --help does not list $s"; done
 [ -e "$W/o" ] && bad "a refused run created its output directory" || ok "no refused run wrote an output"
 
 # Injection: --out with a quote. The bus is an interface that does not exist, so can_hil
