@@ -2,13 +2,26 @@
 //   wait for tick -> read every sensor -> check freshness/range -> step -> saturate ->
 //   write every actuator -> account the time of each phase.
 // Safety (ODrive/moteus style): the command defaults to the node's safe command and only a
-// period that read valid data and stepped in time overwrites it.
-//  - a sensor missing/invalid for `max_bad_periods` consecutive periods -> safe state
-//    (kSensorStale / kSensorInvalid), the last good command is held before that;
+// good period -- fresh valid data, a successful step, in budget, every actuator written --
+// or a ride-through of one overwrites it. The rules (docs/architecture.md, "The loop:
+// safe-state semantics"), N = max_bad_periods:
+//  - hold: a period whose sensors are stale or invalid rides through on the command of the
+//    last good period, only if every period since then rode through (any safe period ends
+//    the hold) and for at most N - 1 periods (the hold expires); otherwise it is safe
+//    (kSensorStale / kSensorInvalid). The N-th consecutive bad period is always safe;
+//  - a device or bus fault (hal::Status::kFault) is safe at once: no ride-through;
+//  - intermittent faults: a leaky counter rises by fault_up in each of the first N - 1 bad
+//    periods of a run (the periods a gap may ride through) and falls by fault_down in each
+//    period with valid data (floor 0, ceiling fault_trip). Reaching fault_trip trips the safe
+//    state and latches it, in good periods too, until the counter is back at 0. Runs longer
+//    than N - 1 are handled by the consecutive rule and add nothing beyond their first N - 1;
 //  - a step that produces a non-finite or failed output -> safe this period (kStepFailed);
 //  - a read+step that exceeds the step budget -> safe command this period (kOverrun);
-//  - recovery: the first period with valid data after a safe state calls node.on_recover()
-//    (filters restart from the new measurement) and resumes normal output.
+//  - a failed actuator write -> safe (kActuatorFault); the safe command is written after it,
+//    so every actuator that still accepts commands gets it;
+//  - recovery: the first period with valid data after a safe state (and, after a trip, once
+//    the counter is back at 0) calls node.on_recover() (filters restart from the new
+//    measurement) and resumes normal output.
 //
 // Node concept (see firmware/app/include/fw/app/*_node.hpp):
 //   using Measurement = ...; using Command = ...;
@@ -58,6 +71,13 @@ struct LoopConfig {
   /// and the trace stays deterministic. Real time and the target always enforce.
   bool enforce_budget = true;
   std::uint32_t period_ns = 1000000;      ///< loop period (1 kHz)
+  /// Intermittent-fault counter (leaky bucket): + fault_up per bad period that could ride
+  /// through, - fault_down per period with valid data, trip (latched) at fault_trip. Bad two
+  /// periods in three trips after 11 periods; fewer than one bad period in three (a gap of
+  /// N - 1 followed by 2(N - 1) good ones) never trips.
+  std::uint32_t fault_up = 2;
+  std::uint32_t fault_down = 1;
+  std::uint32_t fault_trip = 12;
 };
 
 enum Phase : int { kPhaseRead = 0, kPhaseStep = 1, kPhaseWrite = 2, kPhaseTotal = 3, kPhaseCount = 4 };
@@ -68,6 +88,10 @@ struct LoopReport {
   SafeReason reason = SafeReason::kStartup;
   hal::Status sensor = hal::Status::kNoData;
   hal::Status actuator = hal::Status::kOk;
+  bool held = false;            ///< rode through on the command of the last good period
+  std::uint32_t hold_age = 0;   ///< periods since that good period (held periods only)
+  std::uint32_t fault_level = 0;  ///< intermittent-fault counter after this period
+  bool latched = false;         ///< safe because the counter tripped (until it is back at 0)
 };
 
 template <class Node>
@@ -82,7 +106,7 @@ class ControlLoop {
         cfg_(cfg),
         stats_{timing::Stats(cfg.step_budget_ns), timing::Stats(cfg.step_budget_ns),
                timing::Stats(cfg.period_ns / 4U), timing::Stats(cfg.period_ns)},
-        last_cmd_(node.safe_command()) {}
+        hold_(node.safe_command()) {}
 
   /// One period. Call after the tick for `period` has arrived.
   LoopReport run_once(std::uint32_t period) {
@@ -95,38 +119,60 @@ class ControlLoop {
     const std::uint32_t t1 = clock_.now();
 
     SafeReason reason = SafeReason::kNone;
+    bool stepped = false;  // this period's command comes from a step on valid data
     if (rep.sensor == hal::Status::kOk) {
-      bad_ = 0;
-      if (safe_ && ever_valid_) node_.on_recover(meas_);
-      ever_valid_ = true;
-      Command out = cmd;
-      if (node_.step(meas_, out)) {
-        cmd = out;
-        last_cmd_ = out;
+      bad_run_ = 0;
+      level_ = level_ > cfg_.fault_down ? level_ - cfg_.fault_down : 0U;
+      if (latched_ && level_ == 0U) latched_ = false;
+      if (latched_) {
+        reason = latch_reason_;  // tripped: stay safe until the counter has drained
       } else {
-        reason = SafeReason::kStepFailed;
+        if (safe_ && ever_valid_) node_.on_recover(meas_);
+        ever_valid_ = true;
+        Command out = cmd;
+        if (node_.step(meas_, out)) {
+          cmd = out;
+          stepped = true;
+        } else {
+          reason = SafeReason::kStepFailed;
+        }
       }
     } else {
-      ++bad_;
+      const SafeReason sensor_reason =
+          rep.sensor == hal::Status::kInvalid ? SafeReason::kSensorInvalid : SafeReason::kSensorStale;
+      if (bad_run_ < 0xFFFFFFFFU) ++bad_run_;
+      if (ever_valid_ && bad_run_ < cfg_.max_bad_periods) {
+        level_ = level_ + cfg_.fault_up < cfg_.fault_trip ? level_ + cfg_.fault_up : cfg_.fault_trip;
+        if (level_ >= cfg_.fault_trip && !latched_) {
+          latched_ = true;
+          latch_reason_ = sensor_reason;
+        }
+      }
       if (!ever_valid_) {
         reason = SafeReason::kStartup;
-      } else if (bad_ >= cfg_.max_bad_periods) {
-        reason = rep.sensor == hal::Status::kInvalid ? SafeReason::kSensorInvalid : SafeReason::kSensorStale;
+      } else if (latched_ || bad_run_ >= cfg_.max_bad_periods || rep.sensor == hal::Status::kFault ||
+                 !hold_valid_ || hold_age_ + 1U >= cfg_.max_bad_periods) {
+        reason = sensor_reason;
       } else {
-        cmd = last_cmd_;  // ride through a short gap on the last good command
+        cmd = hold_;  // ride through a short gap on the command of the last good period
+        ++hold_age_;
+        rep.held = true;
+        rep.hold_age = hold_age_;
       }
     }
     const std::uint32_t t2 = clock_.now();
     const std::uint32_t compute_ns = clock_.to_ns(t2 - t0);
     if (cfg_.enforce_budget && reason == SafeReason::kNone && compute_ns > cfg_.step_budget_ns) {
       reason = SafeReason::kOverrun;
-      cmd = node_.safe_command();
     }
     if (reason != SafeReason::kNone) cmd = node_.safe_command();
 
     rep.actuator = node_.write(cmd);
+    if (reason == SafeReason::kNone && rep.actuator != hal::Status::kOk) {
+      reason = SafeReason::kActuatorFault;
+      (void)node_.write(node_.safe_command());  // best effort: every actuator still listening goes safe
+    }
     const std::uint32_t t3 = clock_.now();
-    if (reason == SafeReason::kNone && rep.actuator != hal::Status::kOk) reason = SafeReason::kActuatorFault;
 
     stats_[kPhaseRead].add(clock_.to_ns(t1 - t0));
     stats_[kPhaseStep].add(clock_.to_ns(t2 - t1));
@@ -134,9 +180,20 @@ class ControlLoop {
     stats_[kPhaseTotal].add(clock_.to_ns(t3 - t0));
 
     safe_ = reason != SafeReason::kNone;
-    if (safe_) ++safe_periods_;
+    if (safe_) {
+      ++safe_periods_;
+      hold_valid_ = false;  // a safe period ends the hold
+      rep.held = false;
+      rep.hold_age = 0;
+    } else if (stepped) {
+      hold_ = cmd;  // a good period: its command is the one a short gap may hold
+      hold_valid_ = true;
+      hold_age_ = 0;
+    }
     rep.safe = safe_;
     rep.reason = reason;
+    rep.fault_level = level_;
+    rep.latched = latched_;
     last_ = rep;
     return rep;
   }
@@ -152,7 +209,12 @@ class ControlLoop {
   const LoopReport& last() const { return last_; }
   std::uint32_t safe_periods() const { return safe_periods_; }
   const LoopConfig& config() const { return cfg_; }
-  const Command& last_good_command() const { return last_cmd_; }
+  /// The command of the last good period (what a short gap rides on while hold_valid()).
+  const Command& last_good_command() const { return hold_; }
+  bool hold_valid() const { return hold_valid_; }
+  /// Intermittent-fault counter and whether it has tripped (latched safe state).
+  std::uint32_t fault_level() const { return level_; }
+  bool latched() const { return latched_; }
 
  private:
   Node& node_;
@@ -160,9 +222,14 @@ class ControlLoop {
   LoopConfig cfg_;
   timing::Stats stats_[kPhaseCount];
   Measurement meas_{};
-  Command last_cmd_;
+  Command hold_;
   LoopReport last_{};
-  std::uint32_t bad_ = 0;
+  std::uint32_t bad_run_ = 0;     ///< consecutive periods without valid data
+  std::uint32_t hold_age_ = 0;    ///< ride-through periods since the last good period
+  std::uint32_t level_ = 0;       ///< intermittent-fault counter
+  SafeReason latch_reason_ = SafeReason::kNone;
+  bool hold_valid_ = false;       ///< hold_ is the command of a good period not followed by a safe one
+  bool latched_ = false;
   std::uint32_t safe_periods_ = 0;
   bool safe_ = true;
   bool ever_valid_ = false;

@@ -1,0 +1,8 @@
+# fw::app::ControlLoop semantics on a scripted node (host).
+if(NOT FW_TARGET)
+  fw_add_host_test(app_loop_test SOURCES loop_test.cpp LIBS fw_app LABELS app)
+endif()
+# Recovery after a failed step, every controller (needs all three systems).
+if(NOT FW_TARGET AND TARGET fw_app_robot AND TARGET fw_app_wing AND TARGET fw_app_uuv)
+  fw_add_host_test(app_recovery_test SOURCES recovery_test.cpp LIBS fw_app_robot fw_app_wing fw_app_uuv fw_timing LABELS app)
+endif()
