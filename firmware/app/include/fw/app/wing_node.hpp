@@ -4,8 +4,10 @@
 //    (hal::FlapActuator::read); the worst status of the two.
 //  - step(): range checks (|alpha| <= 1 rad, |beta| <= 0.5 rad, |beta'| <= 50 rad/s: outside
 //    is a failed step -> safe this period), controller step, travel limit, µrad rounding.
-//  - on_recover(): the K-filters restart from the new measurement (their stored history is
-//    stale after an outage); the parameter estimates are kept.
+//  - on_recover(): FlutterController::recover(): the K-filters restart (their stored history
+//    is stale after an outage), the update law restarts with an Euler step, the actuator
+//    extension restarts from the measured flap angle; the parameter estimates are kept
+//    (restarted from their initial values only if not finite).
 //  - set_control_enabled(): the scenario's switch-on (the U = 15 run starts open loop; the
 //    filters run anyway).
 #pragma once
@@ -68,7 +70,7 @@ class WingNode {
 
   hal::Status write(const Command& cmd) { return flap_.command(cmd.flap_urad); }
 
-  void on_recover(const Measurement&) { ctl_.backstepping().reset_filters(); }
+  void on_recover(const Measurement&) { ctl_.recover(); }
 
   void set_control_enabled(bool on) { control_on_ = on; }
   bool control_enabled() const { return control_on_; }

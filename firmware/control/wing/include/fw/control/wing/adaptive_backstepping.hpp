@@ -212,10 +212,26 @@ class AdaptiveBackstepping {
   /// Restart the filters only (after a sensor outage); estimates are kept.
   void reset_filters() { s_.filt = typename Filters::State{}; }
 
+  /// After a safe period (WingNode::on_recover): the filters restart, the trapezoid rule
+  /// restarts with an Euler step (its previous derivative is from before the gap), and
+  /// estimates that are not finite (a state set from outside; step() never commits one)
+  /// restart from their initial values, so the controller can always resume.
+  void recover() {
+    reset_filters();
+    s_.adapt_primed = false;
+    if (!(all_finite(vmap(s_.thb0)) && all_finite(vmap(s_.thb1)) && all_finite(vmap(s_.thb0_dot)) &&
+          all_finite(vmap(s_.thb1_dot)))) {
+      reset();
+    }
+  }
+
   /// One control period: filters to y_k, control law (3.39), update laws (3.30), (3.41).
+  /// Commits the new state only if it and the output are finite: a failed step (ok = false)
+  /// leaves the state as it was, so the next period continues from the last good one.
   Output step(const Input& in, S dt) {
     Output o;
     if (!fw::isfinite(in.y) || !fw::isfinite(in.u_beta) || !(dt > S(0))) return o;
+    const State before = s_;
     const S yd = S(p_.yd);
     filters_.step(s_.filt, in.y, in.u_beta);
     const Bank F = Filters::bank(s_.filt);
@@ -295,7 +311,9 @@ class AdaptiveBackstepping {
     o.a2d = a2d;
     o.da2d_dy = gy;
     o.a2d_dot_m = a2d_dot_m;
-    o.ok = fw::isfinite(u) && all_finite(vmap(s_.thb0)) && all_finite(vmap(s_.thb1)) && all_finite(Filters::bank(s_.filt));
+    o.ok = fw::isfinite(u) && all_finite(vmap(s_.thb0)) && all_finite(vmap(s_.thb1)) &&
+           all_finite(vmap(s_.thb0_dot)) && all_finite(vmap(s_.thb1_dot)) && all_finite(Filters::bank(s_.filt));
+    if (!o.ok) s_ = before;  // commit nothing of a failed step
     return o;
   }
 

@@ -74,9 +74,22 @@ class FlutterController {
     saturated_ = false;
   }
 
+  /// After a safe period (WingNode::on_recover): the backstepping recovers (filters, and
+  /// estimates if not finite), and the actuator extension restarts from the measured flap
+  /// angle at the next step (as at a switch-on).
+  void recover() {
+    ab_.recover();
+    was_on_ = false;
+    saturated_ = false;
+  }
+
+  /// A failed step (ok = false) commits no non-finite state: the backstepping commits only a
+  /// finite step, and the actuator extension is restored if its output is not finite.
   Output step(const Input& in, S dt) {
     Output o;
     if (!fw::isfinite(in.beta) || !fw::isfinite(in.beta_dot)) return o;
+    const typename Actuator::State act_before = act_.state();
+    const bool was_on_before = was_on_, saturated_before = saturated_;
     typename Backstepping::Input bi;
     bi.y = in.y;
     bi.u_beta = u2_ * in.beta;
@@ -95,6 +108,11 @@ class FlutterController {
     }
     was_on_ = in.control_on;
     o.ok = fw::isfinite(o.act.u);
+    if (!o.ok) {
+      act_.set_state(act_before);
+      was_on_ = was_on_before;
+      saturated_ = saturated_before;
+    }
     return o;
   }
 
