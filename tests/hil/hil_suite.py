@@ -9,7 +9,8 @@ SocketCAN -- native vcan when the kernel has it, else inside the VM (sim_host/vm
      scenario) decodes against the DBC's scaling: every frame known, right DLC, in range, and
      the decoded commands / encoder values equal the trace's
   4. the fault matrix: every fault x system -- no NaN / out-of-range command on the bus, safe
-     state within N = 3 periods of a data fault, recovery after it, harmless faults harmless
+     state within N = 3 periods of a data fault (the loop's rules: docs/architecture.md "The
+     loop: safe-state semantics"), recovery after it, harmless faults harmless
   5. lockstep throughput (x real time) per system, realtime mode missed deadlines
 
   hil_suite.py BUILD_DIR OUT_DIR [--bus auto|vm|vcan:IF] [--quick] [--reuse]
@@ -54,6 +55,8 @@ FAULTS = [
     ("range", "range=%d:%d" % (W0, WL), "data"),
     ("nan", "nan=%d:%d" % (W0, WL), "data"),
     ("ifdown", "ifdown=%d:%d" % (W0, WL), "data"),
+    ("delay", "delay=%d:%d" % (W0, WL), "data"),    # late frames are stale, never fresh
+    ("replay", "replay=%d:%d" % (W0, WL), "data"),  # a 16-period-old copy beside the frame: invalid
 ]
 
 

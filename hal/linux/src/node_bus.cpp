@@ -1,14 +1,12 @@
 #include "hal/linux/node_bus.hpp"
 
-#include <ctime>
-
 namespace hal::linux_can {
 
 using hal::can::Decoded;
 using hal::can::Error;
 using hal::can::Frame;
 
-NodeBus::NodeBus(SocketCan& port, const NodeBusConfig& cfg)
+NodeBus::NodeBus(CanPort& port, const NodeBusConfig& cfg)
     : port_(port), cfg_(cfg), dec_(cfg.node, hal::can::kRxSync | hal::can::kRxSensor) {
   for (auto& row : cmd_raw_)
     for (auto& v : row) v = 0;
@@ -22,93 +20,141 @@ void NodeBus::on_frame(const Frame& f) {
   if (m == hal::can::kMsgSync) return;  // SYNC handled by wait()
   SensorSlot& s = slots_[m & 0x0F];
   if (r.ok()) {
-    if (!s.got_ok) s.d = d;  // the first accepted frame of the period wins (duplicates are stale)
+    // The newest accepted frame of the period is its candidate: the codec accepts only a
+    // counter one past the last, so a later accepted frame is a newer one.
+    s.rx = d;
+    s.rx_frame = f;
     s.got_ok = true;
-  } else {
-    s.got_bad = true;
-    s.last_error = r.error;
+    s.conflict = false;
+    return;
   }
+  if (r.error == Error::kStaleCounter && s.got_ok && d.counter == s.rx.counter) {
+    // Same counter as this period's candidate: a byte-identical copy is a duplicate
+    // (harmless); a different frame with that counter (e.g. one replayed 16 periods later,
+    // the 4-bit counter having wrapped) leaves no way to tell which is current.
+    bool same = f.dlc == s.rx_frame.dlc;
+    for (int i = 0; i < 8 && same; ++i) same = f.data[i] == s.rx_frame.data[i];
+    if (same) return;
+    s.conflict = true;
+    ++conflicts_;
+  }
+  s.got_bad = true;
+  s.last_error = r.error;
 }
 
-void NodeBus::tick_slots() {
+void NodeBus::tick_slots(bool synced, std::uint32_t k) {
+  const std::uint8_t ctr = static_cast<std::uint8_t>(k % hal::can::kCounterModulo);
   for (auto& s : slots_) {
-    if (s.got_ok) {
+    const bool fresh = synced && s.got_ok && !s.conflict && s.rx.counter == ctr;
+    if (fresh) {
+      s.d = s.rx;
       s.status = hal::Status::kOk;
       s.age = 0;
       s.ever = true;
-    } else if (down_) {
-      s.status = hal::Status::kFault;
-      ++s.age;
-    } else if (s.got_bad) {
-      s.status = hal::Status::kInvalid;
-      ++s.age;
-    } else if (s.ever) {
-      s.status = hal::Status::kStale;
-      ++s.age;
     } else {
-      s.status = hal::Status::kNoData;
+      if (down_ || (!synced && (s.ever || s.got_ok))) {
+        s.status = hal::Status::kFault;  // interface down, or no SYNC: the bus delivers no period
+      } else if (s.conflict || s.got_bad) {
+        s.status = hal::Status::kInvalid;
+      } else if (s.got_ok) {
+        s.status = hal::Status::kStale;  // accepted, but of another period (late)
+        ++late_;
+      } else if (s.ever) {
+        s.status = hal::Status::kStale;
+      } else {
+        s.status = hal::Status::kNoData;
+      }
+      if (s.ever) ++s.age;
     }
     s.got_ok = false;
     s.got_bad = false;
+    s.conflict = false;
   }
 }
 
 bool NodeBus::wait(std::uint32_t& period) {
-  int waited = 0;
-  const int slice = 1000;  // 1 ms polls so the down/up state is tracked
+  // Every timeout is measured on the port's monotonic clock from the last accepted SYNC,
+  // whatever else arrives meanwhile (sensor frames, error frames, pings, rejected SYNCs).
+  const std::uint64_t timeout = static_cast<std::uint64_t>(cfg_.tick_timeout_us > 0 ? cfg_.tick_timeout_us : 1);
+  const std::uint64_t idle = static_cast<std::uint64_t>(cfg_.idle_exit_us > 0 ? cfg_.idle_exit_us : 1);
+  constexpr std::uint64_t kSliceUs = 1000;  // longest single receive, so the link state is polled
+  if (!clock_set_) {
+    clock_set_ = true;
+    last_sync_us_ = port_.now_us();
+    next_free_us_ = last_sync_us_ + timeout;
+  }
   for (;;) {
-    Frame f;
-    const int budget = cfg_.tick_timeout_us - waited;
-    const Io io = port_.recv(f, budget < slice ? budget : slice);
-    if (io == Io::kOk) {
-      down_ = false;
-      if ((f.flags & hal::can::kFlagErr) != 0U) continue;
-      if (hal::can::msg_of(f.id) == hal::can::kMsgSync && hal::can::node_of(f.id) == static_cast<std::uint8_t>(cfg_.node)) {
-        if (f.dlc == 4U && static_cast<std::uint32_t>(hal::can::get_raw(f.data, 0, 28, false)) == kBootPing) {
-          if (!started_)
-            send_status(true, 1U /*startup*/, static_cast<std::uint8_t>(hal::Status::kNoData), 0U, 0U, 0U, true);
-          continue;
-        }
-        Decoded d;
-        const hal::can::Result r = dec_.decode(f, d);
-        if (!r.ok() && r.error != Error::kSkippedCounter) continue;  // a bad SYNC is no tick
-        const std::uint32_t k = static_cast<std::uint32_t>(d.raw[0]);
-        if (k == kEndOfRun) return false;
-        if (!started_) {  // boot-up answers are not part of the run: restart the STATUS sequence
-          status_ctr_ = 0;
-          last_reason_ = 0xFF;
-        }
-        period_ = k;
-        started_ = true;
-        idle_us_ = 0;
-        tick_slots();
+    const std::uint64_t now = port_.now_us();
+    if (now >= last_sync_us_ + idle) return false;
+    if (now >= next_free_us_) {
+      if (!started_) {
+        next_free_us_ = now + timeout;  // nothing to free-run from before the first SYNC
+      } else {
+        // The node's own timer: free-run ticks every tick_timeout after the last SYNC.
+        next_free_us_ += timeout;
+        if (next_free_us_ <= now) next_free_us_ = now + timeout;
+        if (!port_.link_up()) down_ = true;
+        ++period_;
+        ++free_run_;
+        tick_slots(false, period_);
         period = period_;
         return true;
       }
-      on_frame(f);
-      continue;
+    }
+    const std::uint64_t until = next_free_us_ < last_sync_us_ + idle ? next_free_us_ : last_sync_us_ + idle;
+    const std::uint64_t left = until - now;
+    const int budget = static_cast<int>(left < kSliceUs ? left : kSliceUs);
+    Frame f;
+    const Io io = port_.recv(f, budget);
+    if (io == Io::kOk) {
+      down_ = false;
+      if ((f.flags & hal::can::kFlagErr) != 0U) {
+        ++error_frames_;
+        continue;
+      }
+      if (hal::can::msg_of(f.id) != hal::can::kMsgSync || hal::can::node_of(f.id) != static_cast<std::uint8_t>(cfg_.node)) {
+        on_frame(f);
+        continue;
+      }
+      if (f.dlc == 4U && static_cast<std::uint32_t>(hal::can::get_raw(f.data, 0, 28, false)) == kBootPing) {
+        if (!started_)
+          send_status(true, 1U /*startup*/, static_cast<std::uint8_t>(hal::Status::kNoData), 0U, 0U, 0U, true);
+        continue;
+      }
+      Decoded d;
+      const hal::can::Result r = dec_.decode(f, d);
+      // The SYNC is checked by its 28-bit period (its 4-bit counter wraps every 16 periods):
+      // only a period after the last accepted one is a tick.
+      const bool counter_only = r.error == Error::kStaleCounter || r.error == Error::kSkippedCounter;
+      if (!r.ok() && !counter_only) {
+        ++sync_rejects_;
+        continue;
+      }
+      const std::uint32_t k = static_cast<std::uint32_t>(d.raw[0]);
+      if (k == kEndOfRun) return false;
+      const std::uint32_t ahead = (k - last_sync_k_) & 0x0FFFFFFFU;
+      if (started_ && (ahead == 0U || ahead >= 0x08000000U)) {
+        ++sync_rejects_;  // repeated or replayed SYNC
+        continue;
+      }
+      if (!started_) {  // boot-up answers are not part of the run: restart the STATUS sequence
+        status_ctr_ = 0;
+        last_reason_ = 0xFF;
+      }
+      period_ = k;
+      last_sync_k_ = k;
+      started_ = true;
+      last_sync_us_ = port_.now_us();
+      next_free_us_ = last_sync_us_ + timeout;
+      tick_slots(true, k);
+      period = period_;
+      return true;
     }
     if (io == Io::kDown) down_ = true;
     if (io == Io::kDown || io == Io::kError) {
       // the socket reports the error once; poll the link state while it is down
-      struct timespec ts{0, 1000000};
-      nanosleep(&ts, nullptr);
+      port_.sleep_us(budget);
       if (port_.link_up()) down_ = false;
-    }
-    waited += slice;
-    if (waited >= cfg_.tick_timeout_us) {
-      idle_us_ += static_cast<std::uint32_t>(waited);
-      if (static_cast<int>(idle_us_) >= cfg_.idle_exit_us) return false;
-      if (!started_) {
-        waited = 0;
-        continue;  // nothing to free-run from before the first SYNC
-      }
-      if (!port_.link_up()) down_ = true;
-      ++period_;
-      ++free_run_;
-      tick_slots();
-      period = period_;
-      return true;
     }
   }
 }

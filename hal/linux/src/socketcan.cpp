@@ -172,6 +172,18 @@ Io SocketCan::recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns) {
   }
 }
 
+std::uint64_t SocketCan::now_us() const {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000ULL + static_cast<std::uint64_t>(ts.tv_nsec) / 1000ULL;
+}
+
+void SocketCan::sleep_us(int us) {
+  if (us <= 0) return;
+  timespec ts{us / 1000000, static_cast<long>(us % 1000000) * 1000L};
+  nanosleep(&ts, nullptr);
+}
+
 bool SocketCan::link_up() const {
   const int s = ::socket(AF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   if (s < 0) return false;

@@ -37,8 +37,10 @@ FaultSpec FaultSpec::parse(const std::string& spec) {
     else if (k == "range") s.range = parse_window(v);
     else if (k == "nan") s.nan = parse_window(v);
     else if (k == "ifdown") s.ifdown = parse_window(v);
+    else if (k == "delay") s.delay = parse_window(v);
+    else if (k == "replay") s.replay = parse_window(v);
     else if (k == "seed") s.seed = std::stoull(v);
-    else throw std::runtime_error("unknown fault '" + k + "' (drop dup burst dlc unknown stale range nan ifdown seed)");
+    else throw std::runtime_error("unknown fault '" + k + "' (drop dup burst dlc unknown stale range nan ifdown delay replay seed)");
     if ((k == "drop" || k == "dup") && (s.drop < 0 || s.drop > 1 || s.dup < 0 || s.dup > 1))
       throw std::runtime_error("fault probability must be in [0, 1]");
   }
@@ -46,7 +48,7 @@ FaultSpec FaultSpec::parse(const std::string& spec) {
 }
 
 Window FaultSpec::window() const {
-  for (const Window* w : {&burst, &dlc, &unknown, &stale, &range, &nan, &ifdown}) {
+  for (const Window* w : {&burst, &dlc, &unknown, &stale, &range, &nan, &ifdown, &delay, &replay}) {
     if (w->on()) return *w;
   }
   return Window{};
@@ -58,7 +60,7 @@ std::string FaultSpec::describe() const {
   if (dup > 0) o << "dup=" << dup << ' ';
   const std::pair<const char*, const Window*> ws[] = {{"burst", &burst}, {"dlc", &dlc},     {"unknown", &unknown},
                                                       {"stale", &stale}, {"range", &range}, {"nan", &nan},
-                                                      {"ifdown", &ifdown}};
+                                                      {"ifdown", &ifdown}, {"delay", &delay},   {"replay", &replay}};
   for (const auto& [n, w] : ws) {
     if (w->on()) o << n << '=' << w->start << ':' << w->len << ' ';
   }
@@ -78,6 +80,11 @@ double FaultInjector::uniform() {
 
 void FaultInjector::apply(std::uint32_t k, const std::vector<hal::can::Frame>& in, std::vector<hal::can::Frame>& out) {
   out.clear();
+  // delay: last period's held-back frames go first (they follow SYNC k-1 on the bus)
+  for (const hal::can::Frame& f : delayed_) out.push_back(f);
+  delayed_.clear();
+  const Past& past = hist_[k % 16U];
+  const bool replay = spec_.replay.active(k) && past.k == static_cast<std::int64_t>(k) - 16;
   const bool stale = spec_.stale.active(k) && !prev_.empty();
   const std::vector<hal::can::Frame>& src = stale ? prev_ : in;
   if (stale) injected_ += static_cast<std::uint32_t>(src.size());
@@ -107,6 +114,19 @@ void FaultInjector::apply(std::uint32_t k, const std::vector<hal::can::Frame>& i
       f.dlc = static_cast<std::uint8_t>(f.dlc > 0 ? f.dlc - 1 : 1);
       ++injected_;
     }
+    if (replay) {
+      for (const hal::can::Frame& old : past.frames) {
+        if (old.id == f.id) {
+          out.push_back(old);
+          ++injected_;
+        }
+      }
+    }
+    if (spec_.delay.active(k)) {
+      delayed_.push_back(f);
+      ++injected_;
+      continue;
+    }
     out.push_back(f);
     if (spec_.dup > 0 && uniform() < spec_.dup) {
       out.push_back(f);
@@ -114,6 +134,8 @@ void FaultInjector::apply(std::uint32_t k, const std::vector<hal::can::Frame>& i
     }
   }
   if (!stale) prev_ = in;
+  hist_[k % 16U].k = k;
+  hist_[k % 16U].frames = in;
 }
 
 }  // namespace sim::can

@@ -44,3 +44,9 @@ if(NOT FW_TARGET)
     set_tests_properties(can_codec_fuzz PROPERTIES LABELS "host;can;fuzz" TIMEOUT 120)
   endif()
 endif()
+
+if(NOT FW_TARGET)
+  # NodeBus on a scripted port with a simulated clock: bus-silence timeout, SYNC-tied
+  # freshness, the delay/replay faults through the loop (no SocketCAN needed).
+  fw_add_host_test(can_node_bus_test SOURCES node_bus_test.cpp LIBS sim_can hal_linux fw_app fw_timing LABELS can)
+endif()

@@ -4,19 +4,30 @@
 // frames. The HAL device implementations (hal/linux/can_devices.hpp) read and write slots.
 //
 // Per period k: frames arrive in the order [sensor frames of k][SYNC k]; wait() returns k
-// when SYNC k arrives. A sensor slot is kOk if a frame was accepted since the previous tick,
-// kInvalid if only rejected frames came (the codec says why; counted), kStale (age > 0) if
-// nothing came, kNoData before the first frame, kFault while the interface is down.
-// Without a SYNC for tick_timeout_us the node free-runs (period + 1) like its own timer
-// would, so a dead bus drives it to the safe state; after idle_exit_us, or on the end-of-run
-// SYNC (Period = kEndOfRun), wait() returns false. Before the first period the plant pings
-// (SYNC Period = kBootPing) until the node answers with its boot-up STATUS.
+// when SYNC k arrives. Freshness is tied to the SYNC period: a sensor slot is kOk in period k
+// only if a frame with counter k mod 16 was accepted after SYNC k-1 and before SYNC k (the
+// newest accepted frame of that window is the candidate). Otherwise it is kInvalid if a
+// frame was rejected (the codec says why; counted) or if two different frames carried the
+// candidate's counter (a frame replayed 16 periods later beside the current one: no way to
+// tell which is current; counted as a conflict), kStale (age > 0) if only a frame of another
+// period came (late; counted) or nothing, kNoData before the first frame, kFault while the
+// interface is down. A SYNC counts by its 28-bit period: only a period after the last
+// accepted one is a tick (a repeated or replayed SYNC is rejected, counted).
+// Without an accepted SYNC for tick_timeout_us -- measured on the port's monotonic clock,
+// whatever else arrives -- the node free-runs (period + 1, then every tick_timeout_us) like
+// its own timer would; a free-run tick has no fresh slot (kFault: the bus delivers no
+// period), which the loop treats as safe at once. Worst case from the last SYNC to the safe
+// command: tick_timeout_us (+ the 1 ms poll granularity of the socket). After idle_exit_us
+// without a SYNC, or on the end-of-run SYNC (Period = kEndOfRun), wait() returns false.
+// Before the first period the plant pings (SYNC Period = kBootPing) until the node answers
+// with its boot-up STATUS.
 #pragma once
 
 #include <cstdint>
 
 #include "hal/can/codec.hpp"
 #include "hal/devices.hpp"
+#include "hal/linux/can_port.hpp"
 #include "hal/linux/socketcan.hpp"
 
 namespace hal::linux_can {
@@ -34,13 +45,17 @@ struct NodeBusConfig {
 };
 
 struct SensorSlot {
-  hal::can::Decoded d{};
+  hal::can::Decoded d{};  ///< the last fresh frame (what the devices read)
   std::uint32_t age = 0;
   hal::Status status = hal::Status::kNoData;
   hal::can::Error last_error = hal::can::Error::kOk;
   bool ever = false;
-  bool got_ok = false;   ///< since the last tick
-  bool got_bad = false;  ///< since the last tick
+  // receive window since the last tick
+  hal::can::Decoded rx{};      ///< newest accepted frame (the candidate)
+  hal::can::Frame rx_frame{};  ///< its bytes, to tell a duplicate from a conflicting frame
+  bool got_ok = false;         ///< a frame was accepted
+  bool got_bad = false;        ///< a frame was rejected
+  bool conflict = false;       ///< a different frame with the candidate's counter arrived
 };
 
 class NodeBus final : public hal::Tick {
@@ -48,7 +63,7 @@ class NodeBus final : public hal::Tick {
   static constexpr int kSlots = 16;   ///< sensor messages 0x01..0x0F
   static constexpr int kCmdSlots = 8; ///< command messages 0x10..0x17
 
-  NodeBus(SocketCan& port, const NodeBusConfig& cfg);
+  NodeBus(CanPort& port, const NodeBusConfig& cfg);
 
   /// Kernel filter for this node's ids (plant -> node groups).
   static Filter filter_for(hal::can::Node n) { return Filter{static_cast<std::uint32_t>(n) << 5U, 0x7E0U}; }
@@ -71,13 +86,18 @@ class NodeBus final : public hal::Tick {
   std::uint32_t frames_sent() const { return sent_; }
   std::uint32_t send_failures() const { return send_fail_; }
   std::uint32_t command_rejects() const { return cmd_reject_; }
+  std::uint32_t error_frames() const { return error_frames_; }
+  std::uint32_t sync_rejects() const { return sync_rejects_; }  ///< bad, repeated or replayed SYNCs
+  std::uint32_t late_frames() const { return late_; }          ///< accepted frames of another period
+  std::uint32_t conflicts() const { return conflicts_; }       ///< two different frames with one counter
 
  private:
   void on_frame(const hal::can::Frame& f);
-  void tick_slots();
+  /// Close the period: synced = SYNC k arrived (false: a free-run tick).
+  void tick_slots(bool synced, std::uint32_t k);
   hal::Status send(const hal::can::Frame& f);
 
-  SocketCan& port_;
+  CanPort& port_;
   NodeBusConfig cfg_;
   hal::can::Decoder dec_;
   SensorSlot slots_[kSlots];
@@ -94,7 +114,14 @@ class NodeBus final : public hal::Tick {
   std::uint8_t timing_ctr_ = 0;
   bool last_safe_ = true;
   std::uint8_t last_reason_ = 0xFF;
-  std::uint32_t idle_us_ = 0;
+  std::uint32_t error_frames_ = 0;
+  std::uint32_t sync_rejects_ = 0;
+  std::uint32_t late_ = 0;
+  std::uint32_t conflicts_ = 0;
+  std::uint32_t last_sync_k_ = 0;
+  bool clock_set_ = false;
+  std::uint64_t last_sync_us_ = 0;  ///< port clock at the last accepted SYNC (or the first wait)
+  std::uint64_t next_free_us_ = 0;  ///< when the next free-run tick is due
 };
 
 }  // namespace hal::linux_can

@@ -7,23 +7,16 @@
 #include <string>
 
 #include "hal/can/frame.hpp"
+#include "hal/linux/can_port.hpp"
 
 namespace hal::linux_can {
-
-enum class Io : std::uint8_t {
-  kOk = 0,
-  kTimeout = 1,   ///< nothing within the timeout
-  kDown = 2,      ///< interface down (ENETDOWN / !IFF_UP)
-  kError = 3,     ///< other socket error (errno kept in last_errno())
-};
-const char* to_string(Io io);
 
 struct Filter {
   std::uint32_t id;
   std::uint32_t mask;
 };
 
-class SocketCan {
+class SocketCan final : public CanPort {
  public:
   SocketCan() = default;
   SocketCan(const SocketCan&) = delete;
@@ -38,12 +31,14 @@ class SocketCan {
   bool is_open() const { return fd_ >= 0; }
 
   /// Send one frame, waiting up to timeout_us for buffer space (ENOBUFS).
-  Io send(const hal::can::Frame& f, int timeout_us);
+  Io send(const hal::can::Frame& f, int timeout_us) override;
   /// Receive one frame within timeout_us (0 = poll once). ts_ns: kernel receive time.
-  Io recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns = nullptr);
+  Io recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns = nullptr) override;
 
   /// Interface flags through SIOCGIFFLAGS.
-  bool link_up() const;
+  bool link_up() const override;
+  std::uint64_t now_us() const override;
+  void sleep_us(int us) override;
   const std::string& ifname() const { return ifname_; }
   int last_errno() const { return errno_; }
   const std::string& error() const { return error_; }

@@ -9,6 +9,10 @@
 //   stale=K[:L]   repeat the previous period's sensor frames (old data, old counter)
 //   range=K[:L]   first measured signal of each sensor frame out of range (max + 1)
 //   nan=K[:L]     first measured signal of each sensor frame = the reserved N/A value (NaN)
+//   delay=K[:L]   every sensor frame of the window one period late: after SYNC k, ahead of
+//                 period k+1's frames (the node must not take it as fresh in k+1)
+//   replay=K[:L]  before each sensor frame, the frame of the same message from 16 periods
+//                 earlier (same 4-bit counter, old data) -- a replay the counter cannot see
 //   ifdown=K[:L]  the CAN interface down for the window (SIOCSIFFLAGS; needs CAP_NET_ADMIN)
 //   seed=N        PRNG seed (default 1): the run stays deterministic
 // SYNC (the tick) is never faulted except by ifdown.
@@ -32,11 +36,11 @@ struct Window {
 struct FaultSpec {
   double drop = 0.0;
   double dup = 0.0;
-  Window burst, dlc, unknown, stale, range, nan, ifdown;
+  Window burst, dlc, unknown, stale, range, nan, ifdown, delay, replay;
   std::uint64_t seed = 1;
   bool any() const {
     return drop > 0 || dup > 0 || burst.on() || dlc.on() || unknown.on() || stale.on() || range.on() || nan.on() ||
-           ifdown.on();
+           ifdown.on() || delay.on() || replay.on();
   }
   /// The window of the (single) windowed fault, for the fault-matrix checks.
   Window window() const;
@@ -60,6 +64,12 @@ class FaultInjector {
   FaultSpec spec_;
   std::uint64_t rng_;
   std::vector<hal::can::Frame> prev_;
+  std::vector<hal::can::Frame> delayed_;  ///< frames held back for the next period (delay)
+  struct Past {
+    std::int64_t k = -1;
+    std::vector<hal::can::Frame> frames;
+  };
+  Past hist_[16];  ///< the clean sensor frames of the last 16 periods (replay)
   std::uint32_t injected_ = 0;
 };
 
