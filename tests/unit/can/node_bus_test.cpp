@@ -465,3 +465,53 @@ TEST(CanFault, DelayAndReplayAreDataFaultsEndToEnd) {
     }
   }
 }
+
+// The HIL suite's lockstep fault matrix (tests/hil/hil_suite.py, window [150, 170), 400
+// periods) predicted on the scripted port: the injector and the node side are the real ones,
+// only the socket is not. The rows of the existing faults equal the VM suite's measured ones
+// (docs/can.md, "Measured"); delay and replay are the two new data faults. ifdown needs the
+// real interface (not here). Columns: safe periods, first safe period - 150 (-1: none),
+// first period from which on never safe - 170 (-1: none), max intermittent-fault level.
+TEST(CanFault, LockstepFaultMatrix) {
+  struct Row {
+    hal::can::Node n;
+    const char* spec;
+    int safe, first_after, recovered_after_end, max_level;
+  };
+  const Row rows[] = {
+      {hal::can::Node::kWing, "drop=0.01,seed=3", 1, 88, 69, 5},
+      {hal::can::Node::kUuv, "drop=0.01,seed=3", 6, 49, 70, 8},
+      {hal::can::Node::kFixture, "drop=0.01,seed=3", 0, -1, -1, 4},
+      {hal::can::Node::kRobot, "drop=0.01,seed=3", 0, -1, -1, 4},
+  };
+  const char* data[] = {"burst=150:20", "dlc=150:20", "stale=150:20", "range=150:20", "nan=150:20"};
+  const char* harmless[] = {"dup=0.05,seed=3", "unknown=150:20"};
+  const char* late[] = {"delay=150:20", "replay=150:20"};
+  std::vector<Row> all(std::begin(rows), std::end(rows));
+  for (hal::can::Node n : {hal::can::Node::kFixture, hal::can::Node::kRobot, hal::can::Node::kWing, hal::can::Node::kUuv}) {
+    for (const char* d : data) all.push_back({n, d, 19, 2, 1, 4});
+    for (const char* h : harmless) all.push_back({n, h, 0, -1, -1, 0});
+    for (const char* l : late) all.push_back({n, l, 18, 2, 0, 4});
+  }
+  for (const Row& r : all) {
+    const auto ticks = faulted_run(r.n, r.spec, 400);
+    int safe = 0, first_after = -1, never_after = -1, max_level = 0;
+    for (const Tick& t : ticks) {
+      if (t.rep.safe) {
+        ++safe;
+        if (t.period >= 150 && first_after < 0) first_after = static_cast<int>(t.period) - 150;
+        never_after = -1;
+      } else if (never_after < 0) {
+        never_after = static_cast<int>(t.period);
+      }
+      if (static_cast<int>(t.rep.fault_level) > max_level) max_level = static_cast<int>(t.rep.fault_level);
+      EXPECT_FALSE(t.rep.latched) << r.spec;
+    }
+    const int rec = safe == 0 ? -1 : never_after - 170;
+    EXPECT_EQ(safe, r.safe) << static_cast<int>(r.n) << " " << r.spec;
+    EXPECT_EQ(first_after, r.first_after) << static_cast<int>(r.n) << " " << r.spec;
+    EXPECT_EQ(rec, r.recovered_after_end) << static_cast<int>(r.n) << " " << r.spec;
+    EXPECT_EQ(max_level, r.max_level) << static_cast<int>(r.n) << " " << r.spec;
+    EXPECT_EQ(outcome(ticks).stale_data_used, 0) << static_cast<int>(r.n) << " " << r.spec;
+  }
+}
