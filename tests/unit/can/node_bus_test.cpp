@@ -492,6 +492,7 @@ TEST(CanFault, LockstepFaultMatrix) {
     for (const char* d : data) all.push_back({n, d, 19, 2, 1, 4});
     for (const char* h : harmless) all.push_back({n, h, 0, -1, -1, 0});
     for (const char* l : late) all.push_back({n, l, 18, 2, 0, 4});
+    all.push_back({n, "", 0, -1, -1, 0});  // fault-free: every period fresh, never safe
   }
   for (const Row& r : all) {
     const auto ticks = faulted_run(r.n, r.spec, 400);
