@@ -49,14 +49,16 @@ FaultSpec FaultSpec::parse(const std::string& spec) {
     else if (k == "range") s.range = parse_window(k, v);
     else if (k == "nan") s.nan = parse_window(k, v);
     else if (k == "ifdown") s.ifdown = parse_window(k, v);
+    else if (k == "delay") s.delay = parse_window(k, v);
+    else if (k == "replay") s.replay = parse_window(k, v);
     else if (k == "seed") s.seed = static_cast<std::uint64_t>(cli::parse_integer("fault seed", v, 0, 0x7FFFFFFFFFFFFFFFLL));
-    else throw cli::BadArgument("unknown fault '" + k + "' (drop dup burst dlc unknown stale range nan ifdown seed)");
+    else throw cli::BadArgument("unknown fault '" + k + "' (drop dup burst dlc unknown stale range nan ifdown delay replay seed)");
   }
   return s;
 }
 
 Window FaultSpec::window() const {
-  for (const Window* w : {&burst, &dlc, &unknown, &stale, &range, &nan, &ifdown}) {
+  for (const Window* w : {&burst, &dlc, &unknown, &stale, &range, &nan, &ifdown, &delay, &replay}) {
     if (w->on()) return *w;
   }
   return Window{};
@@ -68,7 +70,7 @@ std::string FaultSpec::describe() const {
   if (dup > 0) o << "dup=" << dup << ' ';
   const std::pair<const char*, const Window*> ws[] = {{"burst", &burst}, {"dlc", &dlc},     {"unknown", &unknown},
                                                       {"stale", &stale}, {"range", &range}, {"nan", &nan},
-                                                      {"ifdown", &ifdown}};
+                                                      {"ifdown", &ifdown}, {"delay", &delay},   {"replay", &replay}};
   for (const auto& [n, w] : ws) {
     if (w->on()) o << n << '=' << w->start << ':' << w->len << ' ';
   }
@@ -88,6 +90,11 @@ double FaultInjector::uniform() {
 
 void FaultInjector::apply(std::uint32_t k, const std::vector<hal::can::Frame>& in, std::vector<hal::can::Frame>& out) {
   out.clear();
+  // delay: last period's held-back frames go first (they follow SYNC k-1 on the bus)
+  for (const hal::can::Frame& f : delayed_) out.push_back(f);
+  delayed_.clear();
+  const Past& past = hist_[k % 16U];
+  const bool replay = spec_.replay.active(k) && past.k == static_cast<std::int64_t>(k) - 16;
   const bool stale = spec_.stale.active(k) && !prev_.empty();
   const std::vector<hal::can::Frame>& src = stale ? prev_ : in;
   if (stale) injected_ += static_cast<std::uint32_t>(src.size());
@@ -117,6 +124,19 @@ void FaultInjector::apply(std::uint32_t k, const std::vector<hal::can::Frame>& i
       f.dlc = static_cast<std::uint8_t>(f.dlc > 0 ? f.dlc - 1 : 1);
       ++injected_;
     }
+    if (replay) {
+      for (const hal::can::Frame& old : past.frames) {
+        if (old.id == f.id) {
+          out.push_back(old);
+          ++injected_;
+        }
+      }
+    }
+    if (spec_.delay.active(k)) {
+      delayed_.push_back(f);
+      ++injected_;
+      continue;
+    }
     out.push_back(f);
     if (spec_.dup > 0 && uniform() < spec_.dup) {
       out.push_back(f);
@@ -124,6 +144,8 @@ void FaultInjector::apply(std::uint32_t k, const std::vector<hal::can::Frame>& i
     }
   }
   if (!stale) prev_ = in;
+  hist_[k % 16U].k = k;
+  hist_[k % 16U].frames = in;
 }
 
 }  // namespace sim::can
