@@ -2,4 +2,4 @@
 # sensor and actuator models.
 add_library(sim_plant_uuv STATIC plant.cpp)
 target_include_directories(sim_plant_uuv PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(sim_plant_uuv PUBLIC fw_core hal_if sim_common PRIVATE fw_warnings)
+target_link_libraries(sim_plant_uuv PUBLIC fw_core fw_control_uuv hal_if sim_common PRIVATE fw_warnings)

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "fw/core/integrators.hpp"
+#include "fw/control/uuv/practical.hpp"
 #include "hal/units.hpp"
 
 namespace sim::uuv {
@@ -32,6 +33,13 @@ std::int32_t to_lsb(double x, double per_lsb) {
   if (!(n > lo)) return std::numeric_limits<std::int32_t>::min();
   if (!(n < hi)) return std::numeric_limits<std::int32_t>::max();
   return static_cast<std::int32_t>(n);
+}
+
+PlantParams vehicle_params() {
+  PlantParams p;
+  p.u1_max = fw::uuv::practical::kThrustMaxN;
+  for (double& u : p.u2_max) u = fw::uuv::practical::kTorqueMaxNm;
+  return p;
 }
 
 Plant::Plant(const PlantParams& p, const PlantState& x0) : p_(p), x_(x0), rng_(p.seed) { x_.q.normalize(); }
@@ -104,15 +112,21 @@ void Plant::actuate(const hal::UuvActuatorMsg& msg) {
   actuate_physical(msg.cmd.thrust_dN * hal::units::kThrustPerLsb, u2);
 }
 
-void Plant::advance(double dt) { x_ = integrate(p_, x_, u1_, u2_, dt, p_.substeps); }
+void Plant::advance(double dt) {
+  x_ = integrate(p_, x_, u1_, u2_, dt, p_.substeps);
+  dt_ = dt;
+  ++period_;
+}
 
 hal::UuvSensorMsg Plant::sense() {
   hal::UuvSensorMsg m;
   auto noise = [&](double sigma) { return sigma > 0.0 ? sigma * n01_(rng_) : 0.0; };
+  Vec3d pn, vn;
   for (int i = 0; i < 3; ++i) {
-    m.nav.p[i] = to_lsb(x_.p(i) + noise(p_.sigma_p), hal::units::kPositionPerLsb);
-    m.nav.v[i] = to_lsb(x_.v(i) + noise(p_.sigma_v), hal::units::kVelocityPerLsb);
-    m.nav.w[i] = to_lsb(x_.w(i) + noise(p_.sigma_w), hal::units::kAngularRatePerLsb);
+    pn(i) = x_.p(i) + noise(p_.sigma_p) + p_.bias_p[i];
+    vn(i) = x_.v(i) + noise(p_.sigma_v) + p_.bias_v[i];
+    m.nav.v[i] = to_lsb(vn(i), hal::units::kVelocityPerLsb);
+    m.nav.w[i] = to_lsb(x_.w(i) + noise(p_.sigma_w) + p_.bias_w[i], hal::units::kAngularRatePerLsb);
   }
   fw::Quat<double> q = x_.q;
   if (p_.sigma_q > 0.0) {
@@ -120,6 +134,32 @@ hal::UuvSensorMsg Plant::sense() {
     for (int i = 0; i < 3; ++i) q.v(i) += noise(p_.sigma_q);
     q.normalize();
   }
+  if (p_.bias_att[0] != 0.0 || p_.bias_att[1] != 0.0 || p_.bias_att[2] != 0.0) {
+    const Vec3d b(p_.bias_att[0], p_.bias_att[1], p_.bias_att[2]);
+    const double a = b.norm();
+    const double dw = std::cos(0.5 * a);
+    const Vec3d dv = (std::sin(0.5 * a) / a) * b;
+    // q (x) dq: the error rotation in body axes.
+    fw::Quat<double> qe;
+    qe.w = q.w * dw - q.v.dot(dv);
+    qe.v = q.w * dv + dw * q.v + fw::skew(q.v) * dv;
+    q = qe;
+    q.normalize();
+  }
+  if (p_.fix_rate_hz > 0.0) {
+    // Acoustic fix when a new fix period starts, dead reckoning in between.
+    const double t = static_cast<double>(period_) * dt_;
+    const long fix_k = std::lround(std::floor(t * p_.fix_rate_hz + 1e-9));
+    if (!have_nav_p_ || fix_k != last_fix_) {
+      for (int i = 0; i < 3; ++i) nav_p_(i) = x_.p(i) + p_.bias_p[i] + noise(p_.sigma_fix);
+      have_nav_p_ = true;
+      last_fix_ = fix_k;
+    } else {
+      nav_p_ += fw::rotation(q) * vn * dt_;
+    }
+    pn = nav_p_;
+  }
+  for (int i = 0; i < 3; ++i) m.nav.p[i] = to_lsb(pn(i), hal::units::kPositionPerLsb);
   m.nav.q[0] = to_lsb(q.w, hal::units::kQuatPerLsb);
   for (int i = 0; i < 3; ++i) m.nav.q[1 + i] = to_lsb(q.v(i), hal::units::kQuatPerLsb);
   // Measurement range (hal/uuv_msgs.hpp, = the CAN fields): outside it the quantity is

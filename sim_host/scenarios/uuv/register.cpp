@@ -2,6 +2,10 @@
 //   uuv-track  the thesis simulation (4.47)-(4.49), 120 s; options --key=value of
 //              sim::uuv::apply_options (rate, mu, kr, kz, u1max, u2max, noise, ...)
 //   uuv-sweep  uuv-track for mu = 350, 700, 1400: the ball radius of Theorem 4 vs the gain
+//   uuv-practical      the practical configuration (fw/control/uuv/practical.hpp) on the
+//                      real vehicle's limits (300 N, 100 N m), clean navigation
+//   uuv-practical-nav  the same on a DVL/INS solution (white noise and biases)
+//   uuv-practical-fix  the same with acoustic position fixes at 2 Hz, dead reckoning between
 #include <cstdio>
 #include <string>
 
@@ -34,10 +38,34 @@ void add_metrics(hil::RunResult& r, const TrackSummary& s, const std::string& pr
   r.metrics[pre + "max_v_mps"] = s.max_v;
   r.metrics[pre + "max_w_radps"] = s.max_w;
   r.metrics[pre + "safe_periods"] = static_cast<double>(s.safe_periods);
+  r.metrics[pre + "ss_rms_u1_N"] = s.ss_rms_u1;
+  r.metrics[pre + "ss_rms_w_radps"] = s.ss_rms_w;
+  r.metrics[pre + "ss_max_w_radps"] = s.ss_max_w;
+  r.metrics[pre + "ss_sign_changes_hz"] = s.ss_sign_changes_hz;
+  r.metrics[pre + "predicted_ep_delta_m"] = s.predicted_ep_delta;
 }
 
-hil::RunResult run_track_scenario(const hil::RunOptions& o) {
-  TrackConfig c = scenario_config();
+hil::RunResult run_config(TrackConfig c, const hil::RunOptions& o);
+
+hil::RunResult run_track_scenario(const hil::RunOptions& o) { return run_config(scenario_config(), o); }
+
+hil::RunResult run_practical(const hil::RunOptions& o) { return run_config(practical_config(), o); }
+
+hil::RunResult run_practical_nav(const hil::RunOptions& o) {
+  TrackConfig c = practical_config();
+  c.name = "uuv-practical-nav";
+  set_dvl_ins_noise(c.plant);
+  return run_config(c, o);
+}
+
+hil::RunResult run_practical_fix(const hil::RunOptions& o) {
+  TrackConfig c = practical_config();
+  c.name = "uuv-practical-fix";
+  set_position_fixes(c.plant, 2.0);
+  return run_config(c, o);
+}
+
+hil::RunResult run_config(TrackConfig c, const hil::RunOptions& o) {
   c.scalar = o.scalar;
   apply_options(c, o.extra);
   if (o.duration_s > 0.0) c.duration_s = o.duration_s;
@@ -45,9 +73,14 @@ hil::RunResult run_track_scenario(const hil::RunOptions& o) {
   hil::RunResult r;
   // Pass: finite, never safe, |ep| in the ball from some time on and for all of t >= settle_s.
   r.ok = s.finite && s.entry_s >= 0.0 && s.entry_s <= c.settle_s && s.ss_max_ep <= c.ball_m && s.safe_periods == 0;
+  if (c.gate_limits) r.ok = r.ok && s.sat_u1_s == 0.0 && s.sat_u2_s == 0.0 && s.max_w <= c.w_gate_radps;
   char buf[256];
   std::snprintf(buf, sizeof buf, "|ep| in %.0f mm ball from t=%.2f s; steady max %.1f mm (pred %.1f); max |u1| %.0f N, |u2| %.0f N m",
                 s.ball_m * 1e3, s.entry_s, s.ss_max_ep * 1e3, s.predicted_ep * 1e3, s.max_u1, s.max_u2);
+  if (c.gate_limits) {
+    const std::string h = buf;
+    std::snprintf(buf, sizeof buf, "%s; saturated %.2f s; max |w| %.2f rad/s", h.c_str(), s.sat_u1_s + s.sat_u2_s, s.max_w);
+  }
   r.headline = buf;
   add_metrics(r, s, "");
   r.metrics["rate_hz"] = c.rate_hz;
@@ -92,6 +125,9 @@ hil::RunResult run_sweep_scenario(const hil::RunOptions& o) {
 
 void register_scenarios(hil::Registry& reg) {
   reg.add({"uuv-track", "uuv", "UUV robust 3-D position tracking, thesis fig. 4.1 (120 s)", run_track_scenario});
+  reg.add({"uuv-practical", "uuv", "UUV practical configuration on a real vehicle's limits (300 N, 100 N m), 400 Hz", run_practical});
+  reg.add({"uuv-practical-nav", "uuv", "uuv-practical on a DVL/INS navigation solution (white noise + biases)", run_practical_nav});
+  reg.add({"uuv-practical-fix", "uuv", "uuv-practical with 2 Hz acoustic position fixes, dead reckoning between", run_practical_fix});
   reg.add({"uuv-sweep", "uuv", "UUV gain sweep mu = 350/700/1400: Theorem 4 ball radius vs gain", run_sweep_scenario});
 }
 

@@ -30,7 +30,7 @@ const std::vector<std::string>& trace_columns() {
 void write_scenario_json(const TrackConfig& c, const std::string& path) {
   Json j;
   j.begin_object();
-  j.kv("scenario", "uuv-track").kv("thesis", "Lonkar 2004, ch. 4, (4.47)-(4.49), fig. 4.1");
+  j.kv("scenario", c.name).kv("thesis", "Lonkar 2004, ch. 4, (4.47)-(4.49), fig. 4.1");
   j.kv("scalar", c.scalar).kv("rate_hz", c.rate_hz).kv("dt_s", 1.0 / c.rate_hz).kv("duration_s", c.duration_s);
   j.begin_object("controller");
   j.kv("kr", c.kr).kv("kz", c.kz).kv("mu", c.mu).kv("delta1", c.delta1).kv("eps", c.eps).kv("eps1", c.eps1);
@@ -39,7 +39,8 @@ void write_scenario_json(const TrackConfig& c, const std::string& path) {
     const auto p = controller_params<double>(c);
     j.kv("g1_max", p.g1_max).kv("g2_max", p.g2_max);
   }
-  j.kv_vec("rho1_c", c.rho1_c, 3).kv_vec("rho2_c", c.rho2_c, 4);
+  j.kv_vec("rho1_c", c.rho1_c, 3).kv_vec("rho2_c", c.rho2_c, 4).kv("rho2_ud", c.rho2_ud);
+  j.kv("tau_v_s", c.tau_v).kv("tau_w_s", c.tau_w);
   j.kv("rho1", "c0 + c1 |v| + c2 |v|^2").kv("rho2", "c0 + c1 |w| + c2 |w|^2 + c3 |Bz ubar1_dot|");
   j.end_object();
   j.begin_object("plant");
@@ -50,6 +51,9 @@ void write_scenario_json(const TrackConfig& c, const std::string& path) {
   j.kv("lsb_p_m", 1e-5).kv("lsb_v_mps", 1e-5).kv("lsb_w_radps", 1e-5).kv("lsb_q", 1.0 / 1073741824.0);
   j.kv("sigma_p_m", c.plant.sigma_p).kv("sigma_v_mps", c.plant.sigma_v).kv("sigma_w_radps", c.plant.sigma_w);
   j.kv("sigma_q", c.plant.sigma_q).kv("seed", static_cast<unsigned>(c.plant.seed));
+  j.kv_vec("bias_p_m", c.plant.bias_p, 3).kv_vec("bias_v_mps", c.plant.bias_v, 3);
+  j.kv_vec("bias_w_radps", c.plant.bias_w, 3).kv_vec("bias_att_rad", c.plant.bias_att, 3);
+  j.kv("fix_rate_hz", c.plant.fix_rate_hz).kv("sigma_fix_m", c.plant.sigma_fix);
   j.end_object();
   j.begin_object("initial");
   j.kv_vec("q", c.q0, 4).kv_vec("p", c.p0, 3).kv("v", "0").kv("w", "0");
@@ -94,7 +98,9 @@ TrackSummary run_impl(const TrackConfig& c, const std::string& out_dir, std::vec
   double prev_v = -1.0;
   bool prev_outside = false;
   double ss_sum = 0.0;
-  double u2_sq = 0.0;
+  double u2_sq = 0.0, u1_sq = 0.0, w_sq = 0.0;
+  long sign_changes[3] = {0, 0, 0};
+  double prev_u2[3] = {0.0, 0.0, 0.0};
   long ss_n = 0;
   std::vector<double> row;
   for (long k = 0; k < n; ++k) {
@@ -144,8 +150,18 @@ TrackSummary run_impl(const TrackConfig& c, const std::string& out_dir, std::vec
       ++ss_n;
       fw::Vec3<double> mi;
       for (int i = 0; i < 3; ++i) mi(i) = c.plant.m[i] - 1.0;
-      const double pred = (mi.asDiagonal() * (rt * ref.pd1)).norm() / c.mu;
+      const fw::Vec3<double> bias = mi.asDiagonal() * (rt * ref.pd1);
+      const double pred = bias.norm() / c.mu;
       s.predicted_ep = std::max(s.predicted_ep, pred);
+      const fw::Vec3<double> with_delta = bias + fw::Vec3<double>(c.delta1, 0.0, 0.0);
+      s.predicted_ep_delta = std::max(s.predicted_ep_delta, with_delta.norm() / c.mu);
+      u1_sq += tr.u1 * tr.u1;
+      w_sq += x.w.squaredNorm();
+      s.ss_max_w = std::max(s.ss_max_w, x.w.norm());
+      for (int i = 0; i < 3; ++i) {
+        const double u = plant.u2()(i);
+        if ((u > 0.0 && prev_u2[i] < 0.0) || (u < 0.0 && prev_u2[i] > 0.0)) ++sign_changes[i];
+      }
       s.ss_max_u1 = std::max(s.ss_max_u1, std::fabs(tr.u1));
       s.ss_max_u2 = std::max(s.ss_max_u2, plant.u2().cwiseAbs().maxCoeff());
     }
@@ -159,6 +175,10 @@ TrackSummary run_impl(const TrackConfig& c, const std::string& out_dir, std::vec
         u2_sq += plant.u2().squaredNorm();
         if (a > 100.0) s.ss_u2_over100_s += dt;
       }
+    }
+    for (int i = 0; i < 3; ++i) {
+      const double u = plant.u2()(i);
+      if (u != 0.0) prev_u2[i] = u;  // a zero command does not end a sign
     }
     if (o.sat_u1) s.sat_u1_s += dt;
     if (o.sat_u2) s.sat_u2_s += dt;
@@ -189,6 +209,12 @@ TrackSummary run_impl(const TrackConfig& c, const std::string& out_dir, std::vec
   if (last_outside >= c.duration_s - 2.0 * dt) s.entry_s = -1.0;
   s.ss_rms_u2 = ss_n > 0 ? std::sqrt(u2_sq / static_cast<double>(ss_n)) : 0.0;
   s.ss_rms_ep = ss_n > 0 ? std::sqrt(ss_sum / static_cast<double>(ss_n)) : 0.0;
+  s.ss_rms_u1 = ss_n > 0 ? std::sqrt(u1_sq / static_cast<double>(ss_n)) : 0.0;
+  s.ss_rms_w = ss_n > 0 ? std::sqrt(w_sq / static_cast<double>(ss_n)) : 0.0;
+  if (ss_n > 0) {
+    const long sc = std::max({sign_changes[0], sign_changes[1], sign_changes[2]});
+    s.ss_sign_changes_hz = static_cast<double>(sc) / (static_cast<double>(ss_n) * dt);
+  }
   return s;
 }
 
@@ -223,6 +249,17 @@ void apply_options(TrackConfig& c, const std::vector<std::string>& kvs) {
     else if (k == "kz") c.kz = num(k, v);
     else if (k == "delta1") c.delta1 = num(k, v);
     else if (k == "eps1") c.eps1 = num(k, v);
+    else if (k == "eps") c.eps = num(k, v);
+    else if (k == "rho2ud") c.rho2_ud = num(k, v);
+    else if (k == "tauv") c.tau_v = num(k, v);
+    else if (k == "tauw") c.tau_w = num(k, v);
+    else if (k == "fixhz") c.plant.fix_rate_hz = num(k, v);
+    else if (k == "duration") c.duration_s = num(k, v);
+    else if (k == "nav") {
+      if (v == "dvl") set_dvl_ins_noise(c.plant);
+      else if (v == "fix") set_position_fixes(c.plant, 2.0);
+      else if (v != "clean") throw std::runtime_error("uuv: --nav=clean|dvl|fix");
+    }
     else if (k == "eps2") c.eps2 = num(k, v);
     else if (k == "guess") c.guess = num(k, v);
     else if (k == "p0x") c.p0[0] = num(k, v);

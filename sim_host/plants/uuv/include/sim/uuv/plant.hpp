@@ -39,7 +39,22 @@ struct PlantParams {
   double sigma_w = 0.0;   ///< rad/s
   double sigma_q = 0.0;   ///< per quaternion component (renormalised)
   std::uint32_t seed = 1;
+  // Navigation bias (constant): added to p (m, inertial), v (m/s, body), w (rad/s, body);
+  // bias_att is a small rotation (rad, body axes) applied to the reported attitude.
+  double bias_p[3] = {0.0, 0.0, 0.0};
+  double bias_v[3] = {0.0, 0.0, 0.0};
+  double bias_w[3] = {0.0, 0.0, 0.0};
+  double bias_att[3] = {0.0, 0.0, 0.0};
+  /// Position fixes (acoustic positioning), Hz; 0 = the position is measured every period.
+  /// Between fixes the reported position is dead-reckoned from the reported attitude and
+  /// velocity, p_nav += R(q_nav) v_nav dt; at a fix it is reset to p + bias_p + noise(sigma_fix).
+  double fix_rate_hz = 0.0;
+  double sigma_fix = 0.0;  ///< m, per axis, at each fix
 };
+
+/// The thesis plant (4.46) with the actuator authority of a real vehicle of its size
+/// (fw/control/uuv/practical.hpp): |u1| <= 300 N, |u2_i| <= 100 N m.
+PlantParams vehicle_params();
 
 struct PlantState {
   Vec3d p = Vec3d::Zero();
@@ -84,6 +99,11 @@ class Plant {
   Vec3d u2_ = Vec3d::Zero();
   bool lim_u1_ = false;
   bool lim_u2_ = false;
+  long period_ = 0;        ///< periods advanced (sense() at period k is at t = k dt)
+  double dt_ = 0.0;        ///< last period
+  bool have_nav_p_ = false;
+  long last_fix_ = -1;
+  Vec3d nav_p_ = Vec3d::Zero();  ///< dead-reckoned position (fix_rate_hz > 0)
   std::mt19937 rng_;
   std::normal_distribution<double> n01_{0.0, 1.0};
 };

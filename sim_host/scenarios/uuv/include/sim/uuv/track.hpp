@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "fw/control/uuv/practical.hpp"
 #include "fw/control/uuv/robust_tracking.hpp"
 #include "hal/uuv_msgs.hpp"
 #include "sim/uuv/plant.hpp"
@@ -15,6 +16,7 @@
 namespace sim::uuv {
 
 struct TrackConfig {
+  std::string name = "uuv-track";  ///< scenario name (scenario.json)
   /// Loop rate. The shipped scenario runs at 400 Hz (scenario_config() below): at 1 kHz the
   /// CAN traffic does not fit 50 % of the bus (docs/can.md "Bus load"). The struct default
   /// stays the 1 kHz analysis configuration of the unit tests and the target tables.
@@ -28,12 +30,17 @@ struct TrackConfig {
   double rho2_c[4] = {1.0, 25.0, 90.0, 40.0};
   double g1_max = -1.0;         ///< robust gain caps; < 0: from the rate (0.8/dt - kr)
   double g2_max = -1.0;         ///<                        (0.5 J_min/dt - kz)
+  double rho2_ud = 0.0;         ///< |J| bound of the u_bar1_dot mismatch term of rho2 (0: off)
+  double tau_v = 0.0, tau_w = 0.0;  ///< low-pass on the measured v, w, s (0: off)
   // Initial condition (4.47), p(0) = v(0) = w(0) = 0.
   double q0[4] = {0.9486, 0.1826, 0.1826, 0.1826};
   double p0[3] = {0.0, 0.0, 0.0};  ///< thesis: p(0) = 0 (inferred); offsets show the ball entry
   PlantParams plant{};
   double ball_m = 0.07;         ///< ball radius whose entry time is reported
   double settle_s = 60.0;       ///< steady-state window starts here
+  /// Pass also requires no saturated command and max |w| <= w_gate_radps (practical scenarios).
+  bool gate_limits = false;
+  double w_gate_radps = 0.0;
 };
 
 struct TrackRow {
@@ -62,6 +69,10 @@ struct TrackSummary {
   double max_u1_cmd = 0.0, max_u2_cmd = 0.0;    ///< requested
   double ss_max_u1 = 0.0, ss_max_u2 = 0.0;      ///< applied, t >= settle_s
   double ss_rms_u2 = 0.0;                       ///< rms |u2|, t >= settle_s
+  double ss_rms_u1 = 0.0;                       ///< rms u1, t >= settle_s
+  double ss_rms_w = 0.0, ss_max_w = 0.0;        ///< rms and max |w|, t >= settle_s
+  double ss_sign_changes_hz = 0.0;  ///< torque sign changes per second, t >= settle_s (max over axes)
+  double predicted_ep_delta = 0.0;  ///< max over t >= settle_s of |(M - I) R' pd' + delta| / mu
   double ss_u2_over100_s = 0.0;                 ///< time with max |u2_i| > 100 N m, t >= settle_s
   double sat_u1_s = 0.0, sat_u2_s = 0.0;        ///< time with a saturated command
   double last_sat_s = 0.0;                      ///< last instant any command saturated
@@ -82,6 +93,57 @@ inline TrackConfig scenario_config() {
   c.rate_hz = 1e6 / static_cast<double>(hal::kUuvPeriodUs);
   c.g2_max = 1000.0;
   return c;
+}
+
+/// The practical configuration (fw/control/uuv/practical.hpp) on the real vehicle's
+/// actuator limits (vehicle_params()), at the node's 400 Hz: scenario uuv-practical.
+inline TrackConfig practical_config() {
+  namespace pr = fw::uuv::practical;
+  TrackConfig c;
+  c.name = "uuv-practical";
+  c.rate_hz = 1e6 / static_cast<double>(hal::kUuvPeriodUs);
+  c.kr = pr::kKr;
+  c.kz = pr::kKz;
+  c.mu = pr::kMu;
+  c.delta1 = pr::kDelta1;
+  c.eps = pr::kEps;
+  c.eps1 = pr::kEps1;
+  c.eps2 = pr::kEps2;
+  c.g1_max = pr::kG1Max;
+  c.g2_max = pr::kG2Max;
+  c.tau_v = pr::kTauV;
+  c.tau_w = pr::kTauW;
+  c.plant = vehicle_params();
+  c.ball_m = pr::kBallM;
+  c.gate_limits = true;
+  c.w_gate_radps = pr::kRateBoundRadps;
+  return c;
+}
+
+/// Navigation solution of a DVL-aided INS at the node's rate (docs/uuv.md "Navigation noise"):
+/// white noise and constant biases on p, v, w and the attitude.
+inline void set_dvl_ins_noise(PlantParams& p) {
+  p.sigma_p = 0.005;
+  p.sigma_v = 0.003;
+  p.sigma_w = 5e-4;
+  p.sigma_q = 1e-4;
+  const double bp[3] = {0.05, -0.05, 0.02}, bv[3] = {0.002, -0.001, 0.001}, bw[3] = {5e-5, -5e-5, 5e-5},
+               ba[3] = {3.5e-4, -3.5e-4, 1.75e-3};
+  for (int i = 0; i < 3; ++i) {
+    p.bias_p[i] = bp[i];
+    p.bias_v[i] = bv[i];
+    p.bias_w[i] = bw[i];
+    p.bias_att[i] = ba[i];
+  }
+}
+
+/// Position from acoustic fixes at `hz` (sigma 5 cm) with dead reckoning in between, on top
+/// of the DVL/INS noise (no continuous position measurement).
+inline void set_position_fixes(PlantParams& p, double hz) {
+  set_dvl_ins_noise(p);
+  p.sigma_p = 0.0;
+  p.fix_rate_hz = hz;
+  p.sigma_fix = 0.05;
 }
 
 /// The controller parameters of a scenario configuration (thesis gains, 50 % guesses of the
@@ -114,6 +176,9 @@ inline typename fw::uuv::RobustTracking<S>::Params controller_params(const Track
   p.g2_max = S(c.g2_max >= 0.0 ? c.g2_max : std::max(0.0, 0.5 * jmin * c.rate_hz - c.kz));
   for (int i = 0; i < 3; ++i) p.rho1_c[i] = S(c.rho1_c[i]);
   for (int i = 0; i < 4; ++i) p.rho2_c[i] = S(c.rho2_c[i]);
+  p.rho2_ud = S(c.rho2_ud);
+  p.tau_v = S(c.tau_v);
+  p.tau_w = S(c.tau_w);
   return p;
 }
 

@@ -78,6 +78,11 @@ class RobustTracking {
     // Bounding functions (see header comment).
     S rho1_c[3] = {S(1), S(100), S(100)};
     S rho2_c[4] = {S(1), S(25), S(90), S(40)};
+    /// Bound on |J| for the u_bar1_dot mismatch term of rho2 (see header); 0 = term off.
+    S rho2_ud = S(0);
+    /// Low-pass time constants on the measured v and w, s; 0 = no filter (thesis).
+    S tau_v = S(0);
+    S tau_w = S(0);
     // Sampled-data caps on the small-signal gain of the robust terms (see header): the
     // boundary-layer gain rho^2/eps of (4.21)/(4.30) is limited so that the sampled loops
     // stay monotone, (kr + g1) dt <= 0.8 and (kz + g2) dt / J_min <= 0.5. Defaults for the
@@ -119,6 +124,9 @@ class RobustTracking {
   struct State {
     std::uint32_t steps = 0;
     std::uint32_t rejected = 0;  ///< inputs refused (non-finite)
+    bool filt_init = false;      ///< velocity prefilter (tau_v, tau_w) holds a value
+    Vec3<S> vf = Vec3<S>::Zero();
+    Vec3<S> wf = Vec3<S>::Zero();
   };
 
   /// The u_bar1 chain of (4.7)-(4.21) on any scalar T (S for values, Dual<S,N> for rates).
@@ -235,12 +243,44 @@ class RobustTracking {
   /// One control step (pure: a function of the state and the input; dt is not needed by
   /// this static law and kept for the common controller signature).
   Output step(const Input& in, S dt) {
-    (void)dt;
+    if ((p_.tau_v > S(0) || p_.tau_w > S(0)) && input_finite(in)) {
+      Input f = in;
+      prefilter(f, dt);
+      if constexpr (kScaledByDefault) return step_scaled(f);
+      else return step_reference(f);
+    }
     if constexpr (kScaledByDefault) {
       return step_scaled(in);
     } else {
       return step_reference(in);
     }
+  }
+
+  /// First-order low-pass of v and w (time constants tau_v, tau_w; backward Euler,
+  /// x_f += dt / (tau + dt) (x - x_f)), started on the first sample; replaces in.v, in.w.
+  void prefilter(Input& in, S dt) {
+    if (!st_.filt_init) {
+      st_.vf = in.v;
+      st_.wf = in.w;
+      st_.filt_init = true;
+    } else {
+      const S av = p_.tau_v > S(0) ? dt / (p_.tau_v + dt) : S(1);
+      const S aw = p_.tau_w > S(0) ? dt / (p_.tau_w + dt) : S(1);
+      st_.vf = st_.vf + av * (in.v - st_.vf);
+      st_.wf = st_.wf + aw * (in.w - st_.wf);
+    }
+    in.v = st_.vf;
+    in.w = st_.wf;
+  }
+
+  /// The u_bar1_dot mismatch part of rho2 (header) in units of 1/k N m (k = 1: physical;
+  /// the scaled path passes 1/kRho so that no intermediate exceeds the fixed-point range).
+  static S rho2_ud_term(const Params& P, S v_norm, S rho1_v, S k) {
+    if (!(P.rho2_ud > S(0))) return S(0);
+    S mmin = P.m[0];
+    for (int i = 1; i < 3; ++i) mmin = P.m[i] < mmin ? P.m[i] : mmin;
+    const S fac = P.kr + P.g1_max + (P.mu + P.rho1_c[1] + S(2) * P.rho1_c[2] * v_norm) / mmin;
+    return ((P.rho2_ud * k) * fac) * (rho1_v / P.delta1);
   }
 
   /// Entry check shared by both formulations: finite inputs, then a normalisable attitude q
@@ -296,8 +336,9 @@ class RobustTracking {
     const S ws = fw::sqrt(in.w.squaredNorm() + eps);
     const S wm = ws - seps;
     const S ud = fw::sqrt(fw::square(o.ubar1_dot(1)) + fw::square(o.ubar1_dot(2)));
-    const S rho2_s = rho2(P, ws, ud);
-    const S rho2_m = rho2(P, wm, ud);
+    const S r2ud = rho2_ud_term(P, fw::sqrt(in.v.squaredNorm()), o.rho1, S(1));
+    const S rho2_s = rho2(P, ws, ud) + r2ud;
+    const S rho2_m = rho2(P, wm, ud) + r2ud;
     o.rho2 = rho2_s;
     const S zm = fw::sqrt(o.z.squaredNorm() + eps) - seps;
     S g2 = rho2_s * rho2_s / (rho2_m * zm + P.eps2);
@@ -536,8 +577,9 @@ class RobustTracking {
     const S a1 = P.rho2_c[1] * irho;
     const S a2 = P.rho2_c[2] * irho;
     const S a3 = (P.rho2_c[3] * irho) * S(Scale::kUd);
-    const S rho2_s = a0 + a1 * ws + a2 * ws * ws + a3 * ud_k;
-    const S rho2_m = a0 + a1 * wm + a2 * wm * wm + a3 * ud_k;
+    const S r2ud = rho2_ud_term(P, fw::sqrt(in.v.squaredNorm()), o.rho1, irho);
+    const S rho2_s = a0 + a1 * ws + a2 * ws * ws + a3 * ud_k + r2ud;
+    const S rho2_m = a0 + a1 * wm + a2 * wm * wm + a3 * ud_k + r2ud;
     // g2 = rho2_s^2 / (rho2_m |z|_m + eps2) = rho2_s kappa / (|z|_m + eta), capped at g2_max,
     // kappa = rho2_s / rho2_m, eta = eps2 / rho2_m. |z| <= 128 rad/s: in units of 1/kZ rad/s
     // (zm_h = kZ |z|_m, eta_h = kZ eta; resolves the boundary layer); beyond (commanded rates
