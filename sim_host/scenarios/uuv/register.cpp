@@ -43,6 +43,8 @@ void add_metrics(hil::RunResult& r, const TrackSummary& s, const std::string& pr
   r.metrics[pre + "ss_max_w_radps"] = s.ss_max_w;
   r.metrics[pre + "ss_sign_changes_hz"] = s.ss_sign_changes_hz;
   r.metrics[pre + "predicted_ep_delta_m"] = s.predicted_ep_delta;
+  r.metrics[pre + "ss_sat_u2_s"] = s.ss_sat_u2_s;
+  r.metrics[pre + "ss_reversals_hz"] = s.ss_reversals_hz;
 }
 
 hil::RunResult run_config(TrackConfig c, const hil::RunOptions& o);
@@ -55,6 +57,7 @@ hil::RunResult run_practical_nav(const hil::RunOptions& o) {
   TrackConfig c = practical_config();
   c.name = "uuv-practical-nav";
   set_dvl_ins_noise(c.plant);
+  c.gate_steady_only = true;
   return run_config(c, o);
 }
 
@@ -62,6 +65,8 @@ hil::RunResult run_practical_fix(const hil::RunOptions& o) {
   TrackConfig c = practical_config();
   c.name = "uuv-practical-fix";
   set_position_fixes(c.plant, 2.0);
+  c.tau_p = fw::uuv::practical::kTauPFix;
+  c.gate_steady_only = true;
   return run_config(c, o);
 }
 
@@ -73,7 +78,9 @@ hil::RunResult run_config(TrackConfig c, const hil::RunOptions& o) {
   hil::RunResult r;
   // Pass: finite, never safe, |ep| in the ball from some time on and for all of t >= settle_s.
   r.ok = s.finite && s.entry_s >= 0.0 && s.entry_s <= c.settle_s && s.ss_max_ep <= c.ball_m && s.safe_periods == 0;
-  if (c.gate_limits) r.ok = r.ok && s.sat_u1_s == 0.0 && s.sat_u2_s == 0.0 && s.max_w <= c.w_gate_radps;
+  if (c.gate_limits && !c.gate_steady_only)
+    r.ok = r.ok && s.sat_u1_s == 0.0 && s.sat_u2_s == 0.0 && s.max_w <= c.w_gate_radps;
+  if (c.gate_limits && c.gate_steady_only) r.ok = r.ok && s.ss_sat_u2_s == 0.0 && s.ss_max_w <= c.w_gate_radps;
   char buf[256];
   std::snprintf(buf, sizeof buf, "|ep| in %.0f mm ball from t=%.2f s; steady max %.1f mm (pred %.1f); max |u1| %.0f N, |u2| %.0f N m",
                 s.ball_m * 1e3, s.entry_s, s.ss_max_ep * 1e3, s.predicted_ep * 1e3, s.max_u1, s.max_u2);

@@ -40,7 +40,7 @@ void write_scenario_json(const TrackConfig& c, const std::string& path) {
     j.kv("g1_max", p.g1_max).kv("g2_max", p.g2_max);
   }
   j.kv_vec("rho1_c", c.rho1_c, 3).kv_vec("rho2_c", c.rho2_c, 4).kv("rho2_ud", c.rho2_ud);
-  j.kv("tau_v_s", c.tau_v).kv("tau_w_s", c.tau_w);
+  j.kv("tau_v_s", c.tau_v).kv("tau_w_s", c.tau_w).kv("tau_p_s", c.tau_p);
   j.kv("rho1", "c0 + c1 |v| + c2 |v|^2").kv("rho2", "c0 + c1 |w| + c2 |w|^2 + c3 |Bz ubar1_dot|");
   j.end_object();
   j.begin_object("plant");
@@ -100,6 +100,8 @@ TrackSummary run_impl(const TrackConfig& c, const std::string& out_dir, std::vec
   double ss_sum = 0.0;
   double u2_sq = 0.0, u1_sq = 0.0, w_sq = 0.0;
   long sign_changes[3] = {0, 0, 0};
+  long reversals[3] = {0, 0, 0};
+  int rev_state[3] = {0, 0, 0};  // last side (+1 / -1) beyond +-1 N m
   double prev_u2[3] = {0.0, 0.0, 0.0};
   long ss_n = 0;
   std::vector<double> row;
@@ -161,7 +163,13 @@ TrackSummary run_impl(const TrackConfig& c, const std::string& out_dir, std::vec
       for (int i = 0; i < 3; ++i) {
         const double u = plant.u2()(i);
         if ((u > 0.0 && prev_u2[i] < 0.0) || (u < 0.0 && prev_u2[i] > 0.0)) ++sign_changes[i];
+        const int side = u >= 1.0 ? 1 : (u <= -1.0 ? -1 : 0);
+        if (side != 0) {
+          if (rev_state[i] != 0 && side != rev_state[i]) ++reversals[i];
+          rev_state[i] = side;
+        }
       }
+      if (o.sat_u2) s.ss_sat_u2_s += dt;
       s.ss_max_u1 = std::max(s.ss_max_u1, std::fabs(tr.u1));
       s.ss_max_u2 = std::max(s.ss_max_u2, plant.u2().cwiseAbs().maxCoeff());
     }
@@ -214,6 +222,8 @@ TrackSummary run_impl(const TrackConfig& c, const std::string& out_dir, std::vec
   if (ss_n > 0) {
     const long sc = std::max({sign_changes[0], sign_changes[1], sign_changes[2]});
     s.ss_sign_changes_hz = static_cast<double>(sc) / (static_cast<double>(ss_n) * dt);
+    const long rv = std::max({reversals[0], reversals[1], reversals[2]});
+    s.ss_reversals_hz = static_cast<double>(rv) / (static_cast<double>(ss_n) * dt);
   }
   return s;
 }
@@ -253,6 +263,12 @@ void apply_options(TrackConfig& c, const std::vector<std::string>& kvs) {
     else if (k == "rho2ud") c.rho2_ud = num(k, v);
     else if (k == "tauv") c.tau_v = num(k, v);
     else if (k == "tauw") c.tau_w = num(k, v);
+    else if (k == "taup") c.tau_p = num(k, v);
+    else if (k == "sigp") c.plant.sigma_p = num(k, v);
+    else if (k == "sigv") c.plant.sigma_v = num(k, v);
+    else if (k == "sigw") c.plant.sigma_w = num(k, v);
+    else if (k == "sigq") c.plant.sigma_q = num(k, v);
+    else if (k == "g1rule") c.g1_max = -1.0;
     else if (k == "fixhz") c.plant.fix_rate_hz = num(k, v);
     else if (k == "duration") c.duration_s = num(k, v);
     else if (k == "nav") {

@@ -32,14 +32,18 @@ struct TrackConfig {
   double g2_max = -1.0;         ///<                        (0.5 J_min/dt - kz)
   double rho2_ud = 0.0;         ///< |J| bound of the u_bar1_dot mismatch term of rho2 (0: off)
   double tau_v = 0.0, tau_w = 0.0;  ///< low-pass on the measured v, w, s (0: off)
+  double tau_p = 0.0;               ///< complementary position filter, s (0: off)
   // Initial condition (4.47), p(0) = v(0) = w(0) = 0.
   double q0[4] = {0.9486, 0.1826, 0.1826, 0.1826};
   double p0[3] = {0.0, 0.0, 0.0};  ///< thesis: p(0) = 0 (inferred); offsets show the ball entry
   PlantParams plant{};
   double ball_m = 0.07;         ///< ball radius whose entry time is reported
   double settle_s = 60.0;       ///< steady-state window starts here
-  /// Pass also requires no saturated command and max |w| <= w_gate_radps (practical scenarios).
+  /// Pass also requires no saturated command and max |w| <= w_gate_radps (practical scenarios);
+  /// gate_steady_only: only for t >= settle_s (navigation-noise runs: the start-up offset of
+  /// the navigation bias may bind the torque).
   bool gate_limits = false;
+  bool gate_steady_only = false;
   double w_gate_radps = 0.0;
 };
 
@@ -72,6 +76,8 @@ struct TrackSummary {
   double ss_rms_u1 = 0.0;                       ///< rms u1, t >= settle_s
   double ss_rms_w = 0.0, ss_max_w = 0.0;        ///< rms and max |w|, t >= settle_s
   double ss_sign_changes_hz = 0.0;  ///< torque sign changes per second, t >= settle_s (max over axes)
+  double ss_sat_u2_s = 0.0;         ///< time with a saturated torque, t >= settle_s
+  double ss_reversals_hz = 0.0;     ///< torque reversals between -1 and +1 N m per second, t >= settle_s (max over axes)
   double predicted_ep_delta = 0.0;  ///< max over t >= settle_s of |(M - I) R' pd' + delta| / mu
   double ss_u2_over100_s = 0.0;                 ///< time with max |u2_i| > 100 N m, t >= settle_s
   double sat_u1_s = 0.0, sat_u2_s = 0.0;        ///< time with a saturated command
@@ -113,6 +119,7 @@ inline TrackConfig practical_config() {
   c.g2_max = pr::kG2Max;
   c.tau_v = pr::kTauV;
   c.tau_w = pr::kTauW;
+  c.tau_p = pr::kTauP;
   c.plant = vehicle_params();
   c.ball_m = pr::kBallM;
   c.gate_limits = true;
@@ -179,6 +186,7 @@ inline typename fw::uuv::RobustTracking<S>::Params controller_params(const Track
   p.rho2_ud = S(c.rho2_ud);
   p.tau_v = S(c.tau_v);
   p.tau_w = S(c.tau_w);
+  p.tau_p = S(c.tau_p);
   return p;
 }
 

@@ -17,22 +17,31 @@ inline constexpr double kThrustMaxN = 300.0;
 /// and yaw, < 1.5 rad/s in roll; angular acceleration <= 2.5 rad/s^2.
 inline constexpr double kTorqueMaxNm = 100.0;
 
-// ---- Practical configuration of the same law (sampled at 400 Hz).
-inline constexpr double kKr = 2.0;        ///< 1/s
-inline constexpr double kKz = 150.0;      ///< N m s (kz / J = 1.9 ... 3.8 1/s)
-inline constexpr double kMu = 300.0;      ///< kg/s (mu / m = 1.1 ... 1.4 1/s)
-inline constexpr double kDelta1 = 20.0;   ///< kg m/s
+// ---- Practical configuration of the same law (sampled at 400 Hz), docs/uuv.md
+// "Practical configuration". mu / delta1 = 5 1/s sets the rate command during the flips at a
+// velocity reversal (|w| ~ (mu / delta1) |v_lateral|, |v| <= 0.17 m/s: <= 0.7 rad/s, inside
+// what 100 N m holds); the ball is then |(M - I) R' pd' + delta| / mu ~ 0.29 m.
+inline constexpr double kKr = 1.0;        ///< 1/s
+inline constexpr double kKz = 100.0;      ///< N m s (kz / J = 1.25 ... 2.5 1/s)
+inline constexpr double kMu = 400.0;      ///< kg/s (mu / m = 1.5 ... 1.9 1/s)
+inline constexpr double kDelta1 = 80.0;   ///< kg m/s
 inline constexpr double kEps = 0.001;     ///< smooth norms (4.22)
-inline constexpr double kEps1 = 40.0;     ///< robust term (4.21)
+inline constexpr double kEps1 = 40.0;     ///< robust term (4.21): residue in V_dot
 inline constexpr double kEps2 = 40.0;     ///< robust term (4.30)
-inline constexpr double kG1Max = 100.0;   ///< 1/s, sampled bound of the r-loop robust gain
-inline constexpr double kG2Max = 100.0;   ///< N m s, sampled bound of the z-loop robust gain
-inline constexpr double kTauV = 0.0;      ///< s, low-pass on the measured v
-inline constexpr double kTauW = 0.0;      ///< s, low-pass on the measured w
+/// Caps of the robust gains: the sampled-loop bounds (kr + g1) dt <= 0.75 and
+/// (kz + g2) dt / J_min <= 0.5; inactive here (rho1^2 / eps1 <= 11 1/s, rho2^2 / eps2 <= 10 N m s
+/// along the run), so (4.21) and (4.30) act as the thesis wrote them.
+inline constexpr double kG1Max = 299.0;   ///< 1/s
+inline constexpr double kG2Max = 7900.0;  ///< N m s
+inline constexpr double kTauV = 0.3;      ///< s, low-pass on the measured v
+inline constexpr double kTauW = 0.02;     ///< s, low-pass on the measured w
+inline constexpr double kTauP = 2.0;      ///< s, complementary position filter (continuous p)
+inline constexpr double kTauPFix = 20.0;  ///< s, the same with acoustic fixes at 2 Hz
 
-// ---- What the configuration guarantees on the thesis trajectory (gated by the scenario
-// and tests/closed_loop/uuv): steady |ep| ball and body-rate bound.
-inline constexpr double kBallM = 0.25;           ///< m
-inline constexpr double kRateBoundRadps = 1.0;   ///< rad/s
+// ---- What the configuration guarantees on the thesis trajectory (gated by the scenarios
+// and tests/closed_loop/uuv): steady |ep| ball (the bias 0.29 m + the robust residue
+// sqrt(eps1 / kr) / mu = 16 mm + navigation bias) and the body-rate bound.
+inline constexpr double kBallM = 0.35;           ///< m
+inline constexpr double kRateBoundRadps = 0.8;   ///< rad/s
 
 }  // namespace fw::uuv::practical

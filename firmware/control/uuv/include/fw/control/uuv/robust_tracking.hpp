@@ -83,6 +83,10 @@ class RobustTracking {
     /// Low-pass time constants on the measured v and w, s; 0 = no filter (thesis).
     S tau_v = S(0);
     S tau_w = S(0);
+    /// Complementary position filter, s (0 = off): the measured p corrects, with time constant
+    /// tau_p, a position propagated with R(q) v_f dt (the filtered velocity): p noise and
+    /// position-fix steps reach the law low-passed, the motion without lag.
+    S tau_p = S(0);
     // Sampled-data caps on the small-signal gain of the robust terms (see header): the
     // boundary-layer gain rho^2/eps of (4.21)/(4.30) is limited so that the sampled loops
     // stay monotone, (kr + g1) dt <= 0.8 and (kz + g2) dt / J_min <= 0.5. Defaults for the
@@ -127,6 +131,7 @@ class RobustTracking {
     bool filt_init = false;      ///< velocity prefilter (tau_v, tau_w) holds a value
     Vec3<S> vf = Vec3<S>::Zero();
     Vec3<S> wf = Vec3<S>::Zero();
+    Vec3<S> pf = Vec3<S>::Zero();
   };
 
   /// The u_bar1 chain of (4.7)-(4.21) on any scalar T (S for values, Dual<S,N> for rates).
@@ -243,7 +248,7 @@ class RobustTracking {
   /// One control step (pure: a function of the state and the input; dt is not needed by
   /// this static law and kept for the common controller signature).
   Output step(const Input& in, S dt) {
-    if ((p_.tau_v > S(0) || p_.tau_w > S(0)) && input_finite(in)) {
+    if ((p_.tau_v > S(0) || p_.tau_w > S(0) || p_.tau_p > S(0)) && input_finite(in)) {
       Input f = in;
       prefilter(f, dt);
       if constexpr (kScaledByDefault) return step_scaled(f);
@@ -257,20 +262,38 @@ class RobustTracking {
   }
 
   /// First-order low-pass of v and w (time constants tau_v, tau_w; backward Euler,
-  /// x_f += dt / (tau + dt) (x - x_f)), started on the first sample; replaces in.v, in.w.
+  /// x_f += dt / (tau + dt) (x - x_f)) and the complementary position filter (tau_p:
+  /// p_f = p_pred + dt / (tau_p + dt) (p - p_pred), p_pred = p_f + R(q) v_f dt), started on
+  /// the first sample; replaces in.p, in.v, in.w. A filter with tau = 0 passes its input.
+  /// The states are kept as kFilt times the physical values (a power of two: exact in double
+  /// and float) so that in fixed point the small increments dt/tau (x - x_f) and R v_f dt
+  /// (a few LSB of Q18.13 per period) are resolved and the filters neither stick nor drift.
+  static constexpr double kFilt = 4096.0;
   void prefilter(Input& in, S dt) {
+    const S k = S(kFilt);
+    const S ik = S(1.0 / kFilt);
+    const S kdt = k * dt;
     if (!st_.filt_init) {
-      st_.vf = in.v;
-      st_.wf = in.w;
+      st_.vf = k * in.v;
+      st_.wf = k * in.w;
+      st_.pf = k * in.p;
       st_.filt_init = true;
     } else {
-      const S av = p_.tau_v > S(0) ? dt / (p_.tau_v + dt) : S(1);
-      const S aw = p_.tau_w > S(0) ? dt / (p_.tau_w + dt) : S(1);
-      st_.vf = st_.vf + av * (in.v - st_.vf);
-      st_.wf = st_.wf + aw * (in.w - st_.wf);
+      const S av = p_.tau_v > S(0) ? kdt / (k * p_.tau_v + kdt) : S(1);
+      const S aw = p_.tau_w > S(0) ? kdt / (k * p_.tau_w + kdt) : S(1);
+      st_.vf = st_.vf + av * (k * in.v - st_.vf);
+      st_.wf = st_.wf + aw * (k * in.w - st_.wf);
+      if (p_.tau_p > S(0)) {
+        const S ap = kdt / (k * p_.tau_p + kdt);
+        const Vec3<S> pred = st_.pf + (rotation(in.q) * st_.vf) * (kdt * ik);
+        st_.pf = pred + ap * (k * in.p - pred);
+      } else {
+        st_.pf = k * in.p;
+      }
     }
-    in.v = st_.vf;
-    in.w = st_.wf;
+    in.p = st_.pf * ik;
+    in.v = st_.vf * ik;
+    in.w = st_.wf * ik;
   }
 
   /// The u_bar1_dot mismatch part of rho2 (header) in units of 1/k N m (k = 1: physical;
@@ -279,7 +302,10 @@ class RobustTracking {
     if (!(P.rho2_ud > S(0))) return S(0);
     S mmin = P.m[0];
     for (int i = 1; i < 3; ++i) mmin = P.m[i] < mmin ? P.m[i] : mmin;
-    const S fac = P.kr + P.g1_max + (P.mu + P.rho1_c[1] + S(2) * P.rho1_c[2] * v_norm) / mmin;
+    // The robust gain of (4.21) is at most min(g1_max, rho1^2 / eps1).
+    S g1 = (rho1_v / P.eps1) * rho1_v;
+    if (g1 > P.g1_max) g1 = P.g1_max;
+    const S fac = P.kr + g1 + (P.mu + P.rho1_c[1] + S(2) * P.rho1_c[2] * v_norm) / mmin;
     return ((P.rho2_ud * k) * fac) * (rho1_v / P.delta1);
   }
 
