@@ -28,11 +28,13 @@ inline constexpr double kDelta1 = 80.0;   ///< kg m/s
 inline constexpr double kEps = 0.001;     ///< smooth norms (4.22)
 inline constexpr double kEps1 = 40.0;     ///< robust term (4.21): residue in V_dot
 inline constexpr double kEps2 = 40.0;     ///< robust term (4.30)
-/// Caps of the robust gains: the sampled-loop bounds (kr + g1) dt <= 0.75 and
-/// (kz + g2) dt / J_min <= 0.5; inactive here (rho1^2 / eps1 <= 11 1/s, rho2^2 / eps2 <= 10 N m s
-/// along the run), so (4.21) and (4.30) act as the thesis wrote them.
+/// Caps of the robust gains. g1: the sampled-loop bound (kr + g1) dt <= 0.75, inactive
+/// (rho1^2 / eps1 <= 11 1/s along the run), so (4.21) acts as the thesis wrote it. g2: in
+/// double inactive as well (rho2^2 / eps2 stays far below it: the run is the same with
+/// 7900 = the bound (kz + g2) dt / J_min <= 0.5); in fixed point the cap keeps the torque off
+/// its limit (with 7900: 0.49 s saturated, docs/uuv.md).
 inline constexpr double kG1Max = 299.0;   ///< 1/s
-inline constexpr double kG2Max = 7900.0;  ///< N m s
+inline constexpr double kG2Max = 1000.0;  ///< N m s
 inline constexpr double kTauV = 0.3;      ///< s, low-pass on the measured v
 inline constexpr double kTauW = 0.02;     ///< s, low-pass on the measured w
 inline constexpr double kTauP = 2.0;      ///< s, complementary position filter (continuous p)

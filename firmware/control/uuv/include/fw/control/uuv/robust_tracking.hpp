@@ -622,7 +622,10 @@ class RobustTracking {
       g2_t = q2 >= P.g2_max * irho ? P.g2_max * itau : q2 * S(Scale::kRho / Scale::kTau);
     } else {
       const S zm_h = smooth_m_scaled(o.z.squaredNorm(), eps, seps, S(Scale::kZ));
-      const S eta_h = ((P.eps2 * S(Scale::kZ)) / rho2_m) * irho;
+      // eta_h = kZ eps2 / (kRho rho2_m). For eps2 > 1 N m (the practical configuration's 40)
+      // kZ eps2 / rho2_m exceeds Q18.13 at rho2 ~ 5 N m: the 1/kRho factor comes first.
+      const S eta_h = P.eps2 > S(1) ? ((P.eps2 * irho) * S(Scale::kZ)) / rho2_m
+                                    : ((P.eps2 * S(Scale::kZ)) / rho2_m) * irho;
       S den = zm_h + eta_h;
       if (!(den > S(0))) den = Eigen::NumTraits<S>::epsilon();
       const S c_cap = P.g2_max * S(1.0 / (Scale::kRho * Scale::kZ));  // g2 = kRho kZ lhs / den
