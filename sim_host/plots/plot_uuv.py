@@ -2,8 +2,10 @@
 """Plots of the UUV scenarios (thesis fig. 4.1 and more).
 
 usage: plot_uuv.py DIR
-  DIR/trace.csv (uuv-track) -> ep.png (fig. 4.1: ep(t) components and |ep|), path3d.png (3-D
-  path against pd), inputs.png (u1, torques, saturation), rates.png (w, V).
+  DIR/trace.csv (uuv-track, uuv-practical*) -> ep.png (fig. 4.1: ep(t) components and |ep|),
+  path3d.png (3-D path against pd), inputs.png (u1, torques, saturation), rates.png (w, V),
+  torque_rates.png (torques and body rates on linear axes, with the actuator limit of
+  DIR/scenario.json and rms / peak over t >= settle in the titles).
   DIR/sweep.csv (uuv-sweep) -> sweep.png (steady |ep| vs mu against the predicted radius).
 """
 import os
@@ -91,6 +93,53 @@ def track(d, out):
     plt.close(fig)
 
 
+def torque_rates(d, out):
+    import json
+
+    t = d["t"]
+    lim = None
+    settle = 60.0
+    name = ""
+    sj = os.path.join(out, "scenario.json")
+    if os.path.exists(sj):
+        with open(sj) as f:
+            sc = json.load(f)
+        lim = max(sc["plant"]["u2_max_Nm"])
+        settle = sc["metrics"]["settle_s"]
+        name = sc.get("scenario", "")
+    k = t >= settle
+    u2 = np.stack([d["tx"], d["ty"], d["tz"]], axis=1)
+    w = np.stack([d["wx"], d["wy"], d["wz"]], axis=1)
+    un = np.linalg.norm(u2, axis=1)
+    wn = np.linalg.norm(w, axis=1)
+    fig, ax = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
+    for i, c in enumerate(("tx", "ty", "tz")):
+        ax[0].plot(t, d[c], lw=0.5, label=c)
+    if lim is not None and lim < 1e4:
+        for s in (-1, 1):
+            ax[0].axhline(s * lim, color="r", ls="--", lw=0.8)
+    ax[0].set_ylabel("u2 [N m]")
+    ax[0].legend(loc="upper right")
+    ax[0].set_title(f"{name}: torque rms |u2| (t >= {settle:.0f} s) {np.sqrt(np.mean(un[k] ** 2)):.4g} N m, "
+                    f"peak |u2,i| {np.max(np.abs(u2)):.4g} N m, on limit {np.sum(d['sat_u2']) * (t[1] - t[0]):.2f} s",
+                    fontsize=9)
+    for i, c in enumerate(("wx", "wy", "wz")):
+        ax[1].plot(t, d[c], lw=0.5, label=c)
+    ax[1].set_ylabel("w [rad/s]")
+    ax[1].legend(loc="upper right")
+    ax[1].set_title(f"body rate rms |w| (t >= {settle:.0f} s) {np.sqrt(np.mean(wn[k] ** 2)):.3g} rad/s, "
+                    f"peak {np.max(wn):.3g} rad/s", fontsize=9)
+    ax[2].plot(t, d["u1"], lw=0.6)
+    ax[2].set_ylabel("u1 [N]")
+    ax[2].set_xlabel("t [s]")
+    ax[2].set_title(f"thrust rms (t >= {settle:.0f} s) {np.sqrt(np.mean(d['u1'][k] ** 2)):.3g} N", fontsize=9)
+    for a in ax:
+        a.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "torque_rates.png"), dpi=110)
+    plt.close(fig)
+
+
 def sweep(d, out):
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     ax[0].loglog(d["mu"], d["ss_max_ep_m"] * 1e3, "o-", label="measured max |ep| (t >= settle)")
@@ -114,7 +163,9 @@ def sweep(d, out):
 def main():
     out = sys.argv[1]
     if os.path.exists(os.path.join(out, "trace.csv")):
-        track(load(os.path.join(out, "trace.csv")), out)
+        d = load(os.path.join(out, "trace.csv"))
+        track(d, out)
+        torque_rates(d, out)
     if os.path.exists(os.path.join(out, "sweep.csv")):
         sweep(load(os.path.join(out, "sweep.csv")), out)
 

@@ -128,10 +128,10 @@ class RobustTracking {
   struct State {
     std::uint32_t steps = 0;
     std::uint32_t rejected = 0;  ///< inputs refused (non-finite)
-    bool filt_init = false;      ///< velocity prefilter (tau_v, tau_w) holds a value
-    Vec3<S> vf = Vec3<S>::Zero();
-    Vec3<S> wf = Vec3<S>::Zero();
-    Vec3<S> pf = Vec3<S>::Zero();
+    bool filt_init = false;      ///< the prefilters (tau_v, tau_w, tau_p) hold a value
+    S vf[3] = {S(0), S(0), S(0)};  ///< kFilt v_f (plain arrays: State stays trivially copyable)
+    S wf[3] = {S(0), S(0), S(0)};  ///< kFilt w_f
+    S pf[3] = {S(0), S(0), S(0)};  ///< kFilt p_f
   };
 
   /// The u_bar1 chain of (4.7)-(4.21) on any scalar T (S for values, Dual<S,N> for rates).
@@ -273,27 +273,37 @@ class RobustTracking {
     const S k = S(kFilt);
     const S ik = S(1.0 / kFilt);
     const S kdt = k * dt;
+    Vec3<S> vf, wf, pf;
     if (!st_.filt_init) {
-      st_.vf = k * in.v;
-      st_.wf = k * in.w;
-      st_.pf = k * in.p;
+      vf = k * in.v;
+      wf = k * in.w;
+      pf = k * in.p;
       st_.filt_init = true;
     } else {
+      for (int i = 0; i < 3; ++i) {
+        vf(i) = st_.vf[i];
+        wf(i) = st_.wf[i];
+        pf(i) = st_.pf[i];
+      }
       const S av = p_.tau_v > S(0) ? kdt / (k * p_.tau_v + kdt) : S(1);
       const S aw = p_.tau_w > S(0) ? kdt / (k * p_.tau_w + kdt) : S(1);
-      st_.vf = st_.vf + av * (k * in.v - st_.vf);
-      st_.wf = st_.wf + aw * (k * in.w - st_.wf);
+      vf = vf + av * (k * in.v - vf);
+      wf = wf + aw * (k * in.w - wf);
       if (p_.tau_p > S(0)) {
-        const S ap = kdt / (k * p_.tau_p + kdt);
-        const Vec3<S> pred = st_.pf + (rotation(in.q) * st_.vf) * (kdt * ik);
-        st_.pf = pred + ap * (k * in.p - pred);
+        const Vec3<S> pred = pf + (rotation(in.q) * vf) * (kdt * ik);
+        pf = pred + (kdt / (k * p_.tau_p + kdt)) * (k * in.p - pred);
       } else {
-        st_.pf = k * in.p;
+        pf = k * in.p;
       }
     }
-    in.p = st_.pf * ik;
-    in.v = st_.vf * ik;
-    in.w = st_.wf * ik;
+    for (int i = 0; i < 3; ++i) {
+      st_.vf[i] = vf(i);
+      st_.wf[i] = wf(i);
+      st_.pf[i] = pf(i);
+    }
+    in.p = pf * ik;
+    in.v = vf * ik;
+    in.w = wf * ik;
   }
 
   /// The u_bar1_dot mismatch part of rho2 (header) in units of 1/k N m (k = 1: physical;
