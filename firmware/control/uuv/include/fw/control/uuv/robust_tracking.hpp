@@ -78,6 +78,15 @@ class RobustTracking {
     // Bounding functions (see header comment).
     S rho1_c[3] = {S(1), S(100), S(100)};
     S rho2_c[4] = {S(1), S(25), S(90), S(40)};
+    /// Bound on |J| for the u_bar1_dot mismatch term of rho2 (see header); 0 = term off.
+    S rho2_ud = S(0);
+    /// Low-pass time constants on the measured v and w, s; 0 = no filter (thesis).
+    S tau_v = S(0);
+    S tau_w = S(0);
+    /// Complementary position filter, s (0 = off): the measured p corrects, with time constant
+    /// tau_p, a position propagated with R(q) v_f dt (the filtered velocity): p noise and
+    /// position-fix steps reach the law low-passed, the motion without lag.
+    S tau_p = S(0);
     // Sampled-data caps on the small-signal gain of the robust terms (see header): the
     // boundary-layer gain rho^2/eps of (4.21)/(4.30) is limited so that the sampled loops
     // stay monotone, (kr + g1) dt <= 0.8 and (kz + g2) dt / J_min <= 0.5. Defaults for the
@@ -119,6 +128,10 @@ class RobustTracking {
   struct State {
     std::uint32_t steps = 0;
     std::uint32_t rejected = 0;  ///< inputs refused (non-finite)
+    bool filt_init = false;      ///< the prefilters (tau_v, tau_w, tau_p) hold a value
+    S vf[3] = {S(0), S(0), S(0)};  ///< kFilt v_f (plain arrays: State stays trivially copyable)
+    S wf[3] = {S(0), S(0), S(0)};  ///< kFilt w_f
+    S pf[3] = {S(0), S(0), S(0)};  ///< kFilt p_f
   };
 
   /// The u_bar1 chain of (4.7)-(4.21) on any scalar T (S for values, Dual<S,N> for rates).
@@ -235,12 +248,75 @@ class RobustTracking {
   /// One control step (pure: a function of the state and the input; dt is not needed by
   /// this static law and kept for the common controller signature).
   Output step(const Input& in, S dt) {
-    (void)dt;
+    if ((p_.tau_v > S(0) || p_.tau_w > S(0) || p_.tau_p > S(0)) && input_finite(in)) {
+      Input f = in;
+      prefilter(f, dt);
+      if constexpr (kScaledByDefault) return step_scaled(f);
+      else return step_reference(f);
+    }
     if constexpr (kScaledByDefault) {
       return step_scaled(in);
     } else {
       return step_reference(in);
     }
+  }
+
+  /// First-order low-pass of v and w (time constants tau_v, tau_w; backward Euler,
+  /// x_f += dt / (tau + dt) (x - x_f)) and the complementary position filter (tau_p:
+  /// p_f = p_pred + dt / (tau_p + dt) (p - p_pred), p_pred = p_f + R(q) v_f dt), started on
+  /// the first sample; replaces in.p, in.v, in.w. A filter with tau = 0 passes its input.
+  /// The states are kept as kFilt times the physical values (a power of two: exact in double
+  /// and float) so that in fixed point the small increments dt/tau (x - x_f) and R v_f dt
+  /// (a few LSB of Q18.13 per period) are resolved and the filters neither stick nor drift.
+  static constexpr double kFilt = 4096.0;
+  void prefilter(Input& in, S dt) {
+    const S k = S(kFilt);
+    const S ik = S(1.0 / kFilt);
+    const S kdt = k * dt;
+    Vec3<S> vf, wf, pf;
+    if (!st_.filt_init) {
+      vf = k * in.v;
+      wf = k * in.w;
+      pf = k * in.p;
+      st_.filt_init = true;
+    } else {
+      for (int i = 0; i < 3; ++i) {
+        vf(i) = st_.vf[i];
+        wf(i) = st_.wf[i];
+        pf(i) = st_.pf[i];
+      }
+      const S av = p_.tau_v > S(0) ? kdt / (k * p_.tau_v + kdt) : S(1);
+      const S aw = p_.tau_w > S(0) ? kdt / (k * p_.tau_w + kdt) : S(1);
+      vf = vf + av * (k * in.v - vf);
+      wf = wf + aw * (k * in.w - wf);
+      if (p_.tau_p > S(0)) {
+        const Vec3<S> pred = pf + (rotation(in.q) * vf) * (kdt * ik);
+        pf = pred + (kdt / (k * p_.tau_p + kdt)) * (k * in.p - pred);
+      } else {
+        pf = k * in.p;
+      }
+    }
+    for (int i = 0; i < 3; ++i) {
+      st_.vf[i] = vf(i);
+      st_.wf[i] = wf(i);
+      st_.pf[i] = pf(i);
+    }
+    in.p = pf * ik;
+    in.v = vf * ik;
+    in.w = wf * ik;
+  }
+
+  /// The u_bar1_dot mismatch part of rho2 (header) in units of 1/k N m (k = 1: physical;
+  /// the scaled path passes 1/kRho so that no intermediate exceeds the fixed-point range).
+  static S rho2_ud_term(const Params& P, S v_norm, S rho1_v, S k) {
+    if (!(P.rho2_ud > S(0))) return S(0);
+    S mmin = P.m[0];
+    for (int i = 1; i < 3; ++i) mmin = P.m[i] < mmin ? P.m[i] : mmin;
+    // The robust gain of (4.21) is at most min(g1_max, rho1^2 / eps1).
+    S g1 = (rho1_v / P.eps1) * rho1_v;
+    if (g1 > P.g1_max) g1 = P.g1_max;
+    const S fac = P.kr + g1 + (P.mu + P.rho1_c[1] + S(2) * P.rho1_c[2] * v_norm) / mmin;
+    return ((P.rho2_ud * k) * fac) * (rho1_v / P.delta1);
   }
 
   /// Entry check shared by both formulations: finite inputs, then a normalisable attitude q
@@ -296,8 +372,9 @@ class RobustTracking {
     const S ws = fw::sqrt(in.w.squaredNorm() + eps);
     const S wm = ws - seps;
     const S ud = fw::sqrt(fw::square(o.ubar1_dot(1)) + fw::square(o.ubar1_dot(2)));
-    const S rho2_s = rho2(P, ws, ud);
-    const S rho2_m = rho2(P, wm, ud);
+    const S r2ud = rho2_ud_term(P, fw::sqrt(in.v.squaredNorm()), o.rho1, S(1));
+    const S rho2_s = rho2(P, ws, ud) + r2ud;
+    const S rho2_m = rho2(P, wm, ud) + r2ud;
     o.rho2 = rho2_s;
     const S zm = fw::sqrt(o.z.squaredNorm() + eps) - seps;
     S g2 = rho2_s * rho2_s / (rho2_m * zm + P.eps2);
@@ -536,8 +613,9 @@ class RobustTracking {
     const S a1 = P.rho2_c[1] * irho;
     const S a2 = P.rho2_c[2] * irho;
     const S a3 = (P.rho2_c[3] * irho) * S(Scale::kUd);
-    const S rho2_s = a0 + a1 * ws + a2 * ws * ws + a3 * ud_k;
-    const S rho2_m = a0 + a1 * wm + a2 * wm * wm + a3 * ud_k;
+    const S r2ud = rho2_ud_term(P, fw::sqrt(in.v.squaredNorm()), o.rho1, irho);
+    const S rho2_s = a0 + a1 * ws + a2 * ws * ws + a3 * ud_k + r2ud;
+    const S rho2_m = a0 + a1 * wm + a2 * wm * wm + a3 * ud_k + r2ud;
     // g2 = rho2_s^2 / (rho2_m |z|_m + eps2) = rho2_s kappa / (|z|_m + eta), capped at g2_max,
     // kappa = rho2_s / rho2_m, eta = eps2 / rho2_m. |z| <= 128 rad/s: in units of 1/kZ rad/s
     // (zm_h = kZ |z|_m, eta_h = kZ eta; resolves the boundary layer); beyond (commanded rates
@@ -554,7 +632,10 @@ class RobustTracking {
       g2_t = q2 >= P.g2_max * irho ? P.g2_max * itau : q2 * S(Scale::kRho / Scale::kTau);
     } else {
       const S zm_h = smooth_m_scaled(o.z.squaredNorm(), eps, seps, S(Scale::kZ));
-      const S eta_h = ((P.eps2 * S(Scale::kZ)) / rho2_m) * irho;
+      // eta_h = kZ eps2 / (kRho rho2_m). For eps2 > 1 N m (the practical configuration's 40)
+      // kZ eps2 / rho2_m exceeds Q18.13 at rho2 ~ 5 N m: the 1/kRho factor comes first.
+      const S eta_h = P.eps2 > S(1) ? ((P.eps2 * irho) * S(Scale::kZ)) / rho2_m
+                                    : ((P.eps2 * S(Scale::kZ)) / rho2_m) * irho;
       S den = zm_h + eta_h;
       if (!(den > S(0))) den = Eigen::NumTraits<S>::epsilon();
       const S c_cap = P.g2_max * S(1.0 / (Scale::kRho * Scale::kZ));  // g2 = kRho kZ lhs / den
