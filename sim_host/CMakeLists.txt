@@ -1,6 +1,7 @@
 # Host-only: plants (double), scenarios with in-process HAL backends, the hil runner.
 add_library(sim_common INTERFACE)
-target_include_directories(sim_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common/include)
+target_include_directories(sim_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common/include
+                                                     ${PROJECT_SOURCE_DIR}/hal/linux/include)
 target_link_libraries(sim_common INTERFACE fw_core)
 
 set(SIM_SCENARIO_LIBS "")

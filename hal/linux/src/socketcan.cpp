@@ -1,5 +1,7 @@
 #include "hal/linux/socketcan.hpp"
 
+#include "hal/linux/ifname.hpp"
+
 #include <net/if.h>  // before the linux/ headers (libc-compat)
 #include <fcntl.h>
 #include <linux/can.h>
@@ -31,6 +33,28 @@ const char* to_string(Io io) {
   return "?";
 }
 
+bool SocketCan::valid_ifname(const std::string& ifname, std::string* err) {
+  const char* why = ifname_problem(ifname);
+  if (why == nullptr) return true;
+  if (err) *err = "interface name '" + ifname + "' " + why;
+  return false;
+}
+
+namespace {
+// Copies a name valid_ifname() accepted into ifr_name (NUL-terminated, never truncated).
+void set_ifr_name(ifreq& ifr, const std::string& ifname) {
+  std::memcpy(ifr.ifr_name, ifname.c_str(), ifname.size() + 1);
+}
+
+bool set_option(int fd, int level, int name, const void* v, socklen_t len, const char* what, std::string& error,
+                int& err_no) {
+  if (::setsockopt(fd, level, name, v, len) == 0) return true;
+  err_no = errno;
+  error = std::string("setsockopt(") + what + "): " + std::strerror(err_no);
+  return false;
+}
+}  // namespace
+
 SocketCan::~SocketCan() { close(); }
 
 void SocketCan::close() {
@@ -41,6 +65,15 @@ void SocketCan::close() {
 bool SocketCan::open(const std::string& ifname, const Filter* filters, int n_filters, bool receive_own) {
   close();
   ifname_ = ifname;
+  if (!valid_ifname(ifname, &error_)) {
+    errno_ = EINVAL;
+    return false;
+  }
+  if (n_filters < 0 || n_filters > kMaxFilters) {
+    errno_ = EINVAL;
+    error_ = "open " + ifname + ": " + std::to_string(n_filters) + " filters (0.." + std::to_string(kMaxFilters) + ")";
+    return false;
+  }
   const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
   if (fd < 0) {
     errno_ = errno;
@@ -54,22 +87,30 @@ bool SocketCan::open(const std::string& ifname, const Filter* filters, int n_fil
     ::close(fd);
     return false;
   }
+  bool ok = true;
   if (n_filters > 0) {
-    can_filter f[32];
-    if (n_filters > 32) n_filters = 32;
+    can_filter f[kMaxFilters];
     for (int i = 0; i < n_filters; ++i) {
       f[i].can_id = filters[i].id & CAN_SFF_MASK;
       // match base frames only, data frames only
       f[i].can_mask = (filters[i].mask & CAN_SFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;
     }
-    setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, f, static_cast<socklen_t>(sizeof(can_filter) * static_cast<unsigned>(n_filters)));
+    ok = set_option(fd, SOL_CAN_RAW, CAN_RAW_FILTER, f,
+                    static_cast<socklen_t>(sizeof(can_filter) * static_cast<unsigned>(n_filters)), "CAN_RAW_FILTER",
+                    error_, errno_);
   }
   const can_err_mask_t err_mask = CAN_ERR_MASK;
-  setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask);
+  ok = ok && set_option(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask, "CAN_RAW_ERR_FILTER", error_,
+                        errno_);
   const int own = receive_own ? 1 : 0;
-  setsockopt(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &own, sizeof own);
+  ok = ok && set_option(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &own, sizeof own, "CAN_RAW_RECV_OWN_MSGS", error_,
+                        errno_);
   const int on = 1;
-  setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
+  ok = ok && set_option(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on, "SO_TIMESTAMPNS", error_, errno_);
+  if (!ok) {
+    ::close(fd);
+    return false;
+  }
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = static_cast<int>(idx);
@@ -180,28 +221,38 @@ std::uint64_t SocketCan::now_us() const {
 
 void SocketCan::sleep_us(int us) {
   if (us <= 0) return;
-  timespec ts{us / 1000000, static_cast<long>(us % 1000000) * 1000L};
-  nanosleep(&ts, nullptr);
+  // An absolute deadline: a signal that interrupts the sleep does not shorten it, and a
+  // duration of a second or more never reaches tv_nsec (nanosleep refuses tv_nsec >= 1e9).
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  constexpr std::uint64_t kNsPerS = 1000000000U;
+  const std::uint64_t add_ns = std::uint64_t{static_cast<unsigned>(us)} * std::uint64_t{1000U};
+  const std::uint64_t end_ns =
+      static_cast<std::uint64_t>(t.tv_sec) * kNsPerS + static_cast<std::uint64_t>(t.tv_nsec) + add_ns;
+  const timespec until{static_cast<time_t>(end_ns / kNsPerS), static_cast<long>(end_ns % kNsPerS)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &until, nullptr) == EINTR) {}
 }
 
 bool SocketCan::link_up() const {
+  if (!valid_ifname(ifname_)) return false;
   const int s = ::socket(AF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   if (s < 0) return false;
   ifreq ifr{};
-  std::strncpy(ifr.ifr_name, ifname_.c_str(), IFNAMSIZ - 1);
+  set_ifr_name(ifr, ifname_);
   const bool ok = ::ioctl(s, SIOCGIFFLAGS, &ifr) == 0 && (ifr.ifr_flags & IFF_UP) != 0;
   ::close(s);
   return ok;
 }
 
 bool SocketCan::set_link(const std::string& ifname, bool up, std::string* err) {
+  if (!valid_ifname(ifname, err)) return false;
   const int s = ::socket(AF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   if (s < 0) {
     if (err) *err = std::strerror(errno);
     return false;
   }
   ifreq ifr{};
-  std::strncpy(ifr.ifr_name, ifname.c_str(), IFNAMSIZ - 1);
+  set_ifr_name(ifr, ifname);
   bool ok = ::ioctl(s, SIOCGIFFLAGS, &ifr) == 0;
   if (ok) {
     if (up) ifr.ifr_flags = static_cast<short>(ifr.ifr_flags | IFF_UP);
@@ -214,16 +265,20 @@ bool SocketCan::set_link(const std::string& ifname, bool up, std::string* err) {
 }
 
 bool SocketCan::is_can_interface(const std::string& ifname) {
+  if (!valid_ifname(ifname)) return false;
   const int s = ::socket(AF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
   if (s < 0) return false;
   ifreq ifr{};
-  std::strncpy(ifr.ifr_name, ifname.c_str(), IFNAMSIZ - 1);
+  set_ifr_name(ifr, ifname);
   const bool ok = ::ioctl(s, SIOCGIFHWADDR, &ifr) == 0 && ifr.ifr_hwaddr.sa_family == ARPHRD_CAN;
   ::close(s);
   return ok;
 }
 
 bool SocketCan::create_vcan(const std::string& ifname, std::string* err) {
+  // A valid name is at most 15 bytes, so the three attributes below need at most 48 of the
+  // 256 bytes of `attrs`; add_attr still refuses anything that would not fit.
+  if (!valid_ifname(ifname, err)) return false;
   const int s = ::socket(AF_NETLINK, SOCK_RAW | SOCK_CLOEXEC, NETLINK_ROUTE);
   if (s < 0) {
     if (err) *err = std::strerror(errno);
@@ -238,7 +293,12 @@ bool SocketCan::create_vcan(const std::string& ifname, std::string* err) {
   req.nh.nlmsg_type = RTM_NEWLINK;
   req.nh.nlmsg_flags = NLM_F_REQUEST | NLM_F_CREATE | NLM_F_EXCL | NLM_F_ACK;
   req.ifi.ifi_family = AF_UNSPEC;
-  auto add_attr = [&req](unsigned short type, const void* data, std::size_t len) -> rtattr* {
+  bool fits = true;
+  auto add_attr = [&req, &fits](unsigned short type, const void* data, std::size_t len) -> rtattr* {
+    if (NLMSG_ALIGN(req.nh.nlmsg_len) + RTA_SPACE(len) > sizeof req) {
+      fits = false;
+      return nullptr;
+    }
     rtattr* a = reinterpret_cast<rtattr*>(reinterpret_cast<char*>(&req) + NLMSG_ALIGN(req.nh.nlmsg_len));
     a->rta_type = type;
     a->rta_len = static_cast<unsigned short>(RTA_LENGTH(len));
@@ -249,6 +309,11 @@ bool SocketCan::create_vcan(const std::string& ifname, std::string* err) {
   add_attr(IFLA_IFNAME, ifname.c_str(), ifname.size() + 1);
   rtattr* info = add_attr(IFLA_LINKINFO, nullptr, 0);
   add_attr(IFLA_INFO_KIND, "vcan", 5);
+  if (!fits || info == nullptr) {
+    if (err) *err = "create_vcan " + ifname + ": request does not fit its buffer";
+    ::close(s);
+    return false;
+  }
   info->rta_len = static_cast<unsigned short>(reinterpret_cast<char*>(&req) + req.nh.nlmsg_len - reinterpret_cast<char*>(info));
   sockaddr_nl sa{};
   sa.nl_family = AF_NETLINK;

@@ -11,7 +11,7 @@ using hal::can::Decoded;
 using hal::can::Frame;
 using hal::linux_can::Io;
 
-PlantBus::PlantBus(hal::linux_can::SocketCan& port, const PlantBusConfig& cfg, FaultInjector& faults, CanLog& log)
+PlantBus::PlantBus(hal::linux_can::CanPort& port, const PlantBusConfig& cfg, FaultInjector& faults, CanLog& log)
     : port_(port), cfg_(cfg), faults_(faults), log_(log),
       dec_(cfg.node, hal::can::kRxCommand | hal::can::kRxStatus) {}
 
@@ -46,6 +46,11 @@ void PlantBus::on_rx(const Frame& f, std::uint32_t k, Decoded* cmd, bool* got, s
   const hal::can::Result r = dec_.decode(f, d);
   if (r.msg == nullptr) return;
   const std::uint8_t m = hal::can::msg_of(f.id);
+  if ((m == hal::can::kMsgStatus || m == hal::can::kMsgTiming) && !r.ok() &&
+      r.error != hal::can::Error::kSkippedCounter) {
+    ++bad_status_;
+    return;
+  }
   if (m == hal::can::kMsgStatus) {
     ++status_frames_;
     view_.have_status = true;
@@ -135,8 +140,7 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
   }
   if (link_is_down_) {
     // nothing passes; the node free-runs on its own tick timeout meanwhile
-    timespec ts{0, static_cast<long>(cfg_.down_period_us) * 1000L};
-    nanosleep(&ts, nullptr);
+    port_.sleep_us(cfg_.down_period_us);
     Frame f;
     while (port_.recv(f, 0) == Io::kOk) {}
     ++missed_;

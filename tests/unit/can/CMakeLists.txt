@@ -5,6 +5,7 @@ fw_add_dual_test(can_codec_test SOURCES codec_test.cpp LIBS hal_can LABELS can)
 if(NOT FW_TARGET)
   fw_add_host_test(can_host_test SOURCES host_test.cpp LIBS sim_can hal_linux LABELS can)
   fw_add_host_test(can_runner_test SOURCES runner_test.cpp LIBS sim_can hal_linux LABELS can)
+  fw_add_host_test(can_plant_bus_test SOURCES plant_bus_test.cpp LIBS sim_can hal_linux LABELS can)
   if(TARGET can_hil)
     # The committed DBC is the one generated from the protocol table.
     add_test(NAME can_dbc_up_to_date

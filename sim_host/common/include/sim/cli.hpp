@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "hal/linux/ifname.hpp"
+
 namespace sim::cli {
 
 /// A command-line value the runner refuses (exit status 2, the message on one line).
@@ -74,11 +76,9 @@ inline const std::string& parse_mode(const std::string& v) { return one_of("--mo
 inline const std::string& parse_bus(const std::string& v, bool allow_inproc) {
   if (v == "auto" || v == "vm" || (allow_inproc && v == "inproc")) return v;
   if (v.rfind("vcan:", 0) == 0) {
-    const std::string ifn = v.substr(5);
-    bool ok = !ifn.empty() && ifn.size() <= 15 && ifn != "." && ifn != "..";
-    for (char c : ifn) ok = ok && c > ' ' && c != '/' && c != ':' && c != 127;
-    if (ok) return v;
-    throw BadArgument("--bus '" + v + "': interface names are 1 to 15 characters without '/', ':' or spaces");
+    const char* why = hal::linux_can::ifname_problem(v.substr(5));
+    if (why == nullptr) return v;
+    throw BadArgument("--bus '" + v + "': the interface name " + why);
   }
   throw BadArgument("--bus '" + v + "': expected " + std::string(allow_inproc ? "inproc|" : "") + "auto|vm|vcan:IF");
 }

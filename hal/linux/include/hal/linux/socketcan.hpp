@@ -18,14 +18,17 @@ struct Filter {
 
 class SocketCan final : public CanPort {
  public:
+  static constexpr int kMaxFilters = 32;
   SocketCan() = default;
   SocketCan(const SocketCan&) = delete;
   SocketCan& operator=(const SocketCan&) = delete;
   ~SocketCan();
 
   /// Open and bind. `filters` (base-frame ids only; extended/RTR frames are filtered out by
-  /// the kernel) may be empty = everything. Error frames (CAN_ERR_MASK) are always received
-  /// and returned as frames with kFlagErr. Returns false with a message in error().
+  /// the kernel) may be empty = everything, at most kMaxFilters. Error frames (CAN_ERR_MASK)
+  /// are always received and returned as frames with kFlagErr. Returns false with a message
+  /// in error() for an invalid name, too many filters, or any socket option the kernel
+  /// refuses (a socket whose filter did not take would receive every frame on the bus).
   bool open(const std::string& ifname, const Filter* filters, int n_filters, bool receive_own = false);
   void close();
   bool is_open() const { return fd_ >= 0; }
@@ -38,6 +41,7 @@ class SocketCan final : public CanPort {
   /// Interface flags through SIOCGIFFLAGS.
   bool link_up() const override;
   std::uint64_t now_us() const override;
+  /// Sleep `us` microseconds on CLOCK_MONOTONIC (any length; resumed after a signal).
   void sleep_us(int us) override;
   const std::string& ifname() const { return ifname_; }
   int last_errno() const { return errno_; }
@@ -45,6 +49,10 @@ class SocketCan final : public CanPort {
   std::uint32_t error_frames() const { return error_frames_; }
   std::uint32_t tx_dropped() const { return tx_dropped_; }
 
+  /// Whether `ifname` can name a Linux network interface (hal/linux/ifname.hpp). Every entry point
+  /// below refuses any other name (false, reason in `err`) instead of truncating it to
+  /// IFNAMSIZ - 1 bytes and acting on whatever interface the truncated name names.
+  static bool valid_ifname(const std::string& ifname, std::string* err = nullptr);
   /// Interface control (needs CAP_NET_ADMIN): bring `ifname` up or down (SIOCSIFFLAGS).
   static bool set_link(const std::string& ifname, bool up, std::string* err = nullptr);
   /// Whether an interface of that name exists and is a CAN device (ARPHRD_CAN).

@@ -42,7 +42,7 @@ struct NodeView {
 
 class PlantBus {
  public:
-  PlantBus(hal::linux_can::SocketCan& port, const PlantBusConfig& cfg, FaultInjector& faults, CanLog& log);
+  PlantBus(hal::linux_can::CanPort& port, const PlantBusConfig& cfg, FaultInjector& faults, CanLog& log);
 
   /// Wait for the node's boot-up STATUS frame. false on timeout.
   bool wait_boot();
@@ -62,6 +62,10 @@ class PlantBus {
   /// Command frames received whose values the codec rejected (must stay 0: never NaN/out of range).
   std::uint32_t bad_commands() const { return bad_cmd_; }
   std::uint32_t status_frames() const { return status_frames_; }
+  /// STATUS / TIMING frames the codec rejected (wrong DLC, out-of-range or N/A value, stale
+  /// counter): counted, never read into node(). A skipped counter only means frames were
+  /// lost (the plant drains the bus unread while the link is down), so those are read.
+  std::uint32_t rejected_status() const { return bad_status_; }
 
  private:
   void log(const hal::can::Frame& f, std::uint64_t wall_ns);
@@ -69,7 +73,7 @@ class PlantBus {
   void on_rx(const hal::can::Frame& f, std::uint32_t k, hal::can::Decoded* cmd, bool* got, std::uint64_t ts);
   std::uint64_t now_ns() const;
 
-  hal::linux_can::SocketCan& port_;
+  hal::linux_can::CanPort& port_;
   PlantBusConfig cfg_;
   FaultInjector& faults_;
   CanLog& log_;
@@ -80,7 +84,7 @@ class PlantBus {
   std::uint64_t sim_us_ = 0;  ///< log time of the next frame in lockstep
   std::uint32_t k_ = 0;
   std::uint64_t tx_ = 0, rx_ = 0, bits_ = 0;
-  std::uint32_t missed_ = 0, late_ = 0, bad_cmd_ = 0, status_frames_ = 0;
+  std::uint32_t missed_ = 0, late_ = 0, bad_cmd_ = 0, status_frames_ = 0, bad_status_ = 0;
   bool link_is_down_ = false;
 };
 
