@@ -72,8 +72,9 @@ int run_demo(const Registry& reg, const RunOptions& opts) {
     RunOptions o = opts;
     o.out_dir = opts.out_dir + "/" + s.name;
     rows.push_back({s.name, run_one(s, o)});
+    if (sim::process::stop_requested() != 0) break;  // the table shows the runs done so far
   }
-  // CAN figures (sim_host/can, issue 6): frames on the bus, worst-case bus load, loop time
+  // CAN figures (sim_host/can): frames on the bus, worst-case bus load, loop time
   // max (wall time of the node's read-step-write), and where it ran. "-" for inproc runs.
   auto metric = [](const RunResult& r, const char* k, const char* fmt) {
     auto it = r.metrics.find(k);

@@ -78,6 +78,7 @@ sim::hil::RunResult run_hil(const sim::hil::Scenario& s, const sim::hil::RunOpti
   fs::create_directories(a.out);
   fs::remove(a.out + "/summary_can.txt");
   std::string err;
+  process::install_stop_handlers();  // a stop signal is passed on to can_hil (SIGTERM), which stops its children
   const int rc = process::run(argv, 4 * 3600.0, {}, {}, &err);
   KvFile kv;
   if (!kv.load(a.out + "/summary_can.txt")) kv.headline = "can_hil run failed (" + std::to_string(rc) + (err.empty() ? "" : ": " + err) + ")";
@@ -94,7 +95,11 @@ sim::hil::RunResult run_hil(const sim::hil::Scenario& s, const sim::hil::RunOpti
   r.headline = kv.headline;
   r.metrics = kv.values;
   r.info = kv.text;
-  if (!kv.ok) return r;
+  if (process::stop_requested() != 0) {
+    r.ok = false;
+    r.headline = "interrupted (signal " + std::to_string(process::stop_requested()) + "): " + r.headline;
+  }
+  if (!r.ok) return r;
 
   // The same scenario in-process: scenario.json, the reference trace and the headline.
   sim::hil::RunOptions io = o;

@@ -17,6 +17,7 @@
 #include "hal/linux/socketcan.hpp"
 #include "sim/can/dbc.hpp"
 #include "sim/can/runtime.hpp"
+#include "sim/process.hpp"
 #include "sim/can/systems.hpp"
 #include "sim/cli.hpp"
 
@@ -68,8 +69,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "can_hil: no CAN scenario '%s' (can_hil list)\n", args.scenario.c_str());
       return 2;
     }
-    if (cmd == "plant") return s->plant(args);
-    if (cmd == "node") return s->node(args);
+    if (cmd == "plant" || cmd == "node") {
+      sim::process::install_stop_handlers();  // a stop signal ends the run through finish()
+      return cmd == "plant" ? s->plant(args) : s->node(args);
+    }
     if (cmd == "inproc") {
       if (!s->inproc) return 2;
       std::filesystem::create_directories(args.out);

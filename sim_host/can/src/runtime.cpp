@@ -359,6 +359,14 @@ bool PlantSide::hold_ok(bool got_all) {
 }
 
 void PlantSide::finish(std::uint32_t periods, KvFile& kv) {
+  if (interrupted()) {
+    periods = exchanged_;
+    kv.ok = false;
+    kv.headline = "interrupted by signal " + std::to_string(sim::process::stop_requested()) + " after " +
+                  std::to_string(periods) + " periods";
+    kv.values["interrupted"] = 1;
+    kv.values["sim_time_s"] = static_cast<double>(periods) * cfg_.dt;
+  }
   bus_->finish(periods);
   const double sim_s = static_cast<double>(periods) * cfg_.dt;
   kv.values["can_frames_tx"] = static_cast<double>(bus_->frames_tx());
@@ -369,6 +377,7 @@ void PlantSide::finish(std::uint32_t periods, KvFile& kv) {
   kv.values["late_frames"] = bus_->late();
   kv.values["bad_commands"] = bus_->bad_commands();
   kv.values["status_frames"] = bus_->status_frames();
+  kv.values["status_rejected"] = bus_->rejected_status();
   kv.values["faults_injected"] = inj_->injected();
   kv.values["sensor_unencodable"] = sensor_unencodable();
   kv.values["periods"] = periods;
@@ -403,7 +412,9 @@ bool NodeSide::start() {
 
 void NodeSide::finish_impl(const fw::timing::Stats& r, const fw::timing::Stats& s, const fw::timing::Stats& w,
                            const fw::timing::Stats& t) {
-  std::FILE* f = std::fopen((a_.out + "/timing.json").c_str(), "w");
+  // Written under a temporary name and renamed when complete: timing.json is whole or absent.
+  const std::string timing = a_.out + "/timing.json", timing_tmp = timing + ".tmp";
+  std::FILE* f = std::fopen(timing_tmp.c_str(), "w");
   if (f != nullptr) {
     auto st = [f](const char* name, const fw::timing::Stats& x, bool last) {
       std::fprintf(f,
@@ -426,7 +437,9 @@ void NodeSide::finish_impl(const fw::timing::Stats& r, const fw::timing::Stats& 
       std::fprintf(f, "%s\"%s\": %u", e ? ", " : "", hal::can::to_string(static_cast<hal::can::Error>(e)),
                    bus_->rx_counts().n[e]);
     std::fprintf(f, "}\n}\n");
-    std::fclose(f);
+    const bool ok = std::ferror(f) == 0;
+    if (std::fclose(f) == 0 && ok) std::rename(timing_tmp.c_str(), timing.c_str());
+    else std::remove(timing_tmp.c_str());
   }
   KvFile kv;
   kv.ok = true;
@@ -559,8 +572,11 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
     kv.headline = "no CAN interface " + a.ifname + " (sim_host/can/vcan-up.sh " + a.ifname + ")";
     return kv;
   }
-  for (const char* f : {"result.txt", "node_result.txt", "trace.csv", "plant.csv", "node.csv", "can.log"})
+  // Every output of this run is written anew or absent: nothing of an earlier run survives.
+  for (const char* f : {"result.txt", "node_result.txt", "trace.csv", "plant.csv", "node.csv", "can.log", "timing.json",
+                        "plant.stderr", "node.stderr"})
     fs::remove(a.out + "/" + f);
+  process::install_stop_handlers();
   const auto args = a.to_argv();
   const auto t0 = std::chrono::steady_clock::now();
   auto argv_of = [&](const char* role) {
@@ -579,6 +595,10 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
   }
   const int rp = process::wait_for(plant, 1800.0);
   const int rn = process::wait_for(node, rp == 0 ? 30.0 : 5.0);
+  // A plant killed inside an ifdown window cannot bring the interface back up itself.
+  if (std::string link_err; FaultSpec::parse(a.fault).ifdown.on() &&
+                            !hal::linux_can::SocketCan::set_link(a.ifname, true, &link_err))
+    std::fprintf(stderr, "can_hil: could not bring %s back up: %s\n", a.ifname.c_str(), link_err.c_str());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   kv.load(a.out + "/result.txt");
   KvFile nk;

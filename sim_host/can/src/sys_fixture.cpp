@@ -77,6 +77,7 @@ int plant_main(const CanArgs& a) {
   std::vector<hal::can::Frame> frames(1);
   ActuatorMsg applied;
   for (long k = 0; k < n; ++k) {
+    if (side.interrupted()) break;  // finish() records the periods run
     const auto kk = static_cast<std::uint32_t>(k);
     const SensorMsg m = plant.sense();
     const std::int32_t raw[3] = {m.counts, m.valid, 0};
@@ -95,7 +96,7 @@ int plant_main(const CanArgs& a) {
   KvFile kv;
   summarize(kv, 1.0 - plant.theta(), n);
   side.finish(static_cast<std::uint32_t>(n), kv);
-  return 0;
+  return side.exit_code();
 }
 
 template <typename S>
@@ -109,12 +110,12 @@ int node_impl(const CanArgs& a) {
   Csv nc;
   nc.open(a.out + "/node.csv", kNodeCols);
   std::uint32_t k = 0;
-  while (side.bus().wait(k)) {
+  while (side.next(k)) {
     const fw::app::LoopReport rep = side.period(loop, k);
     nc.row(node_row(k, node, rep));
   }
   side.finish(loop);
-  return 0;
+  return side.exit_code();
 }
 
 }  // namespace

@@ -127,6 +127,7 @@ int plant_main(const std::string& name, const CanArgs& a) {
   hal::RobotActuatorMsg applied;
   long finite_rows = 0;
   for (long k = 0; k <= steps; ++k) {
+    if (side.interrupted()) break;  // finish() records the periods run
     const auto kk = static_cast<std::uint32_t>(k);
     const double t = static_cast<double>(k) * c.dt_s;
     const hal::RobotSensorMsg m = plant.sense();
@@ -160,7 +161,7 @@ int plant_main(const std::string& name, const CanArgs& a) {
   kv.headline = "plant state finite in every period: " + std::string(kv.ok ? "yes" : "no");
   kv.values["sim_time_s"] = static_cast<double>(steps + 1) * c.dt_s;
   side.finish(static_cast<std::uint32_t>(steps + 1), kv);
-  return 0;
+  return side.exit_code();
 }
 
 template <typename S>
@@ -180,7 +181,7 @@ int node_impl(const std::string& name, const CanArgs& a) {
   Csv nc;
   nc.open(a.out + "/node.csv", kNodeCols);
   std::uint32_t k = 0;
-  while (side.bus().wait(k)) {
+  while (side.next(k)) {
     const fw::app::LoopReport rep = side.period(loop, k);
     const auto& in = node.internals();
     nc.row({static_cast<double>(k), static_cast<double>(in.q(0)), static_cast<double>(in.q(1)),
@@ -192,7 +193,7 @@ int node_impl(const std::string& name, const CanArgs& a) {
             static_cast<double>(rep.reason)});
   }
   side.finish(loop);
-  return 0;
+  return side.exit_code();
 }
 
 void add(const std::string& name) {

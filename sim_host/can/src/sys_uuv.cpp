@@ -83,6 +83,7 @@ int plant_main(const CanArgs& a) {
   long k = 0;
   bool finite = true;
   for (; k < n; ++k) {
+    if (side.interrupted()) break;  // finish() records the periods run
     const auto kk = static_cast<std::uint32_t>(k);
     const double t = static_cast<double>(k) * dt;
     sensor_frames(plant.sense(), kk, frames);
@@ -120,7 +121,7 @@ int plant_main(const CanArgs& a) {
   kv.headline = std::string("plant state finite in every period: ") + (finite ? "yes" : "no");
   kv.values["sim_time_s"] = static_cast<double>(k) * dt;
   side.finish(static_cast<std::uint32_t>(k), kv);
-  return 0;
+  return side.exit_code();
 }
 
 template <typename S>
@@ -146,7 +147,7 @@ int node_impl(const CanArgs& a) {
   Csv nc;
   nc.open(a.out + "/node.csv", kNodeCols);
   std::uint32_t k = 0;
-  while (side.bus().wait(k)) {
+  while (side.next(k)) {
     const fw::app::LoopReport rep = side.period(loop, k);
     const auto& o = node.last_output();
     auto d = [](const auto& x) { return static_cast<double>(x); };
@@ -156,7 +157,7 @@ int node_impl(const CanArgs& a) {
             rep.safe ? 1.0 : 0.0, d(static_cast<int>(rep.reason))});
   }
   side.finish(loop);
-  return 0;
+  return side.exit_code();
 }
 
 }  // namespace

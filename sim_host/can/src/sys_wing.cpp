@@ -53,6 +53,7 @@ int plant_main(const std::string& name, const CanArgs& a) {
   hal::WingActuatorMsg applied;
   bool finite = true;
   for (long k = 0; k < n; ++k) {
+    if (side.interrupted()) break;  // finish() records the periods run
     const auto kk = static_cast<std::uint32_t>(k);
     const double t = static_cast<double>(k) * c.dt;
     const bool on = t >= c.control_on_time - 1e-9;
@@ -77,7 +78,7 @@ int plant_main(const std::string& name, const CanArgs& a) {
   kv.headline = std::string("plant state finite in every period: ") + (finite ? "yes" : "no");
   kv.values["sim_time_s"] = static_cast<double>(n) * c.dt;
   side.finish(static_cast<std::uint32_t>(n), kv);
-  return 0;
+  return side.exit_code();
 }
 
 template <typename S>
@@ -99,7 +100,7 @@ int node_impl(const std::string& name, const CanArgs& a) {
   Csv nc;
   nc.open(a.out + "/node.csv", kNodeCols);
   std::uint32_t k = 0;
-  while (side.bus().wait(k)) {
+  while (side.next(k)) {
     const double t = static_cast<double>(k) * c.dt;
     node.set_control_enabled(t >= c.control_on_time - 1e-9);  // the scenario's switch-on, on the node's period grid
     const fw::app::LoopReport rep = side.period(loop, k);
@@ -120,7 +121,7 @@ int node_impl(const std::string& name, const CanArgs& a) {
             rep.safe ? 1.0 : 0.0, static_cast<double>(rep.reason)});
   }
   side.finish(loop);
-  return 0;
+  return side.exit_code();
 }
 
 void add(const std::string& name) {

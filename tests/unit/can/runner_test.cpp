@@ -13,6 +13,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "sim/can/fault.hpp"
@@ -68,6 +69,54 @@ TEST(RunnerProcess, ExitStatusTimeoutAndExecFailure) {
   std::string err;
   EXPECT_EQ(sim::process::run({}, 1.0, {}, {}, &err), sim::process::kNotStarted);
   EXPECT_FALSE(err.empty());
+}
+
+// A child that outlives its timeout gets SIGTERM first, so a VM runner's trap can kill its
+// QEMU and a plant can bring its interface back up; SIGKILL only after the grace period.
+// (SIGKILL at once left run_vm.sh's QEMU running and a downed interface down.)
+TEST(RunnerProcess, TimeoutStopsTheChildWithSigtermFirst) {
+  const std::string d = tmpdir("term");
+  const std::string mark = d + "/got_term";
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = sim::process::run(
+      {"sh", "-c", "trap 'echo term > \"$0\"; exit 3' TERM; while :; do sleep 0.05; done", mark}, 0.3);
+  EXPECT_EQ(rc, sim::process::kTimedOut);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  EXPECT_EQ(slurp(mark), "term\n") << "the child was not given SIGTERM before being killed";
+  // A child that ignores SIGTERM is killed after the grace period, and reaped.
+  const pid_t stubborn = sim::process::spawn({"sh", "-c", "trap '' TERM; while :; do sleep 0.05; done"});
+  ASSERT_GT(stubborn, 0);
+  const auto t1 = std::chrono::steady_clock::now();
+  EXPECT_EQ(sim::process::wait_for(stubborn, 0.1, 0.5), sim::process::kTimedOut);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  EXPECT_GE(s, 0.5);
+  EXPECT_LT(s, 5.0);
+  EXPECT_NE(kill(stubborn, 0), 0) << "the child that ignored SIGTERM is still there";
+}
+
+// SIGTERM / SIGINT to a runner (install_stop_handlers) stops the child it waits for at once
+// and returns kInterrupted, instead of the runner dying and leaving the child (a plant, a
+// node, a VM) running.
+TEST(RunnerProcess, StopSignalStopsTheChildItWaitsFor) {
+  struct sigaction old_term {};
+  sigaction(SIGTERM, nullptr, &old_term);
+  sim::process::install_stop_handlers();
+  const pid_t child = sim::process::spawn({"sleep", "30"});
+  ASSERT_GT(child, 0);
+  std::thread killer([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    kill(getpid(), SIGTERM);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = sim::process::wait_for(child, 60.0);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  killer.join();
+  EXPECT_EQ(rc, sim::process::kInterrupted);
+  EXPECT_EQ(sim::process::stop_requested(), SIGTERM);
+  EXPECT_LT(s, 5.0);
+  EXPECT_NE(kill(child, 0), 0) << "the child survived its runner's stop";
+  sim::process::detail::g_stop_signal = 0;  // the other tests of this process run on
+  sigaction(SIGTERM, &old_term, nullptr);
 }
 
 // Arguments travel as a vector: a quote, a semicolon or $(...) in a word is data, never a

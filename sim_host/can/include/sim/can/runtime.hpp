@@ -24,6 +24,7 @@
 #include "sim/can/canlog.hpp"
 #include "sim/can/fault.hpp"
 #include "sim/can/plant_bus.hpp"
+#include "sim/process.hpp"
 
 namespace sim::can {
 
@@ -84,10 +85,18 @@ class PlantSide {
   PlantSide(const CanArgs& a, hal::can::Node node, double dt, std::vector<std::uint8_t> command_msgs);
   bool start();  ///< open the port + can.log, wait for the node's boot-up
   bool exchange(std::uint32_t k, const std::vector<hal::can::Frame>& sensor, hal::can::Decoded* cmd, bool* got) {
+    ++exchanged_;
     return bus_->exchange(k, sensor, cmd, got);
   }
-  /// Send end-of-run, write the bus figures into `kv` and DIR/result.txt.
+  /// True once a stop signal arrived (sim/process.hpp): the period loop ends there and
+  /// finish() records the periods actually run.
+  bool interrupted() const { return sim::process::stop_requested() != 0; }
+  /// Send end-of-run (the interface is brought back up if a fault window had it down), write
+  /// the bus figures into `kv` and DIR/result.txt. After a stop signal the run is a failure
+  /// ("interrupted") over the periods exchanged so far.
   void finish(std::uint32_t periods, KvFile& kv);
+  /// The plant process's exit status: 0, or kInterrupted after a stop signal.
+  int exit_code() const { return interrupted() ? sim::process::kInterrupted : 0; }
   PlantBus& bus() { return *bus_; }
   const FaultSpec& faults() const { return spec_; }
   /// Drive watchdog: true while the applied command should be the held one (missing
@@ -103,6 +112,7 @@ class PlantSide {
   std::unique_ptr<FaultInjector> inj_;
   std::unique_ptr<PlantBus> bus_;
   std::uint32_t missing_run_ = 0;
+  std::uint32_t exchanged_ = 0;
 };
 
 // ---- node process ----------------------------------------------------------------------
@@ -113,6 +123,10 @@ class NodeSide {
   NodeSide(const CanArgs& a, hal::can::Node node, double dt = 1e-3);
   bool start();  ///< open the port (kernel filter for this node), send the boot-up STATUS
   hal::linux_can::NodeBus& bus() { return *bus_; }
+  /// The next period (NodeBus::wait), or false at the end of the run or after a stop signal.
+  bool next(std::uint32_t& k) { return sim::process::stop_requested() == 0 && bus_->wait(k); }
+  /// The node process's exit status: 0, or kInterrupted after a stop signal.
+  int exit_code() const { return sim::process::stop_requested() != 0 ? sim::process::kInterrupted : 0; }
   /// The loop's clock: NullClock in lockstep (deterministic decisions and frames), the host
   /// clock in realtime. Wall time of each run_once is measured separately (timing.json).
   fw::timing::Clock& clock() { return a_.realtime() ? static_cast<fw::timing::Clock&>(host_) : static_cast<fw::timing::Clock&>(null_); }
