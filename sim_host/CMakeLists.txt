@@ -16,7 +16,7 @@ foreach(sys IN LISTS FW_ALL_SYSTEMS)
   endif()
 endforeach()
 
-# CAN host-in-the-loop (issue 6): plant/firmware node executables, vcan/VM orchestration.
+# CAN host-in-the-loop: plant/firmware node executables, vcan/VM orchestration.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/can/CMakeLists.txt)
   add_subdirectory(can)
 endif()
@@ -24,5 +24,5 @@ endif()
 add_subdirectory(hil)
 # Replay recordings are produced by the plain host/target builds; not needed under sanitizers.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/timing/CMakeLists.txt AND NOT FW_SANITIZE)
-  add_subdirectory(timing)  # issue 7: timing_record (target replay recordings)
+  add_subdirectory(timing)  # timing_record (target replay recordings)
 endif()

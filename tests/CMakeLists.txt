@@ -22,5 +22,5 @@ foreach(extra hil target/common)
 endforeach()
 # Benchmarks measure optimised code: not in the sanitizer build.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt AND NOT FW_SANITIZE)
-  add_subdirectory(bench)  # issue 7: host benchmarks + loop jitter (reported, not gated)
+  add_subdirectory(bench)  # host benchmarks + loop jitter (reported, not gated)
 endif()

@@ -1,4 +1,4 @@
-# Host tools of the target replay (issue 7): timing_record. Built by the host presets, and by
+# Host tools of the target replay: timing_record. Built by the host presets, and by
 # the target presets as an ExternalProject (tests/target/common/CMakeLists.txt) so that the
 # Cortex-M build can generate its replay recordings at build time.
 set(_rec_sources record_main.cpp fixture_record.cpp)

@@ -1,5 +1,5 @@
 # Host benchmarks of each node's loop pass and the 1 kHz loop jitter next to cyclictest
-# (issue 7). Reported, never gated: the CTest entries only prove the tools run.
+#. Reported, never gated: the CTest entries only prove the tools run.
 if(FW_TARGET OR NOT TARGET sim_timing_record)
   return()
 endif()

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""CAN host-in-the-loop suite (issue 6). Runs every CAN scenario of this build over real
+"""CAN host-in-the-loop suite. Runs every CAN scenario of this build over real
 SocketCAN -- native vcan when the kernel has it, else inside the VM (sim_host/vm) -- and checks:
 
   1. trace over CAN == trace in-process (byte for byte; columns a system cannot carry across

@@ -130,7 +130,7 @@ def main():
     }
     for p in PHASES + CODEC + ("period",):
         cost[p] = phase_stats(cols[p])
-    # Headline fields (issue 7): the controller step.
+    # Headline fields: the controller step.
     cost["max_instructions"] = cost["step"]["max"]
     cost["mean_instructions"] = cost["step"]["mean"]
     cost["p99_instructions"] = cost["step"]["p99"]

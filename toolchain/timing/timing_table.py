@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The README table of issue 7 from a Cortex-M4F build's step_cost/*.json (+ *.profile.json
+"""The README timing table from a Cortex-M4F build's step_cost/*.json (+ *.profile.json
 for the CPI estimate) and the node images' size reports.
 
   timing_table.py <build-dir> [--mhz 168]

@@ -457,7 +457,7 @@ Metrics run_with_frozen(const ScenarioConfig& cfg, const std::string& out_dir) {
 
 template Metrics run_scenario<double>(const ScenarioConfig&, const std::string&);
 template Metrics run_scenario<float>(const ScenarioConfig&, const std::string&);
-template Metrics run_scenario<fw::RobotFixed>(const ScenarioConfig&, const std::string&);  // issue 8
+template Metrics run_scenario<fw::RobotFixed>(const ScenarioConfig&, const std::string&);
 
 template Metrics run_with_frozen<double>(const ScenarioConfig&, const std::string&);
 template Metrics run_with_frozen<float>(const ScenarioConfig&, const std::string&);

@@ -244,7 +244,7 @@ double num(const std::string& key, const std::string& v) {
 TrackSummary run_track(const TrackConfig& cfg, const std::string& out_dir, std::vector<TrackRow>* rows) {
   if (cfg.scalar == "double") return run_impl<double>(cfg, out_dir, rows);
   if (cfg.scalar == "float") return run_impl<float>(cfg, out_dir, rows);
-  if (cfg.scalar == "fixed") return run_impl<fw::UuvFixed>(cfg, out_dir, rows);  // issue 8
+  if (cfg.scalar == "fixed") return run_impl<fw::UuvFixed>(cfg, out_dir, rows);
   throw std::runtime_error("uuv: --scalar " + cfg.scalar + " not supported (double|float)");
 }
 

@@ -282,7 +282,7 @@ RunOutput run_t(const ScenarioConfig& c, const std::string& scalar, const std::s
 RunOutput run_scenario(const ScenarioConfig& c, const std::string& scalar, const std::string& out_dir) {
   if (scalar == "double") return run_t<double>(c, scalar, out_dir);
   if (scalar == "float") return run_t<float>(c, scalar, out_dir);
-  if (scalar == "fixed") return run_t<fw::WingFixed>(c, scalar, out_dir);  // issue 8
+  if (scalar == "fixed") return run_t<fw::WingFixed>(c, scalar, out_dir);
   throw std::runtime_error("wing: --scalar " + scalar + " not supported (double|float)");
 }
 

@@ -191,7 +191,7 @@ TEST(UuvClosedLoop, FloatControllerTracks) {
   EXPECT_GT(s.ss_max_ep, 0.045);
 }
 
-// Issue 8: the fixed-point controller (fw::UuvFixed, the scaled law of docs/fixed/uuv.md)
+// The fixed-point controller (fw::UuvFixed, the scaled law of docs/fixed/uuv.md)
 // against the double plant, at the 1 kHz analysis rate and at the shipped 400 Hz
 // configuration (g2_max = 1000): inside the ball, close to double, no refused step. The
 // count of railed fixed-point operations (demands beyond the format during the flips, which

@@ -1,4 +1,4 @@
-# Target timing tests and the target replay (issue 7). Run under QEMU by CTest.
+# Target timing tests and the target replay. Run under QEMU by CTest.
 #  - systick_calibration_test: proves 1 SysTick tick = 40 instructions under -icount shift=0.
 #  - replay_<scenario>: a host run's sensor words through the node on the target, outputs
 #    compared with the host's, instructions per period -> step_cost/<scenario>.json, then the
@@ -11,7 +11,7 @@ fw_add_target_test(systick_calibration_test SOURCES systick_calibration_test.cpp
                    LIBS fw_timing hal_board LABELS timing)
 
 if(NOT FW_BOARD STREQUAL "mps2-an386")
-  return()  # the replay is the Cortex-M4F (float) build's; the M3 build gets it with issue 8
+  return()  # the replay is the Cortex-M4F (float) build's; the M3 build gets it build too
 endif()
 
 # The host tool that records the scenarios, built with the native compiler as a sub-project

@@ -13,7 +13,7 @@ add_test(NAME uuv_node_image@${FW_BOARD}
          COMMAND ${PROJECT_SOURCE_DIR}/toolchain/qemu-run.sh ${FW_BOARD} $<TARGET_FILE:uuv_node_image>)
 set_tests_properties(uuv_node_image@${FW_BOARD} PROPERTIES LABELS "target;qemu;${FW_BOARD}" TIMEOUT 600)
 
-# The same node in fixed point on the FPU-less Cortex-M3 (issue 8): flash/RAM of the fixed node.
+# The same node in fixed point on the FPU-less Cortex-M3: flash/RAM of the fixed node.
 if(FW_BOARD STREQUAL "mps2-an385")
   fw_add_image(uuv_fixed_node_image SOURCES uuv_node_image.cpp LIBS fw_app_uuv)
   target_include_directories(uuv_fixed_node_image PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}

@@ -49,7 +49,7 @@ TEST(WingTarget, FloatStepMatchesHostDoubleReference) {
   EXPECT_LT(max_insn, 84000ULL);
 #else
   // Cortex-M3 (no FPU): this float step runs on soft-float emulation, which is not how the M3
-  // is meant to run (fixed point, issue 8); the count is reported above, not held to the
+  // is meant to run (fixed point); the count is reported above, not held to the
   // M4F budget.
 #endif
 }

@@ -1,4 +1,4 @@
-// Step cost of the wing and UUV controllers in the target's scalar (issue 8): fixed point
+// Step cost of the wing and UUV controllers in the target's scalar: fixed point
 // (fw::WingFixed, fw::UuvFixed) on mps2-an385 / Cortex-M3, float on mps2-an386 / Cortex-M4F,
 // instructions per step from SysTick under QEMU -icount (board/clocks.hpp). Inputs are
 // synthetic but in the scenarios' ranges (a decaying 7 Hz pitch oscillation; the UUV's

@@ -1,4 +1,4 @@
-// Robot node replay bench (issue 8): the encoder counts of a host double run (data/*.inc,
+// Robot node replay bench: the encoder counts of a host double run (data/*.inc,
 // tests/unit/fixed/make_replay.py) go through fw::app::RobotNode<S>::step, and its torque
 // words are compared with the double controller's. Dual test:
 //  - host: S = fw::RobotFixed and S = float, open-loop deviation from double (same inputs,

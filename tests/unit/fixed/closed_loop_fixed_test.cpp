@@ -1,4 +1,4 @@
-// Host closed loops of the fixed-point controllers against the double plant (issue 8): each
+// Host closed loops of the fixed-point controllers against the double plant: each
 // scenario is run with the double controller and with the system's fw::<Sys>Fixed, and the
 // test checks the scenario's own pass criterion, the headline metric against double, the
 // actuator commands against double over the whole run (max |fixed - double|, from the two

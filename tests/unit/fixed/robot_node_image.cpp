@@ -1,4 +1,4 @@
-// Flash/RAM image of the robot node in the target's controller scalar (issue 8):
+// Flash/RAM image of the robot node in the target's controller scalar:
 // RobotNode<BENCH_SCALAR> in both modes (fixed point fw::RobotFixed on the Cortex-M3,
 // float on the Cortex-M4F), on in-memory encoders/DACs, linked on the realistic MCU budget
 // (1 MiB flash, 192 KiB RAM) with the no-heap check. Its <name>.size.txt is the flash/RAM

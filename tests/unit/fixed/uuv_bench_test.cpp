@@ -1,4 +1,4 @@
-// UUV node replay bench (issue 8): the navigation words of a host double uuv-track run
+// UUV node replay bench: the navigation words of a host double uuv-track run
 // (data/uuv_track.inc, tests/unit/fixed/uuv_make_replay.py) go through
 // fw::app::UuvNode<S>::step, and its command words are compared with the double node's.
 // Dual test, as the robot bench (bench_robot_test.cpp):

@@ -1,4 +1,4 @@
-// Wing node replay bench (issue 8), the pattern of bench_robot_test.cpp: the sensor words of a
+// Wing node replay bench, the pattern of bench_robot_test.cpp: the sensor words of a
 // host double closed loop (wing_replay_u20.inc, wing_replay_u15_lco.inc, generated and checked
 // by fixed_wing_replay_test) go through fw::app::WingNode<S>::step (range checks, conversions,
 // FlutterController: K-filters, adaptive backstepping, flap actuator control, travel limit),

@@ -1,4 +1,4 @@
-// Wing controller in fixed point, host (issue 8): open-loop replay. The double closed loop
+// Wing controller in fixed point, host: open-loop replay. The double closed loop
 // (plant + WingNode<double>) is run for each scenario; every period the very same sensor words
 // go into a WingNode<fw::WingFixed> (and a WingNode<float>), whose flap command words are
 // compared with the double node's. The difference is the arithmetic of the fixed controller

@@ -98,7 +98,7 @@ TEST(ContourField, FailureStatuses) {
 }
 
 namespace {
-// ∂ϑx/∂x as the matrix expression written before issue 8 (I and R as matrices). The entry-wise
+// ∂ϑx/∂x as the plain matrix expression (I and R as matrices). The entry-wise
 // form in contour_field_task must reproduce it exactly.
 template <typename S>
 Mat2<S> dv_dx_matrix_form(const fw::robot::ContourFieldParams<S>& p, const Vec2<S>& x) {
@@ -146,7 +146,7 @@ int dv_dx_mismatches(int& checked) {
 }
 }  // namespace
 
-// Issue 8: the entry-wise −2Kf I + 2c R in ∂ϑx/∂x equals the matrix expression to the last
+// The entry-wise −2Kf I + 2c R in ∂ϑx/∂x equals the matrix expression to the last
 // bit in double and in the robot's fixed point (same operations in the same order).
 TEST(ContourField, EntrywiseDvDxEqualsMatrixForm) {
   int checked = 0;

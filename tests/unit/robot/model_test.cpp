@@ -141,7 +141,7 @@ TEST(RobotModel, KinematicsAgainstFiniteDifferences) {
 }
 
 namespace {
-// The kinematics and model terms as they were before ArmTrig (issue 8): sin/cos evaluated
+// The kinematics and model terms as they were before ArmTrig: sin/cos evaluated
 // inside every function. Kept verbatim as the reference the cached form must reproduce.
 namespace direct {
 using fw::robot::ArmGeometry;
@@ -210,7 +210,7 @@ int count_bit_differences(const A& a, const B& b) {
 }
 }  // namespace
 
-// Issue 8: the kinematics and model terms evaluated once from ArmTrig (sin/cos of q1, q2,
+// The kinematics and model terms evaluated once from ArmTrig (sin/cos of q1, q2,
 // q1 + q2 computed once per step) equal the direct evaluation to the last bit on the host
 // (glibc), so the controllers' results in double are unchanged. On the target GCC fuses
 // sin(x), cos(x) of one argument into newlib's sincos(), which may differ from sin/cos in the

@@ -206,7 +206,7 @@ TEST(NavigationFunction, FloatMatchesDoubleReference) {
 }
 
 namespace {
-// nav_scalars as written before issue 8's shared-exp form: detail::logistic(±L) and
+// nav_scalars in the direct form, without the shared exp: detail::logistic(±L) and
 // detail::softplus(L), each with its own exp. The reference the current form must equal.
 template <typename S>
 fw::robot::NavScalars<S> nav_scalars_three_exp(S gd, S ln_beta, S kappa) {

@@ -1,4 +1,4 @@
-// DIR/timing.json of a `hil run` (issue 7): per node, per loop phase, the statistics of
+// DIR/timing.json of a `hil run`: per node, per loop phase, the statistics of
 // fw::timing::Stats in ns (count, min, max, mean, stddev, p99 upper bound, histogram), the
 // budget and the overruns, plus the loop's safe-period count. Host only.
 //

@@ -1,4 +1,4 @@
-// Replay fixture (issue 7): a small two-joint controller with the shape of the real nodes —
+// Replay fixture: a small two-joint controller with the shape of the real nodes —
 // encoder counts in, torque in mN·m out, sin/cos gravity compensation, a first-order velocity
 // filter, saturation and a NaN guard — so the replay/step-cost/budget machinery is tested
 // end to end independently of the system controllers. It is NOT a thesis controller.

@@ -1,4 +1,4 @@
-// Target replay image (issue 7). The recorded sensor words of every period of a host run
+// Target replay image. The recorded sensor words of every period of a host run
 // (generated at build time by `timing_record`, linked in as const arrays in flash) go through
 // the node's HAL backends, fw::app::ControlLoop and the node/controller in the target's scalar
 // (float on Cortex-M4F); the actuator words are compared with the host (double) run and every

@@ -145,7 +145,7 @@ class RobotNode {
   const Config& config() const { return cfg_; }
 
   static Vec2<S> to_rad(const Measurement& m) {
-    // fw::from_lsb: S(count) * S(rad per count) for float/double (unchanged); exact in fixed point.
+    // fw::from_lsb: S(count) * S(rad per count) for float/double; exact in fixed point.
     constexpr double per_count = 2.0 * 3.14159265358979323846 / static_cast<double>(hal::units::kEncoderCountsPerRev);
     Vec2<S> q;
     q(0) = fw::from_lsb<S>(m.counts[0], per_count);
@@ -154,7 +154,7 @@ class RobotNode {
   }
 
   static std::int32_t to_mNm(S tau) {
-    return fw::to_lsb<S>(tau, hal::units::kTorquePerLsb);  // round(tau / 1e-3 N·m), as before
+    return fw::to_lsb<S>(tau, hal::units::kTorquePerLsb);  // round(tau / 1e-3 N·m)
   }
 
  private:

@@ -50,7 +50,7 @@ class UuvNode {
   bool step(const Measurement& m, Command& cmd) {
     typename Controller::Input in;
     for (int i = 0; i < 3; ++i) {
-      // fw::from_lsb: S(n) * S(lsb) for float/double (unchanged); exact in fixed point.
+      // fw::from_lsb: S(n) * S(lsb) for float/double; exact in fixed point.
       in.p(i) = fw::from_lsb<S>(m.nav.p[i], hal::units::kPositionPerLsb);
       in.v(i) = fw::from_lsb<S>(m.nav.v[i], hal::units::kVelocityPerLsb);
       in.w(i) = fw::from_lsb<S>(m.nav.w[i], hal::units::kAngularRatePerLsb);

@@ -47,7 +47,7 @@ class WingNode {
   }
 
   bool step(const Measurement& m, Command& cmd) {
-    // fw::from_lsb: S(n) * S(lsb) for float/double (as before: the words are < 2^24, exact in
+    // fw::from_lsb: S(n) * S(lsb) for float/double (the words are < 2^24, exact in
     // float); exact in fixed point, where S(n) alone would saturate.
     const S y = fw::from_lsb<S>(m.pitch.value, hal::units::kPitchPerLsb);
     const S beta = fw::from_lsb<S>(m.flap.value.angle_urad, hal::units::kFlapAnglePerLsb);
@@ -62,7 +62,7 @@ class WingNode {
     if (!last_.ok) return false;
     const S limit = S(ctl_.params().travel);
     const S u = saturate(last_.flap_cmd, limit);
-    cmd.flap_urad = fw::to_lsb<S>(u, hal::units::kFlapAnglePerLsb);  // round(u / 1 µrad), as before
+    cmd.flap_urad = fw::to_lsb<S>(u, hal::units::kFlapAnglePerLsb);  // round(u / 1 µrad)
     return true;
   }
 

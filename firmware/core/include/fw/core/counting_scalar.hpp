@@ -1,4 +1,4 @@
-// A floating-point scalar that counts its own operations (host analysis only, issue 7).
+// A floating-point scalar that counts its own operations (host analysis only).
 //
 //   fw::Counted<T>   wraps T (double or float), computes exactly what T computes, and adds
 //                    one to a global counter per operation:

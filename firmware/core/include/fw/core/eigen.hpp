@@ -18,7 +18,7 @@
 #include <Eigen/Core>
 
 #include "fw/core/scalar.hpp"
-#include "fw/core/fixed_eigen.hpp"  // NumTraits for the fixed-point scalar (issue 8)
+#include "fw/core/fixed_eigen.hpp"  // NumTraits for the fixed-point scalar
 
 namespace fw {
 

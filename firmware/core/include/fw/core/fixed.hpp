@@ -1,4 +1,4 @@
-// Fixed-point scalar for the FPU-less Cortex-M3 build (issue 8).
+// Fixed-point scalar for the FPU-less Cortex-M3 build.
 //
 //   fw::Fixed<F>   signed Q(31-F).F: int32 storage, value = raw * 2^-F, 1 <= F <= 30.
 //

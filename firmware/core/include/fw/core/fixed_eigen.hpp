@@ -1,4 +1,4 @@
-// Eigen support for fw::Fixed<F> (issue 8): NumTraits so that fixed-size matrices of the
+// Eigen support for fw::Fixed<F>: NumTraits so that fixed-size matrices of the
 // fixed-point scalar work in products, sums, squaredNorm, dot, transpose, norm, cwiseAbs.
 // Eigen reaches the math through ADL (numext::sqrt -> fw::sqrt, numext::abs -> fw::abs,
 // numext::isfinite -> fw::isfinite). Fixed is not vectorisable (packet_traits default), so

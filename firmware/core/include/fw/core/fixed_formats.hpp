@@ -1,4 +1,4 @@
-// The fixed-point format of each system's controller on the Cortex-M3 (issue 8), chosen from
+// The fixed-point format of each system's controller on the Cortex-M3, chosen from
 // the ranges measured in the host scenarios (docs/fixed_point.md, "Q formats"). Named here, in
 // core, so that a scenario's `--scalar fixed` dispatch is one line
 // (`if (scalar == "fixed") return run<fw::UuvFixed>(...)`) and the M3 images and the host runs

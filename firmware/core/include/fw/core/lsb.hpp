@@ -1,4 +1,4 @@
-// Integer protocol units <-> controller scalar, for every scalar of the project (issue 8).
+// Integer protocol units <-> controller scalar, for every scalar of the project.
 //
 //   S x = fw::from_lsb<S>(n, unit_per_lsb);            // n LSB -> n * unit_per_lsb
 //   std::int32_t n = fw::to_lsb<S>(x, unit_per_lsb);   // round(x / unit_per_lsb), clamped

@@ -55,4 +55,4 @@ constexpr S pi() {
 }
 
 }  // namespace fw
-#include "fw/core/fixed.hpp"  // fixed-point overloads of the names above (issue 8)
+#include "fw/core/fixed.hpp"  // fixed-point overloads of the names above

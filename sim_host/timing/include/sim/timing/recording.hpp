@@ -1,4 +1,4 @@
-// Host side of the target replay (issue 7): record the sensor/actuator words of a closed-loop
+// Host side of the target replay: record the sensor/actuator words of a closed-loop
 // host run, write them as a C++ source with const arrays for the target image, replay them on
 // the host in float (the float-vs-double reference) and with fw::Counted<double> (flops).
 #pragma once

@@ -163,7 +163,7 @@ Status navigation_function(const SphereWorld<S>& w, const Vec2<S>& x, NavValue<S
     g += gi;
     // dg += I (d2beta inv) - gi giᵀ, element by element: the same sums (1·s = s, 0·s − x = −x
     // exactly) without the four products by the identity's ones and zeros and with the
-    // symmetric off-diagonal formed once (issue 8: ~10 instructions per fixed-point product).
+    // symmetric off-diagonal formed once (~10 instructions per fixed-point product).
     const S s = d2beta[i] * inv;
     const S off = gi(0) * gi(1);
     dg(0, 0) += s - gi(0) * gi(0);

@@ -19,7 +19,7 @@
 //
 // Every function of q needs only sin/cos of q1, q2 and q1 + q2. `ArmTrig<S>` holds the six
 // values, computed once per step by `arm_trig(q)` and passed to the kinematics, the model
-// terms and the regressor (issue 8: on the FPU-less Cortex-M3 a fixed-point sin/cos costs
+// terms and the regressor (on the FPU-less Cortex-M3 a fixed-point sin/cos costs
 // ~90 instructions, and the VFC/NF steps used to evaluate 18 of them). Each q overload is the
 // ArmTrig overload applied to arm_trig(q): the same expressions on the same sin/cos values,
 // so both give bit-identical results (tests/unit/robot/model_test.cpp proves it in double).

@@ -74,7 +74,7 @@ Status contour_field_task(const ContourFieldParams<S>& p, const Vec2<S>& x, Task
   // ∂ϑx/∂x = −2 e (f∇K + K∇f)ᵀ − 2Kf I + 2 (Re) ∇cᵀ + 2c R, R = [0 −1; 1 0], summed in this
   // order with I and R entered by their entries: the same values as the matrix expression
   // (1·s = s, 0·s = 0, adding 0 is exact) without 8 products and 4 additions by the zeros
-  // and ones (issue 8: ~10 instructions per fixed-point product). field_test proves equality.
+  // and ones (~10 instructions per fixed-point product). field_test proves equality.
   const S two_kf = S(2) * kx * f;
   const S two_c = S(2) * cx;
   out.dv_dx = e * (grad_k * f + grad_f * kx).transpose() * S(-2);

@@ -398,7 +398,7 @@ class RobustTracking {
   }
 
 
-  // ---- Scaled formulation (fixed point, issue 8; docs/fixed/uuv.md) ---------------------
+  // ---- Scaled formulation (fixed point; docs/fixed/uuv.md) ---------------------
   // The same law (4.7)-(4.34), evaluated in internal units chosen so that every
   // intermediate of the thesis run stays well inside an int32 Q format with ~13 fraction
   // bits and keeps the resolution the commands need. All scale factors are powers of two
