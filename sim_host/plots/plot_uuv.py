@@ -126,14 +126,15 @@ def torque_rates(d, out):
     ax[0].set_ylabel("u2 [N m]")
     ax[0].legend(loc="upper right")
     ax[0].set_title(f"{name}: torque rms |u2| (t >= {settle:.0f} s) {np.sqrt(np.mean(un[k] ** 2)):.4g} N m, "
-                    f"peak |u2,i| {np.max(np.abs(u2)):.4g} N m, on limit {np.sum(d['sat_u2']) * (t[1] - t[0]):.2f} s",
+                    f"peak |u2,i| (whole run) {np.max(np.abs(u2)):.4g} N m, on limit (whole run) "
+                    f"{np.sum(d['sat_u2']) * (t[1] - t[0]):.2f} s",
                     fontsize=9)
     for i, c in enumerate(("wx", "wy", "wz")):
         ax[1].plot(t, d[c], lw=0.5, label=c)
     ax[1].set_ylabel("w [rad/s]")
     ax[1].legend(loc="upper right")
     ax[1].set_title(f"body rate rms |w| (t >= {settle:.0f} s) {np.sqrt(np.mean(wn[k] ** 2)):.3g} rad/s, "
-                    f"peak {np.max(wn):.3g} rad/s", fontsize=9)
+                    f"peak (whole run) {np.max(wn):.3g} rad/s", fontsize=9)
     ax[2].plot(t, d["u1"], lw=0.6)
     ax[2].set_ylabel("u1 [N]")
     ax[2].set_xlabel("t [s]")
