@@ -5,6 +5,7 @@
 //           [--scalar double|float|fixed] [--duration S] [--fault SPEC] [--no-plots] [--key=value ...]
 //   hil demo --out DIR        every scenario, then a summary table
 //   hil analyze <system> [args...]
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -141,7 +142,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (a[0] == "list") {
-      for (const auto& s : reg.scenarios()) std::printf("%-16s %-6s %s\n", s.name.c_str(), s.system.c_str(), s.description.c_str());
+      int w = 8;
+      for (const auto& s : reg.scenarios()) w = std::max(w, static_cast<int>(s.name.size()));
+      for (const auto& s : reg.scenarios())
+        std::printf("%-*s %-6s %s\n", w, s.name.c_str(), s.system.c_str(), s.description.c_str());
       return 0;
     }
     if (a[0] == "run" && a.size() >= 2) {

@@ -122,10 +122,16 @@ def main():
                     "can_hil run %s --out %s/a %s; sleep 0.3; kill $CD; wait $CD 2>/dev/null" %
                     (iface, guest_out, s, s, base, common))
         cmds.append("can_hil run %s --out %s/b %s" % (s, base, common))
+    # Tick timeout of the fault runs (lockstep): the node free-runs a period when no SYNC came
+    # within it. 200 ms is ten times the longest lockstep period seen under TCG with the other
+    # core busy (a 20 ms timeout free-ran spuriously there and turned a dup row safe). The
+    # ifdown rows run with the default lockstep timeout (1 s), so the plant holds each down
+    # period for 1.002 s -- the case a timespec overflow once cut short.
     for s in [x for x in FAULT_SCEN if x in scen]:
         for name, spec, _ in FAULTS:
-            cmds.append("can_hil run %s --out %s/fault/%s/%s --bus vcan:%s --no-plots --duration %g --fault %s "
-                        "--tick-timeout-ms 20" % (s, guest_out, s, name, iface, FPERIODS / RATE_HZ[scen[s][0]], spec))
+            tick = "" if name == "ifdown" else " --tick-timeout-ms 200"
+            cmds.append("can_hil run %s --out %s/fault/%s/%s --bus vcan:%s --no-plots --duration %g --fault %s%s" %
+                        (s, guest_out, s, name, iface, FPERIODS / RATE_HZ[scen[s][0]], spec, tick))
     rt = [s for s in ("can-fixture", "robot-vfc") if s in scen]
     for s in rt:
         cmds.append("can_hil run %s --out %s/rt/%s --bus vcan:%s --no-plots --duration 1 --mode realtime" %
@@ -321,6 +327,11 @@ def main():
                 ok = ok and r["safe_periods"] == 0
             else:  # random loss: short gaps ride through; a safe state only after N consecutive bad
                 ok = ok and (rec is not None or r["safe_periods"] == 0)
+            if name == "ifdown":
+                # the plant holds each of the WL down periods for the node's default lockstep
+                # tick + 2 ms (1.002 s): the run cannot be shorter than the window
+                r["wall_s"] = k.get("wall_s")
+                ok = ok and (k.get("wall_s") or 0) >= 0.95 * WL * 1.002
             r["pass"] = ok
             check(ok, "fault %s x %s" % (name, s))
             report["faults"].setdefault(s, {})[name] = r
