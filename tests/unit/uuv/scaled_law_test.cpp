@@ -65,6 +65,7 @@ Dev compare_run(const sim::uuv::TrackConfig& cfg, const Ctl::Params& p, const Ct
     note(d, rel(b.ep, a.ep, 1e-9), "ep", kk);
     note(d, rel(b.rho1, a.rho1, 1e-6), "rho1", kk);
     note(d, rel(b.rho2, a.rho2, 1e-6), "rho2", kk);
+    note(d, rel(b.g2, a.g2, 1e-6), "g2", kk);
     note(d, rel(b.V, a.V, 1e-9), "V", kk);
     ++d.compared;
   }
@@ -135,6 +136,55 @@ TEST(UuvScaledLaw, ComparisonResolvesAGainChange) {
   auto pd = p;
   pd.delta1 *= 1.0 + 1e-7;
   EXPECT_GT(compare_run(c, p, pd).worst, 1e-8);
+}
+
+// The robust gain of the z-loop (4.30) in fixed point follows the law below its cap, as in
+// double: fed the same inputs (every period of a double closed-loop run of the practical
+// configuration, whose gain stays far below g2_max), the fixed-point scaled law's g2 is the
+// double law's to within the format's resolution. (With the cap test's constant
+// g2_max/(kRho kZ) formed in one step, 2^-16 rounded to 0 in Q18.13 and g2 sat at g2_max =
+// 1000 N m s in every period, whatever rho2 and eps2 were.)
+TEST(UuvScaledLaw, FixedPointRobustGainFollowsTheLawBelowItsCap) {
+  using F = fw::UuvFixed;
+  auto c = sim::uuv::practical_config();
+  c.duration_s = 20.0;
+  std::vector<sim::uuv::TrackRow> rows;
+  sim::uuv::run_track(c, "", &rows);
+  fw::uuv::RobustTracking<double> dbl(sim::uuv::controller_params<double>(c));
+  fw::uuv::RobustTracking<F> fix(sim::uuv::controller_params<F>(c));
+  const double dt = 1.0 / c.rate_hz;
+  long n = 0, below = 0, far = 0;
+  double worst = 0.0, g2_fix_max = 0.0, g2_dbl_max = 0.0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const auto in = uuvtest::input_of(rows[k].x, rows[k].t);
+    fw::uuv::RobustTracking<F>::Input fi;
+    for (int i = 0; i < 3; ++i) {
+      fi.p(i) = F(in.p(i));
+      fi.v(i) = F(in.v(i));
+      fi.w(i) = F(in.w(i));
+      fi.q.v(i) = F(in.q.v(i));
+    }
+    fi.q.w = F(in.q.w);
+    fi.ref = fw::uuv::SoftStartSine<F>{}.at(F(rows[k].t));
+    const auto a = dbl.step(in, dt);
+    const auto b = fix.step(fi, F(dt));
+    ASSERT_TRUE(a.ok && b.ok) << "period " << k;
+    ++n;
+    g2_dbl_max = std::max(g2_dbl_max, a.g2);
+    g2_fix_max = std::max(g2_fix_max, static_cast<double>(b.g2));
+    if (a.g2 >= 0.5 * c.g2_max) continue;
+    ++below;
+    const double e = std::fabs(static_cast<double>(b.g2) - a.g2);
+    worst = std::max(worst, e);
+    if (e > 0.01 * c.g2_max) ++far;
+  }
+  std::printf("[uuv-scaled] fixed-point g2, practical run %ld periods (%ld below half the cap): max g2 double %.4g, "
+              "fixed %.4g N m s; worst |g2 fixed - g2 double| below the cap %.4g N m s; %ld periods off by > 1 %% "
+              "of g2_max\n",
+              n, below, g2_dbl_max, g2_fix_max, worst, far);
+  EXPECT_GT(below, n / 2) << "the run does not exercise the gain below its cap";
+  EXPECT_EQ(far, 0) << "the fixed-point gain does not follow the law below its cap";
+  EXPECT_LT(worst, 0.01 * c.g2_max);
 }
 
 // step() is the reference law for double and float and the scaled law for fixed point.

@@ -31,8 +31,8 @@ inline constexpr double kEps2 = 40.0;     ///< robust term (4.30)
 /// Caps of the robust gains. g1: the sampled-loop bound (kr + g1) dt <= 0.75, inactive
 /// (rho1^2 / eps1 <= 11 1/s along the run), so (4.21) acts as the thesis wrote it. g2: in
 /// double inactive as well (rho2^2 / eps2 stays far below it: the run is the same with
-/// 7900 = the bound (kz + g2) dt / J_min <= 0.5); in fixed point the cap keeps the torque off
-/// its limit (with 7900: 0.49 s saturated, docs/uuv.md).
+/// 7900 = the bound (kz + g2) dt / J_min <= 0.5), and in fixed point (max g2 3.1 N m s
+/// along uuv-practical; with 7900 the fixed run is unsaturated too, docs/uuv.md).
 inline constexpr double kG1Max = 299.0;   ///< 1/s
 inline constexpr double kG2Max = 1000.0;  ///< N m s
 inline constexpr double kTauV = 0.3;      ///< s, low-pass on the measured v

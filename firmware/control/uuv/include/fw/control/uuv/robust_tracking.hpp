@@ -122,6 +122,7 @@ class RobustTracking {
     Vec3<S> ubar1_dot = Vec3<S>::Zero();
     S rho1 = S(0);
     S rho2 = S(0);
+    S g2 = S(0);                   ///< robust gain of the z-loop (4.30) after its cap, N m s
     S V = S(0);                    ///< Lyapunov function (4.34)
   };
 
@@ -379,6 +380,7 @@ class RobustTracking {
     const S zm = fw::sqrt(o.z.squaredNorm() + eps) - seps;
     S g2 = rho2_s * rho2_s / (rho2_m * zm + P.eps2);
     if (g2 > P.g2_max) g2 = P.g2_max;
+    o.g2 = g2;
     o.u2_raw = svmv - y2th - P.kz * o.z - cross_r - g2 * o.z;
     o.u2 = o.u2_raw;
     for (int i = 0; i < 3; ++i) o.u2(i) = fw::saturate(o.u2_raw(i), -P.u2_max[i], P.u2_max[i]);
@@ -638,7 +640,10 @@ class RobustTracking {
                                     : ((P.eps2 * S(Scale::kZ)) / rho2_m) * irho;
       S den = zm_h + eta_h;
       if (!(den > S(0))) den = Eigen::NumTraits<S>::epsilon();
-      const S c_cap = P.g2_max * S(1.0 / (Scale::kRho * Scale::kZ));  // g2 = kRho kZ lhs / den
+      // g2 = kRho kZ lhs / den is capped where den g2_max / (kRho kZ) <= lhs. The factor is
+      // formed in two steps: 1/(kRho kZ) = 2^-16 is below Q18.13's resolution (it would round
+      // to 0 and pin g2 at g2_max for every rho2 and eps2).
+      const S c_cap = (P.g2_max * irho) * S(1.0 / Scale::kZ);
       if (c_cap * den <= lhs) {
         g2_t = P.g2_max * itau;
       } else {
@@ -646,6 +651,7 @@ class RobustTracking {
         g2_t = lhs < S(1024) ? (lhs * S(kG)) / den : (lhs / den) * S(kG);
       }
     }
+    o.g2 = report(g2_t, S(Scale::kTau));
     const Vec3<S> u2_t = svmv - y2th - (P.kz * itau + g2_t) * o.z - cross_r;
     Vec3<S> u2_t_sat;
     for (int i = 0; i < 3; ++i) {
