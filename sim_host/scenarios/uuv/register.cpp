@@ -82,8 +82,9 @@ hil::RunResult run_config(TrackConfig c, const hil::RunOptions& o) {
     r.ok = r.ok && s.sat_u1_s == 0.0 && s.sat_u2_s == 0.0 && s.max_w <= c.w_gate_radps;
   if (c.gate_limits && c.gate_steady_only) r.ok = r.ok && s.ss_sat_u2_s == 0.0 && s.ss_max_w <= c.w_gate_radps;
   char buf[256];
+  // pred: the ball of the error argument, max |(M - I) R' pd' + delta| / mu over t >= settle_s.
   std::snprintf(buf, sizeof buf, "|ep| in %.0f mm ball from t=%.2f s; steady max %.1f mm (pred %.1f); max |u1| %.0f N, |u2| %.0f N m",
-                s.ball_m * 1e3, s.entry_s, s.ss_max_ep * 1e3, s.predicted_ep * 1e3, s.max_u1, s.max_u2);
+                s.ball_m * 1e3, s.entry_s, s.ss_max_ep * 1e3, s.predicted_ep_delta * 1e3, s.max_u1, s.max_u2);
   if (c.gate_limits) {
     const std::string h = buf;
     std::snprintf(buf, sizeof buf, "%s; saturated %.2f s; max |w| %.2f rad/s", h.c_str(), s.sat_u1_s + s.sat_u2_s, s.max_w);

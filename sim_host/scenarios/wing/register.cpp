@@ -89,12 +89,19 @@ hil::RunResult result_of(const ScenarioConfig& c, const Metrics& m) {
   hil::RunResult res;
   res.ok = m.ok;
   char buf[256];
+  // A settling time below 0 means the run never settled: said as "never".
+  auto when = [](const char* pre, double t) {
+    char w[48];
+    if (t < 0) std::snprintf(w, sizeof w, "never");
+    else std::snprintf(w, sizeof w, "%s %.2f s", pre, t);
+    return std::string(w);
+  };
   if (c.control_on_time > 0) {
-    std::snprintf(buf, sizeof buf, "LCO %.3f rad @ %.2f Hz; suppressed to |alpha|<%.0e in %.2f s, max|beta| %.3f rad",
-                  m.lco_amp, m.lco_freq, c.settle_tol, m.suppress_time, m.max_abs_beta);
+    std::snprintf(buf, sizeof buf, "LCO %.3f rad @ %.2f Hz; suppressed to |alpha|<%.0e %s, max|beta| %.3f rad",
+                  m.lco_amp, m.lco_freq, c.settle_tol, when("in", m.suppress_time).c_str(), m.max_abs_beta);
   } else {
-    std::snprintf(buf, sizeof buf, "|alpha|<%.0e after %.2f s, |h|<1e-3 after %.2f s, max|beta| %.3f rad", c.settle_tol,
-                  m.settle_alpha, m.settle_h, m.max_abs_beta);
+    std::snprintf(buf, sizeof buf, "|alpha|<%.0e %s, |h|<1e-3 %s, max|beta| %.3f rad", c.settle_tol,
+                  when("after", m.settle_alpha).c_str(), when("after", m.settle_h).c_str(), m.max_abs_beta);
   }
   res.headline = buf;
   res.metrics = {{"settle_alpha_s", m.settle_alpha}, {"settle_h_s", m.settle_h},
