@@ -75,55 +75,6 @@ CanArgs CanArgs::parse(const std::vector<std::string>& a, std::size_t i) {
 }
 
 // ---- files -----------------------------------------------------------------------------
-bool KvFile::load(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) return false;
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind("headline ", 0) == 0) {
-      headline = line.substr(9);
-    } else if (line.rfind("ok ", 0) == 0) {
-      ok = line.substr(3) == "1";
-    } else if (line.rfind("text ", 0) == 0) {
-      const std::size_t sp = line.find(' ', 5);
-      if (sp != std::string::npos) text[line.substr(5, sp - 5)] = line.substr(sp + 1);
-    } else {
-      std::istringstream ls(line);
-      std::string k;
-      std::string v;
-      if (ls >> k >> v) values[k] = std::strtod(v.c_str(), nullptr);
-    }
-  }
-  return true;
-}
-
-namespace {
-// One line of a key/value file: control characters (a child's stderr in a headline brings
-// newlines) become spaces, so no text can start a line of its own and forge a key.
-std::string one_line(const std::string& s) {
-  std::string o = s;
-  for (char& ch : o)
-    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F) ch = ' ';
-  return o;
-}
-}  // namespace
-
-void KvFile::save(const std::string& path) const {
-  // Whole or absent: written under a temporary name, renamed when complete.
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (f == nullptr) return;
-  std::fprintf(f, "ok %d\nheadline %s\n", ok ? 1 : 0, one_line(headline).c_str());
-  for (const auto& [k, v] : values) std::fprintf(f, "%s %.17g\n", one_line(k).c_str(), v);
-  for (const auto& [k, v] : text) std::fprintf(f, "text %s %s\n", one_line(k).c_str(), one_line(v).c_str());
-  const bool written = std::ferror(f) == 0;
-  if (std::fclose(f) != 0 || !written) {
-    std::remove(tmp.c_str());
-    return;
-  }
-  std::rename(tmp.c_str(), path.c_str());
-}
-
 bool Csv::open(const std::string& path, const std::vector<std::string>& cols) {
   f_ = std::fopen(path.c_str(), "w");
   if (f_ == nullptr) return false;
@@ -142,69 +93,6 @@ Csv::~Csv() {
   if (f_ != nullptr) std::fclose(f_);
 }
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : s) {
-    if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
-namespace {
-struct Table {
-  std::vector<std::string> cols;
-  std::vector<std::vector<std::string>> rows;
-};
-// Reads a CSV whose rows all have the header's width. A process killed while writing leaves
-// a short (or unterminated) last row: it is dropped and reported in `note`. Any other row of
-// the wrong width makes the file unusable (false, reason in `err`).
-bool load_table(const std::string& path, Table& t, std::string* err, std::string* note) {
-  std::ifstream f(path);
-  const std::string name = fs::path(path).filename().string();
-  if (!f) {
-    if (err) *err = "no " + name;
-    return false;
-  }
-  std::string line;
-  if (!std::getline(f, line)) {
-    if (err) *err = name + " is empty";
-    return false;
-  }
-  t.cols = split(line);
-  std::size_t lineno = 1;
-  while (std::getline(f, line)) {
-    ++lineno;
-    if (line.empty()) continue;
-    const bool terminated = !f.eof();
-    std::vector<std::string> r = split(line);
-    if (r.size() != t.cols.size() || !terminated) {
-      if (f.peek() == std::ifstream::traits_type::eof()) {
-        if (note) *note += (note->empty() ? "" : "; ") + name + ": incomplete last row (line " + std::to_string(lineno) + ", " +
-                           std::to_string(r.size()) + " of " + std::to_string(t.cols.size()) + " columns) dropped";
-        break;
-      }
-      if (err) *err = name + " line " + std::to_string(lineno) + ": " + std::to_string(r.size()) + " columns, the header has " +
-                      std::to_string(t.cols.size());
-      return false;
-    }
-    t.rows.push_back(std::move(r));
-  }
-  return true;
-}
-int col(const Table& t, const std::string& c) {
-  for (std::size_t i = 0; i < t.cols.size(); ++i)
-    if (t.cols[i] == c) return static_cast<int>(i);
-  return -1;
-}
-}  // namespace
-
 bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& args, std::string* err) {
   const std::vector<std::string>& order = sc.trace_columns;
   Table p, n;
@@ -216,14 +104,14 @@ bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& a
     if (err) *err = node_err;  // a node.csv that exists but is corrupt (a missing one: no node rows)
     return false;
   }
-  const int pk = col(p, "k"), nk = col(n, "k");
+  const int pk = p.col("k"), nk = n.col("k");
   std::map<std::string, std::size_t> node_row;
   if (nk >= 0) {
     for (std::size_t i = 0; i < n.rows.size(); ++i) node_row[n.rows[i][static_cast<std::size_t>(nk)]] = i;  // last wins
   }
   std::vector<std::pair<int, int>> src;  // (0 plant / 1 node / 2 derived, column)
   for (const auto& c : order) {
-    const int a = col(p, c), b = col(n, c);
+    const int a = p.col(c), b = n.col(c);
     int d = -1;
     for (std::size_t i = 0; i < sc.derived.size(); ++i)
       if (sc.derived[i] == c) d = static_cast<int>(i);
@@ -256,9 +144,9 @@ bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& a
     std::vector<double> dv;
     if (deriver) {
       const CanScenario::Getter g = [&](const std::string& name) {
-        const int a = col(p, name);
+        const int a = p.col(name);
         if (a >= 0) return std::strtod(r[static_cast<std::size_t>(a)].c_str(), nullptr);
-        const int b = col(n, name);
+        const int b = n.col(name);
         if (b >= 0 && nr != nullptr) return std::strtod((*nr)[static_cast<std::size_t>(b)].c_str(), nullptr);
         return std::numeric_limits<double>::quiet_NaN();
       };

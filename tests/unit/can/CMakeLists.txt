@@ -29,21 +29,50 @@ if(NOT FW_TARGET)
            ${PROJECT_SOURCE_DIR}/hal/can/lonkar.dbc ${PROJECT_SOURCE_DIR}/hal/can/dbc_tool.py)
   set_tests_properties(can_dbc_tool_selftest PROPERTIES LABELS "host;can")
 
-  # libFuzzer target for the codec (clang only): bounded run in CTest.
+  # libFuzzer targets (clang only), each run for a bounded time in CTest: the codec, and the
+  # runners' text readers (fault spec, command-line values, key/value files, CSV tables).
+  # They carry their own ASan/UBSan: built once, in the plain host tree. Without clang the
+  # fuzz test fails (it must not vanish from the suite).
   find_program(FW_CLANGXX NAMES clang++ clang++-14)
-  # The fuzzer carries its own ASan/UBSan: built once, in the plain host tree.
-  if(FW_CLANGXX AND NOT FW_SANITIZE)
-    set(_fz ${CMAKE_CURRENT_BINARY_DIR}/can_codec_fuzz)
-    add_custom_command(OUTPUT ${_fz}
-      COMMAND ${FW_CLANGXX} -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
-              -I${PROJECT_SOURCE_DIR}/hal/can/include -I${PROJECT_SOURCE_DIR}/hal/include
-              ${CMAKE_CURRENT_SOURCE_DIR}/codec_fuzz.cpp -o ${_fz}
-      DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/codec_fuzz.cpp ${PROJECT_SOURCE_DIR}/hal/can/include/hal/can/codec.hpp
-              ${PROJECT_SOURCE_DIR}/hal/can/include/hal/can/protocol.hpp ${PROJECT_SOURCE_DIR}/hal/can/include/hal/can/signal.hpp
-      COMMENT "libFuzzer: can_codec_fuzz")
-    add_custom_target(can_codec_fuzz ALL DEPENDS ${_fz})
-    add_test(NAME can_codec_fuzz COMMAND ${_fz} -max_total_time=20 -seed=1 -print_final_stats=1)
-    set_tests_properties(can_codec_fuzz PROPERTIES LABELS "host;can;fuzz" TIMEOUT 120)
+  if(NOT FW_SANITIZE)
+    if(FW_CLANGXX)
+      set(_fz ${CMAKE_CURRENT_BINARY_DIR}/can_codec_fuzz)
+      add_custom_command(OUTPUT ${_fz}
+        COMMAND ${FW_CLANGXX} -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+                -I${PROJECT_SOURCE_DIR}/hal/can/include -I${PROJECT_SOURCE_DIR}/hal/include
+                ${CMAKE_CURRENT_SOURCE_DIR}/codec_fuzz.cpp -o ${_fz}
+        DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/codec_fuzz.cpp ${PROJECT_SOURCE_DIR}/hal/can/include/hal/can/codec.hpp
+                ${PROJECT_SOURCE_DIR}/hal/can/include/hal/can/protocol.hpp ${PROJECT_SOURCE_DIR}/hal/can/include/hal/can/signal.hpp
+        COMMENT "libFuzzer: can_codec_fuzz")
+      add_custom_target(can_codec_fuzz ALL DEPENDS ${_fz})
+      add_test(NAME can_codec_fuzz COMMAND ${_fz} -max_total_time=20 -seed=1 -print_final_stats=1)
+      set_tests_properties(can_codec_fuzz PROPERTIES LABELS "host;can;fuzz" TIMEOUT 120)
+
+      set(_tz ${CMAKE_CURRENT_BINARY_DIR}/text_fuzz)
+      set(_tz_src ${CMAKE_CURRENT_SOURCE_DIR}/text_fuzz.cpp ${PROJECT_SOURCE_DIR}/sim_host/can/src/fault.cpp
+                  ${PROJECT_SOURCE_DIR}/sim_host/can/src/text_files.cpp)
+      add_custom_command(OUTPUT ${_tz}
+        COMMAND ${FW_CLANGXX} -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+                -I${PROJECT_SOURCE_DIR}/sim_host/can/include -I${PROJECT_SOURCE_DIR}/sim_host/common/include
+                -I${PROJECT_SOURCE_DIR}/hal/linux/include -I${PROJECT_SOURCE_DIR}/hal/can/include
+                -I${PROJECT_SOURCE_DIR}/hal/include ${_tz_src} -o ${_tz}
+        DEPENDS ${_tz_src} ${PROJECT_SOURCE_DIR}/sim_host/common/include/sim/cli.hpp
+                ${PROJECT_SOURCE_DIR}/sim_host/can/include/sim/can/fault.hpp
+                ${PROJECT_SOURCE_DIR}/sim_host/can/include/sim/can/text_files.hpp
+        COMMENT "libFuzzer: text_fuzz")
+      add_custom_target(text_fuzz ALL DEPENDS ${_tz})
+      # Seeded from the committed corpus (tests/unit/can/fuzz_corpus/text); libFuzzer writes new
+      # inputs into its first directory, the build tree's.
+      file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/text_fuzz_corpus)
+      add_test(NAME can_text_fuzz
+               COMMAND ${_tz} -max_total_time=20 -seed=1 -print_final_stats=1 ${CMAKE_CURRENT_BINARY_DIR}/text_fuzz_corpus
+                       ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus/text)
+      set_tests_properties(can_text_fuzz PROPERTIES LABELS "host;can;fuzz" TIMEOUT 120)
+    else()
+      add_test(NAME can_fuzzers_need_clang
+               COMMAND ${CMAKE_COMMAND} -E echo "clang++ not found: the libFuzzer targets (can_codec_fuzz, can_text_fuzz) cannot run; install clang (toolchain/install-deps.sh)")
+      set_tests_properties(can_fuzzers_need_clang PROPERTIES LABELS "host;can;fuzz" WILL_FAIL TRUE)
+    endif()
   endif()
 endif()
 

@@ -210,6 +210,27 @@ TEST(RunnerKvFile, HeadlineWithNewlinesCannotForgeKeys) {
   EXPECT_EQ(r.text.at("vm_reason"), "line one ok 1");
 }
 
+// A value named like a line of its own ("ok\t1" reads as key "ok"), or a key with a space
+// or a control character, must not come back as another line when the file is saved and
+// read again: found by can_text_fuzz (the saved "ok 1" forged the ok flag).
+TEST(RunnerKvFile, KeysCannotForgeLinesOnTheRoundTrip) {
+  std::istringstream in("ok 0\nok\t1\nheadline\t2\ntext\t3\nloop_max_us 12.5\n");
+  KvFile k;
+  k.parse(in);
+  EXPECT_FALSE(k.ok);
+  EXPECT_EQ(k.values.count("ok"), 0U);
+  EXPECT_EQ(k.values.count("headline"), 0U);
+  EXPECT_EQ(k.values.count("text"), 0U);
+  k.values["a key\nok"] = 1.0;  // set by code, not read: saved as one word
+  std::istringstream back_in(k.serialize());
+  KvFile back;
+  back.parse(back_in);
+  EXPECT_FALSE(back.ok);
+  EXPECT_DOUBLE_EQ(back.values.at("loop_max_us"), 12.5);
+  EXPECT_DOUBLE_EQ(back.values.at("a_key_ok"), 1.0);
+  EXPECT_EQ(back.values.size(), 2U);
+}
+
 // JSON strings: every control character is escaped (RFC 8259 section 7), so a headline with
 // a tab, a carriage return or an escape sequence still gives a file that parses.
 TEST(RunnerJson, EscapesEveryControlCharacter) {

@@ -24,6 +24,7 @@
 #include "sim/can/canlog.hpp"
 #include "sim/can/fault.hpp"
 #include "sim/can/plant_bus.hpp"
+#include "sim/can/text_files.hpp"
 #include "sim/process.hpp"
 
 namespace sim::can {
@@ -43,16 +44,6 @@ struct CanArgs {
   bool realtime() const { return mode == "realtime"; }
   std::vector<std::string> to_argv() const;
   static CanArgs parse(const std::vector<std::string>& a, std::size_t i);
-};
-
-/// Key/value result files (result.txt of the plant, node_result.txt of the node).
-struct KvFile {
-  std::string headline;
-  bool ok = false;
-  std::map<std::string, double> values;
-  std::map<std::string, std::string> text;  ///< `text KEY VALUE...` lines (VM accelerator, reason)
-  bool load(const std::string& path);
-  void save(const std::string& path) const;
 };
 
 /// Column-named CSV rows written with %.17g (plant.csv / node.csv).
@@ -202,7 +193,5 @@ std::string sh_quote(const std::string& w);
 bool run_in_vm(const std::vector<std::vector<std::string>>& guest_cmds, const std::string& out_dir,
                const std::string& self_exe, std::string* err);
 
-/// Split one CSV line at commas (no quoting: the traces are numbers and plain names).
-std::vector<std::string> split(const std::string& s);
 
 }  // namespace sim::can
