@@ -212,7 +212,7 @@ TEST(RunnerKvFile, HeadlineWithNewlinesCannotForgeKeys) {
 
 // A value named like a line of its own ("ok\t1" reads as key "ok"), or a key with a space
 // or a control character, must not come back as another line when the file is saved and
-// read again: found by can_text_fuzz (the saved "ok 1" forged the ok flag).
+// read again (the saved "ok 1" of a value named "ok" forged the ok flag).
 TEST(RunnerKvFile, KeysCannotForgeLinesOnTheRoundTrip) {
   std::istringstream in("ok 0\nok\t1\nheadline\t2\ntext\t3\nloop_max_us 12.5\n");
   KvFile k;
