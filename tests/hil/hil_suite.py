@@ -11,10 +11,17 @@ SocketCAN -- native vcan when the kernel has it, else inside the VM (sim_host/vm
   4. the fault matrix: every fault x system -- no NaN / out-of-range command on the bus, safe
      state within N = 3 periods of a data fault (the loop's rules: docs/architecture.md "The
      loop: safe-state semantics"), recovery after it, harmless faults harmless
-  5. lockstep throughput (x real time) per system, realtime mode missed deadlines
+     and, in every run, command frames all zero in every period the node reports safe
+  5. lockstep throughput (x real time) per system; realtime runs complete with valid,
+     zero-while-safe commands (their missed deadlines are reported: under TCG they measure
+     the emulator, not the node)
 
-  hil_suite.py BUILD_DIR OUT_DIR [--bus auto|vm|vcan:IF] [--quick] [--reuse]
+  hil_suite.py BUILD_DIR OUT_DIR [--bus auto|vm|vcan:IF] [--quick] [--reuse] [--bites]
 Writes OUT_DIR/report.md and OUT_DIR/report.json; exit 1 on any failed check.
+--reuse analyses an existing OUT_DIR again (no CAN runs). --bites proves the checks can
+fail: it copies OUT_DIR, breaks the copy as a faulty node would (a command off by one LSB in
+a trace, a column lost, a torque during a safe period, a missing trace), analyses the copy and
+exits 0 only if every break is reported.
 """
 import json
 import os
@@ -60,6 +67,55 @@ FAULTS = [
 ]
 
 
+# Columns a CAN run cannot fill (they need the plant's true state and the node's filter state
+# in one process): nan in the CAN trace, finite in-process. Any other all-nan column is a loss.
+NOT_OVER_CAN = {"wing": {"V2", "xtilde_norm"}}
+
+
+def commands_by_period(dbc, path):
+    """Command frames of a plant-side can.log by period (a reply follows the SYNC of its
+    period): {k: [(message name, {signal: value}, problems)]}; boot pings and the end-of-run
+    SYNC are not periods."""
+    out, period = {}, None
+    if not os.path.exists(path):
+        return out
+    for line in open(path):
+        p = dbc_tool.parse_log_line(line)
+        if p is None:
+            continue
+        _, _, cid, data = p
+        m, vals, pr = dbc_tool.decode_frame(dbc, cid, data)
+        if m is None:
+            continue
+        if m.name.endswith("_SYNC"):
+            k = int(vals.get("Period", -1))
+            period = k if k < 268435454 else None
+            continue
+        if period is not None and 0x10 <= (cid & 0x1F) < 0x18:
+            out.setdefault(period, []).append((m.name, vals, pr))
+    return out
+
+
+def node_safe(path):
+    """{k: safe} from node.csv (a period logged twice -- a free-run tick, then its SYNC --
+    keeps the later row, the one whose commands went on the bus)."""
+    safe = {}
+    try:
+        h, rows = csv(path)
+        ik, isafe = h.index("k"), h.index("safe")
+        for row in rows:
+            safe[int(float(row[ik]))] = row[isafe] == "1"
+    except (OSError, ValueError, IndexError):
+        pass
+    return safe
+
+
+def nonzero_while_safe(cmds, safe):
+    """Periods the node reports safe whose command frames carry a non-zero value."""
+    return sorted(k for k, frames in cmds.items() if safe.get(k) and any(
+        v != 0 for _, vals, _ in frames for sig, v in vals.items() if sig != "Counter"))
+
+
 def sh(cmd, **kw):
     return subprocess.run(cmd, shell=isinstance(cmd, str), **kw)
 
@@ -83,8 +139,73 @@ def csv(path):
     return rows[0], rows[1:]
 
 
+def set_column(path, column, fn):
+    """Rewrite one column of a trace: value -> fn(row index, value)."""
+    h, rows = csv(path)
+    i = h.index(column)
+    with open(path, "w") as f:
+        f.write(",".join(h) + "\n")
+        for n, r in enumerate(rows):
+            r[i] = fn(n, r[i])
+            f.write(",".join(r) + "\n")
+
+
+def bites(build, out):
+    """Break a copy of a finished suite's outputs the way faulty nodes would, analyse it with
+    --reuse, and require every break to be reported. Exit 0 only then."""
+    dbc = dbc_tool.parse(os.path.join(SRC, "hal", "can", "lonkar.dbc"))
+    copy = out.rstrip("/") + ".bites"
+    shutil.rmtree(copy, ignore_errors=True)
+    shutil.copytree(out, copy)
+    expect = []
+    # 1. robot-vfc: one torque command 1 LSB (1 mN m) off in one period -- the node and the
+    #    plant agree with each other, only the in-process reference tells
+    set_column(os.path.join(copy, "robot-vfc", "a", "trace.csv"), "tau1",
+               lambda n, v: repr(float(v) + 1e-3) if n == 100 else v)
+    expect += ["robot-vfc: CAN trace == inproc trace", "robot-vfc: DBC-decoded commands/encoders equal the trace"]
+    # 2. uuv-track: a column lost on the way (all nan over CAN, finite in-process)
+    set_column(os.path.join(copy, "uuv-track", "a", "trace.csv"), "u1", lambda n, v: "nan")
+    expect += ["uuv-track: columns nan over CAN but not in-process: u1"]
+    # 3. wing-u20: a run that wrote no trace
+    os.remove(os.path.join(copy, "wing-u20", "a", "trace.csv"))
+    expect += ["wing-u20: CAN run passed and wrote its trace"]
+    # 4. robot-vfc under burst: a torque of 1 mN m sent in a period the node reports safe
+    d = os.path.join(copy, "fault", "robot-vfc", "burst")
+    safe = node_safe(os.path.join(d, "node.csv"))
+    k_safe = min(k for k, v in safe.items() if v)
+    lines = open(os.path.join(d, "can.log")).read().split("\n")
+    period, done = None, False
+    for n, line in enumerate(lines):
+        p = dbc_tool.parse_log_line(line)
+        if p is None:
+            continue
+        _, _, cid, data = p
+        m, vals, _ = dbc_tool.decode_frame(dbc, cid, data)
+        if m is not None and m.name == "ROBOT_SYNC":
+            period = int(vals["Period"])
+        elif m is not None and m.name == "ROBOT_TORQUE" and period == k_safe and not done:
+            head, data = line.split("#")
+            lines[n] = head + "#01" + data[2:]
+            done = True
+    open(os.path.join(d, "can.log"), "w").write("\n".join(lines))
+    expect += ["fault burst x robot-vfc"]
+    r = sh([sys.executable, os.path.abspath(__file__), build, copy, "--reuse"], stdout=subprocess.DEVNULL)
+    failures = json.load(open(os.path.join(copy, "report.json")))["failures"]
+    missed = [e for e in expect if not any(f.startswith(e) for f in failures)]
+    extra = [f for f in failures if not any(f.startswith(e) for e in expect)]
+    for e in expect:
+        print("hil_suite --bites: %-70s %s" % (e, "reported" if e not in missed else "NOT REPORTED"))
+    if extra:
+        print("hil_suite --bites: also reported: %s" % ", ".join(extra))
+    print("hil_suite --bites: %d of %d breaks reported (analysis exit %d)" % (len(expect) - len(missed), len(expect),
+                                                                           r.returncode))
+    return 0 if not missed and r.returncode != 0 and done else 1
+
+
 def main():
     build, out = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
+    if "--bites" in sys.argv:
+        return bites(build, out)
     bus = "auto"
     quick = "--quick" in sys.argv
     if "--bus" in sys.argv:
@@ -187,17 +308,26 @@ def main():
                stdout=subprocess.DEVNULL)
         res = {}
         ka = kv(os.path.join(d, "a", "summary_can.txt"))
-        res["ok_run"] = check(ka.get("ok") == 1.0 or os.path.exists(os.path.join(d, "a", "trace.csv")), s + ": CAN run")
+        res["ok_run"] = check(ka.get("ok") == 1.0 and os.path.exists(os.path.join(d, "a", "trace.csv")),
+                              s + ": CAN run passed and wrote its trace")
         # 1. trace identity
         try:
             ha, ra = csv(os.path.join(d, "a", "trace.csv"))
             hb, rb = csv(os.path.join(ref, "trace.csv"))
-            skip = [i for i in range(len(ha)) if all(r[i] == "nan" for r in ra)]
-            same = ha == hb and len(ra) == len(rb) and all(
+            allowed = NOT_OVER_CAN.get(system, set())
+            skip = [i for i in range(len(ha)) if ha[i] in allowed and all(r[i] == "nan" for r in ra)]
+            # the columns left out must be real in-process (finite somewhere), else nothing is compared
+            ref_real = all(any(r[ha.index(c)] != "nan" for r in rb) for c in (ha[i] for i in skip)) if ha == hb else False
+            same = ha == hb and len(ra) == len(rb) and len(ra) > 0 and ref_real and all(
                 all(x[i] == y[i] for i in range(len(x)) if i not in skip) for x, y in zip(ra, rb))
             res["trace_identical"] = same
             res["trace_rows"] = len(ra)
             res["not_over_can"] = [ha[i] for i in skip]
+            lost = [ha[i] for i in range(len(ha)) if i not in skip and all(r[i] == "nan" for r in ra)
+                    and any(r[i] != "nan" for r in rb)]
+            if lost:
+                res["columns_lost"] = lost
+                check(False, s + ": columns nan over CAN but not in-process: " + ",".join(lost))
         except (OSError, IndexError):
             res["trace_identical"] = False
         check(res["trace_identical"], s + ": CAN trace == inproc trace")
@@ -303,15 +433,9 @@ def main():
                     cmd_by_period.setdefault(int(vals.get("Counter", -1)), []).append(vals)
             r["command_frames"] = cmd_frames
             r["invalid_commands_on_bus"] = bad
-            # safe state per period from the node
-            safe = {}
-            try:
-                h, rows = csv(os.path.join(d, "node.csv"))
-                ik, isafe = h.index("k"), h.index("safe")
-                for row in rows:
-                    safe[int(float(row[ik]))] = row[isafe] == "1"
-            except (OSError, ValueError):
-                pass
+            # safe state per period from the node; commands on the bus zero in every safe period
+            safe = node_safe(os.path.join(d, "node.csv"))
+            r["nonzero_while_safe"] = nonzero_while_safe(commands_by_period(dbc, os.path.join(d, "can.log")), safe)[:10]
             periods = sorted(safe)
             first_safe = next((p for p in periods if p >= W0 and safe[p]), None)
             r["safe_periods"] = sum(1 for p in periods if safe[p])
@@ -320,13 +444,27 @@ def main():
             tail = [p for p in periods if p >= end]
             rec = next((p for p in tail if not safe[p] and all(not safe[q] for q in tail if q >= p)), None)
             r["recovered_after_end"] = None if rec is None else rec - end
-            ok = r["command_frames"] > 0 and bad == 0 and (k.get("bad_commands", 1) == 0)
+            # maximal runs of safe periods (random loss has no window: these are what it did)
+            runs, cur = [], 0
+            for p in periods:
+                if safe[p]:
+                    cur += 1
+                elif cur:
+                    runs.append(cur)
+                    cur = 0
+            r["safe_runs"] = runs + ([cur] if cur else [])
+            r["ends_safe"] = bool(periods) and safe[periods[-1]]
+            ok = (r["command_frames"] > 0 and bad == 0 and (k.get("bad_commands", 1) == 0) and len(periods) > 0
+                  and not r["nonzero_while_safe"])
             if kind == "data":
                 ok = ok and first_safe is not None and first_safe - W0 <= N_BAD - 1 and rec is not None and rec - end <= 3
             elif kind == "harmless":
                 ok = ok and r["safe_periods"] == 0
-            else:  # random loss: short gaps ride through; a safe state only after N consecutive bad
-                ok = ok and (rec is not None or r["safe_periods"] == 0)
+            else:
+                # random loss: a gap of up to N - 1 periods rides through, N consecutive bad ones
+                # make the loop safe until its first good period, an intermittent trip holds it
+                # for the counter's 12 good periods: every safe run ends, none outlasts 12 + N
+                ok = ok and not r["ends_safe"] and all(n <= 12 + N_BAD for n in r["safe_runs"])
             if name == "ifdown":
                 # the plant holds each of the WL down periods for the node's default lockstep
                 # tick + 2 ms (1.002 s): the run cannot be shorter than the window
@@ -337,10 +475,23 @@ def main():
             report["faults"].setdefault(s, {})[name] = r
 
     for s in rt:
-        k = kv(os.path.join(out, "rt", s, "summary_can.txt"))
+        d = os.path.join(out, "rt", s)
+        k = kv(os.path.join(d, "summary_can.txt"))
+        cmds = commands_by_period(dbc, os.path.join(d, "can.log"))
+        invalid = sum(1 for frames in cmds.values() for _, _, pr in frames if pr)
+        nz = nonzero_while_safe(cmds, node_safe(os.path.join(d, "node.csv")))
         report["realtime"][s] = {"missed_periods": k.get("missed_periods"), "x_realtime": k.get("x_realtime"),
                                  "loop_wall_max_us": k.get("loop_wall_max_us"), "loop_max_us": k.get("loop_max_us"),
-                                 "frames": k.get("can_frames")}
+                                 "frames": k.get("can_frames"), "command_frames": sum(len(f) for f in cmds.values()),
+                                 "invalid_commands_on_bus": invalid, "nonzero_while_safe": nz[:10]}
+        # Asserted: the run completed (its summary and trace written), the plant saw no invalid
+        # command, and no command left the node while it was safe. Not asserted: the deadlines
+        # and the control result that depends on them (reported; under TCG they measure the
+        # emulator's scheduling of two processes on one vCPU: 734 of 1000 missed once).
+        report["realtime"][s]["control_ok"] = k.get("ok") == 1.0
+        check("ok" in k and os.path.exists(os.path.join(d, "trace.csv")) and (k.get("can_frames") or 0) > 0
+              and k.get("bad_commands", 1) == 0 and invalid == 0 and not nz,
+              "realtime %s: completed, valid commands, zero while safe" % s)
 
     report["failures"] = failures
     json.dump(report, open(os.path.join(out, "report.json"), "w"), indent=1)
