@@ -52,6 +52,7 @@ W0, WL = 150, 20  # fault window [W0, W0+WL) periods
 FPERIODS = 400    # fault run length [periods]: 0.4 s at 1 kHz, 1.0 s for the 400 Hz UUV
 RATE_HZ = {"fixture": 1000.0, "robot": 1000.0, "wing": 1000.0, "uuv": 400.0}  # loop rates (DBC cycle times)
 BUSLOAD_TOL = 0.5  # measured bus_load_pct vs the DBC figure [percentage points]
+FAULT_TICK_MS = 200  # the node's free-run tick timeout in the fault runs (lockstep)
 FAULTS = [
     ("drop", "drop=0.01,seed=3", "loss"),
     ("burst", "burst=%d:%d" % (W0, WL), "data"),
@@ -246,13 +247,14 @@ def main():
     # Tick timeout of the fault runs (lockstep): the node free-runs a period when no SYNC came
     # within it. 200 ms is ten times the longest lockstep period seen under TCG with the other
     # core busy (a 20 ms timeout free-ran spuriously there and turned a dup row safe). The
-    # ifdown rows run with the default lockstep timeout (1 s), so the plant holds each down
-    # period for 1.002 s -- the case a timespec overflow once cut short.
+    # plant holds each down period of an ifdown row for the tick + 2 ms (0.202 s; the suite
+    # checks the run's wall time for it). Not the lockstep default (1 s): 20 down periods
+    # would be 20.04 s without a SYNC, past the node's 20 s idle exit.
     for s in [x for x in FAULT_SCEN if x in scen]:
         for name, spec, _ in FAULTS:
-            tick = "" if name == "ifdown" else " --tick-timeout-ms 200"
-            cmds.append("can_hil run %s --out %s/fault/%s/%s --bus vcan:%s --no-plots --duration %g --fault %s%s" %
-                        (s, guest_out, s, name, iface, FPERIODS / RATE_HZ[scen[s][0]], spec, tick))
+            cmds.append("can_hil run %s --out %s/fault/%s/%s --bus vcan:%s --no-plots --duration %g --fault %s "
+                        "--tick-timeout-ms %d" % (s, guest_out, s, name, iface, FPERIODS / RATE_HZ[scen[s][0]], spec,
+                                                 FAULT_TICK_MS))
     rt = [s for s in ("can-fixture", "robot-vfc") if s in scen]
     for s in rt:
         cmds.append("can_hil run %s --out %s/rt/%s --bus vcan:%s --no-plots --duration 1 --mode realtime" %
@@ -466,10 +468,10 @@ def main():
                 # for the counter's 12 good periods: every safe run ends, none outlasts 12 + N
                 ok = ok and not r["ends_safe"] and all(n <= 12 + N_BAD for n in r["safe_runs"])
             if name == "ifdown":
-                # the plant holds each of the WL down periods for the node's default lockstep
-                # tick + 2 ms (1.002 s): the run cannot be shorter than the window
+                # the plant holds each of the WL down periods for the tick + 2 ms: the run
+                # cannot be shorter than the window
                 r["wall_s"] = k.get("wall_s")
-                ok = ok and (k.get("wall_s") or 0) >= 0.95 * WL * 1.002
+                ok = ok and (k.get("wall_s") or 0) >= 0.95 * WL * (FAULT_TICK_MS + 2) / 1000.0
             r["pass"] = ok
             check(ok, "fault %s x %s" % (name, s))
             report["faults"].setdefault(s, {})[name] = r
