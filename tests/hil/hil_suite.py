@@ -75,8 +75,9 @@ NOT_OVER_CAN = {"wing": {"V2", "xtilde_norm"}}
 
 def commands_by_period(dbc, path):
     """Command frames of a plant-side can.log by period (a reply follows the SYNC of its
-    period): {k: [(message name, {signal: value}, problems)]}; boot pings and the end-of-run
-    SYNC are not periods."""
+    period): {k: [(message name or None, {signal: value}, problems)]}; boot pings and the
+    end-of-run SYNC are not periods, and a command frame before any SYNC is kept under None,
+    so every command frame on the bus is here."""
     out, period = {}, None
     if not os.path.exists(path):
         return out
@@ -86,14 +87,11 @@ def commands_by_period(dbc, path):
             continue
         _, _, cid, data = p
         m, vals, pr = dbc_tool.decode_frame(dbc, cid, data)
-        if m is None:
-            continue
-        if m.name.endswith("_SYNC"):
+        if m is not None and m.name.endswith("_SYNC"):
             k = int(vals.get("Period", -1))
             period = k if k < 268435454 else None
-            continue
-        if period is not None and 0x10 <= (cid & 0x1F) < 0x18:
-            out.setdefault(period, []).append((m.name, vals, pr))
+        elif 0x10 <= (cid & 0x1F) < 0x18:
+            out.setdefault(period, []).append((None if m is None else m.name, vals, pr))
     return out
 
 
@@ -418,26 +416,14 @@ def main():
             r = {"spec": spec, "kind": kind}
             k = kv(os.path.join(d, "summary_can.txt"))
             r["bad_commands_plant"] = k.get("bad_commands")
-            # decode every command frame in can.log: range / NaN / DLC; zero while safe
-            bad, cmd_frames = 0, 0
-            cmd_by_period = {}
-            if os.path.exists(os.path.join(d, "can.log")):
-                for line in open(os.path.join(d, "can.log")):
-                    p = dbc_tool.parse_log_line(line)
-                    if p is None:
-                        continue
-                    _, _, cid, data = p
-                    if (cid & 0x1F) < 0x10 or (cid & 0x1F) >= 0x18:
-                        continue
-                    m, vals, pr = dbc_tool.decode_frame(dbc, cid, data)
-                    cmd_frames += 1
-                    bad += bool(pr)
-                    cmd_by_period.setdefault(int(vals.get("Counter", -1)), []).append(vals)
-            r["command_frames"] = cmd_frames
+            # every command frame in can.log decoded: range / NaN / DLC, and zero in every
+            # period the node reports safe
+            cmds = commands_by_period(dbc, os.path.join(d, "can.log"))
+            bad = sum(1 for frames in cmds.values() for _, _, pr in frames if pr)
+            r["command_frames"] = sum(len(frames) for frames in cmds.values())
             r["invalid_commands_on_bus"] = bad
-            # safe state per period from the node; commands on the bus zero in every safe period
             safe = node_safe(os.path.join(d, "node.csv"))
-            r["nonzero_while_safe"] = nonzero_while_safe(commands_by_period(dbc, os.path.join(d, "can.log")), safe)[:10]
+            r["nonzero_while_safe"] = nonzero_while_safe(cmds, safe)[:10]
             periods = sorted(safe)
             first_safe = next((p for p in periods if p >= W0 and safe[p]), None)
             r["safe_periods"] = sum(1 for p in periods if safe[p])
