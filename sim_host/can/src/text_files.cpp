@@ -37,20 +37,18 @@ bool KvFile::load(const std::string& path) {
 }
 
 namespace {
-// A key is one word: whitespace or a control character in it becomes '_'.
-std::string one_word(const std::string& s) {
+// Every character below `first_kept` (and DEL) becomes `with`.
+std::string replace_below(const std::string& s, unsigned char first_kept, char with) {
   std::string o = s;
   for (char& ch : o)
-    if (static_cast<unsigned char>(ch) <= 0x20 || ch == 0x7F) ch = '_';
+    if (static_cast<unsigned char>(ch) < first_kept || ch == 0x7F) ch = with;
   return o;
 }
-std::string one_line(const std::string& s) {
-  std::string o = s;
-  for (char& ch : o)
-    if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F) ch = ' ';
-  return o;
-}
+// Text on one line: control characters become spaces.
+std::string one_line(const std::string& s) { return replace_below(s, 0x20, ' '); }
 }  // namespace
+
+std::string KvFile::key_word(const std::string& k) { return replace_below(k, 0x21, '_'); }
 
 std::string KvFile::serialize() const {
   std::ostringstream o;
@@ -59,9 +57,9 @@ std::string KvFile::serialize() const {
   char num[32];
   for (const auto& [k, v] : values) {
     std::snprintf(num, sizeof num, "%.17g", v);
-    o << one_word(k) << ' ' << num << '\n';
+    o << key_word(k) << ' ' << num << '\n';
   }
-  for (const auto& [k, v] : text) o << "text " << one_word(k) << ' ' << one_line(v) << '\n';
+  for (const auto& [k, v] : text) o << "text " << key_word(k) << ' ' << one_line(v) << '\n';
   return o.str();
 }
 

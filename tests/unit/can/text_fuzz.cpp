@@ -71,14 +71,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       back.parse(saved);
       check(back.ok == kv.ok);
       std::map<std::string, int> saved_as;
-      auto word = [](std::string k) {
-        for (char& c : k)
-          if (static_cast<unsigned char>(c) <= 0x20 || c == 0x7F) c = '_';
-        return k;
-      };
-      for (const auto& kvp : kv.values) ++saved_as[word(kvp.first)];
+      for (const auto& kvp : kv.values) ++saved_as[sim::can::KvFile::key_word(kvp.first)];
       for (const auto& [k, v] : kv.values) {
-        const std::string w = word(k);
+        const std::string w = sim::can::KvFile::key_word(k);
         if (saved_as[w] != 1) continue;
         const auto it = back.values.find(w);
         check(it != back.values.end());

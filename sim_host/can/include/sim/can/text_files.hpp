@@ -25,6 +25,8 @@ struct KvFile {
   /// characters become '_'), control characters in any text become spaces, so no text can
   /// start a line of its own and forge a key.
   std::string serialize() const;
+  /// A key as serialize() writes it: one word, whitespace and control characters as '_'.
+  static std::string key_word(const std::string& k);
   /// serialize() written under a temporary name and renamed when complete.
   void save(const std::string& path) const;
 };

@@ -651,7 +651,6 @@ class RobustTracking {
         g2_t = lhs < S(1024) ? (lhs * S(kG)) / den : (lhs / den) * S(kG);
       }
     }
-    o.g2 = report(g2_t, S(Scale::kTau));
     const Vec3<S> u2_t = svmv - y2th - (P.kz * itau + g2_t) * o.z - cross_r;
     Vec3<S> u2_t_sat;
     for (int i = 0; i < 3; ++i) {
@@ -686,6 +685,7 @@ class RobustTracking {
     o.u2_raw = report(u2_t, S(Scale::kTau));
     o.ubar1_dot = report(ubd_k, S(Scale::kUd));
     o.rho2 = report(rho2_s, S(Scale::kRho));
+    o.g2 = report(g2_t, S(Scale::kTau));
     o.V = report(v_t, S(64.0 * Scale::kTau)) + v_small;
     o.ok = true;
     ++st_.steps;
