@@ -105,19 +105,20 @@ def caption(d, p):
 
 
 def phases_of(t):
-    """(node, clock unit, {phase: (mean, p99, max)}) of a timing.json in any of its forms."""
+    """(node, clock unit, {phase: (mean, p99, max)}) per node of a timing.json (schema
+    lonkar-timing-2, the one writer sim_host/common/include/sim/timing_json.hpp). A node whose
+    loop clock is null (lockstep over CAN) is shown by its host wall time per period."""
     rows = []
-    if "nodes" in t:  # in-process runner: host steady_clock, ns
-        for n in t["nodes"]:
-            rows.append((n.get("node", "?"), "ns (host wall)",
-                         {k: (v.get("mean_ns"), v.get("p99_ns_upper", v.get("p99_ns")), v.get("max_ns"))
-                          for k, v in n.get("phases", {}).items()}))
-    elif t.get("unit") == "instructions":  # flash image under QEMU -icount
-        rows.append(("image on %s" % t.get("board", "?"), "instructions",
-                     {k: (v.get("mean"), v.get("p99"), v.get("max")) for k, v in t.get("loop_phases", {}).items()}))
-    elif "loop_wall" in t:  # CAN node: the loop's own clock is null in lockstep; its wall time is loop_wall
-        rows.append(("CAN node (%s)" % t.get("mode", "?"), "ns (host wall)",
-                     {k: (v.get("mean_ns"), v.get("p99_ns"), v.get("max_ns")) for k, v in t["loop_wall"].items()}))
+    for n in t.get("nodes", []):
+        unit = n.get("unit", "ns")
+        what = "instructions" if unit == "instructions" else "%s (host wall)" % unit
+        name = n.get("node", "?")
+        if n.get("mode") == "pil":
+            name = "image on %s" % n.get("board", "?")
+        phases = n.get("phases", {})
+        if "wall" in n and n.get("clock", "").startswith("null"):
+            name, phases = "%s (%s)" % (name, n.get("mode", "?")), n["wall"]
+        rows.append((name, what, {k: (v.get("mean"), v.get("p99_upper"), v.get("max")) for k, v in phases.items()}))
     return rows
 
 

@@ -339,37 +339,35 @@ bool NodeSide::start() {
   return true;
 }
 
-void NodeSide::finish_impl(const fw::timing::Stats& r, const fw::timing::Stats& s, const fw::timing::Stats& w,
-                           const fw::timing::Stats& t) {
-  // Written under a temporary name and renamed when complete: timing.json is whole or absent.
-  const std::string timing = a_.out + "/timing.json", timing_tmp = timing + ".tmp";
-  std::FILE* f = std::fopen(timing_tmp.c_str(), "w");
-  if (f != nullptr) {
-    auto st = [f](const char* name, const fw::timing::Stats& x, bool last) {
-      std::fprintf(f,
-                   "    \"%s\": {\"count\": %u, \"min_ns\": %u, \"max_ns\": %u, \"mean_ns\": %.1f, \"p99_ns\": %u, "
-                   "\"overruns\": %u, \"budget_ns\": %u}%s\n",
-                   name, x.count(), x.min(), x.max(), x.mean(), x.p99(), x.overruns(), x.budget(), last ? "" : ",");
-    };
-    std::fprintf(f, "{\n  \"mode\": \"%s\",\n  \"clock\": \"%s\",\n  \"loop_phases\": {\n", a_.mode.c_str(),
-                 a_.realtime() ? "host steady_clock" : "null (lockstep: deterministic, see loop_wall)");
-    st("read", r, false);
-    st("step", s, false);
-    st("write", w, false);
-    st("total", t, true);
-    std::fprintf(f, "  },\n  \"loop_wall\": {\n");
-    st("run_once", wall_, true);
-    std::fprintf(f, "  },\n  \"node\": {\"periods\": %u, \"safe_periods\": %u, \"free_run_ticks\": %u, \"frames_sent\": %u, "
-                 "\"send_failures\": %u, \"command_rejects\": %u},\n  \"rx\": {", periods_, safe_, bus_->free_run_ticks(),
-                 bus_->frames_sent(), bus_->send_failures(), bus_->command_rejects());
-    for (int e = 0; e < hal::can::kNumErrors; ++e)
-      std::fprintf(f, "%s\"%s\": %u", e ? ", " : "", hal::can::to_string(static_cast<hal::can::Error>(e)),
-                   bus_->rx_counts().n[e]);
-    std::fprintf(f, "}\n}\n");
-    const bool ok = std::ferror(f) == 0;
-    if (std::fclose(f) == 0 && ok) std::rename(timing_tmp.c_str(), timing.c_str());
-    else std::remove(timing_tmp.c_str());
+namespace {
+const char* node_name(hal::can::Node n) {
+  switch (n) {
+    case hal::can::Node::kRobot: return "robot_node";
+    case hal::can::Node::kWing: return "wing_node";
+    case hal::can::Node::kUuv: return "uuv_node";
+    case hal::can::Node::kFixture: return "fixture_node";
   }
+  return "node";
+}
+}  // namespace
+
+void NodeSide::finish_impl(sim::NodeTiming t) {
+  t.node = node_name(cfg_.node);
+  t.has_wall = true;
+  t.wall = sim::PhaseFigures::of(wall_);
+  t.safe_periods = safe_;
+  t.counters = {{"periods", periods_},
+                {"free_run_ticks", bus_->free_run_ticks()},
+                {"frames_sent", bus_->frames_sent()},
+                {"send_failures", bus_->send_failures()},
+                {"command_rejects", bus_->command_rejects()}};
+  for (int e = 0; e < hal::can::kNumErrors; ++e)
+    t.rx.emplace_back(hal::can::to_string(static_cast<hal::can::Error>(e)), bus_->rx_counts().n[e]);
+  const sim::PhaseFigures total = t.phase[fw::app::kPhaseTotal];
+  sim::TimingReport rep;
+  rep.add_node(std::move(t));
+  std::string err;
+  if (!sim::write_file_atomic(a_.out + "/timing.json", rep.text(), &err)) std::fprintf(stderr, "can_node: %s\n", err.c_str());
   KvFile kv;
   kv.ok = true;
   kv.values["node_periods"] = periods_;
@@ -381,8 +379,8 @@ void NodeSide::finish_impl(const fw::timing::Stats& r, const fw::timing::Stats& 
   kv.values["loop_wall_max_us"] = wall_.max() / 1000.0;
   kv.values["loop_wall_mean_us"] = wall_.mean() / 1000.0;
   kv.values["loop_wall_p99_us"] = wall_.p99() / 1000.0;
-  kv.values["loop_max_us"] = t.max() / 1000.0;
-  kv.values["loop_overruns"] = t.overruns();
+  kv.values["loop_max_us"] = total.max / 1000.0;
+  kv.values["loop_overruns"] = total.overruns;
   for (int e = 1; e < hal::can::kNumErrors; ++e)
     kv.values[std::string("node_rx_") + hal::can::to_string(static_cast<hal::can::Error>(e))] = bus_->rx_counts().n[e];
   kv.save(a_.out + "/node_result.txt");
@@ -474,30 +472,34 @@ void parse_image_report(const std::string& log, KvFile& kv) {
 /// timing.json of a PIL run: the loop phases as the image measured them in closed loop, in
 /// instructions (its SysTick ns under -icount shift=0), from its end report.
 void write_image_timing(const std::string& path, const KvFile& kv, const std::string& board) {
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (f == nullptr) return;
   auto v = [&](const std::string& k) {
     const auto it = kv.values.find(k);
-    return it == kv.values.end() ? -1.0 : it->second;
+    return it == kv.values.end() ? sim::PhaseFigures::kUnknown : it->second;
   };
-  std::fprintf(f, "{\n  \"mode\": \"pil\",\n  \"board\": \"%s\",\n", board.c_str());
-  std::fprintf(f, "  \"clock\": \"image SysTick under qemu-system-arm -icount shift=0: 1 ns = 1 instruction, resolution 40\",\n");
-  std::fprintf(f, "  \"unit\": \"instructions\",\n  \"loop_phases\": {\n");
-  const char* ph[4] = {"read", "step", "write", "total"};
-  for (int i = 0; i < 4; ++i) {
-    const std::string p = std::string("pil_phase_") + ph[i] + "_";
-    std::fprintf(f, "    \"%s\": {\"count\": %.0f, \"min\": %.0f, \"max\": %.0f, \"mean\": %.0f, \"p99\": %.0f}%s\n", ph[i],
-                 v(p + "count"), v(p + "min"), v(p + "max"), v(p + "mean"), v(p + "p99"), i < 3 ? "," : "");
+  sim::NodeTiming t;
+  t.node = "image";
+  t.clock = "image SysTick under qemu-system-arm -icount shift=0: 1 ns = 1 instruction, resolution 40";
+  t.mode = "pil";
+  t.unit = "instructions";
+  t.info = {{"board", board}};
+  t.safe_periods = v("pil_node_safe");
+  for (int i = 0; i < fw::app::kPhaseCount; ++i) {
+    const std::string p = std::string("pil_phase_") + sim::phase_name(i) + "_";
+    sim::PhaseFigures& f = t.phase[i];
+    f.count = v(p + "count");
+    f.min = v(p + "min");
+    f.max = v(p + "max");
+    f.mean = v(p + "mean");
+    f.p99_upper = v(p + "p99");
   }
-  std::fprintf(f, "  },\n  \"node\": {\"periods\": %.0f, \"safe_periods\": %.0f, \"free_run_ticks\": %.0f, "
-               "\"frames_sent\": %.0f, \"send_failures\": %.0f},\n", v("pil_node_periods"), v("pil_node_safe"),
-               v("pil_node_free_run"), v("pil_node_frames_sent"), v("pil_node_send_failures"));
-  std::fprintf(f, "  \"uart\": {\"rx_bytes\": %.0f, \"tx_bytes\": %.0f, \"overruns\": %.0f, \"rejected_lines\": %.0f}\n}\n",
-               v("pil_uart_rx_bytes"), v("pil_uart_tx_bytes"), v("pil_uart_overruns"), v("pil_uart_rejected"));
-  const bool ok = std::ferror(f) == 0;
-  if (std::fclose(f) == 0 && ok) std::rename(tmp.c_str(), path.c_str());
-  else std::remove(tmp.c_str());
+  t.counters = {{"periods", v("pil_node_periods")},         {"free_run_ticks", v("pil_node_free_run")},
+                {"frames_sent", v("pil_node_frames_sent")}, {"send_failures", v("pil_node_send_failures")},
+                {"uart_rx_bytes", v("pil_uart_rx_bytes")},  {"uart_tx_bytes", v("pil_uart_tx_bytes")},
+                {"uart_overruns", v("pil_uart_overruns")},  {"slcan_rejected_lines", v("pil_uart_rejected")}};
+  sim::TimingReport rep;
+  rep.add_node(std::move(t));
+  std::string err;
+  if (!sim::write_file_atomic(path, rep.text(), &err)) std::fprintf(stderr, "can_hil: %s\n", err.c_str());
 }
 }  // namespace
 

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "sim/atomic_file.hpp"
+
 namespace sim::can {
 
 void KvFile::parse(std::istream& in) {
@@ -63,18 +65,7 @@ std::string KvFile::serialize() const {
   return o.str();
 }
 
-void KvFile::save(const std::string& path) const {
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (f == nullptr) return;
-  const std::string body = serialize();
-  const bool written = std::fwrite(body.data(), 1, body.size(), f) == body.size() && std::ferror(f) == 0;
-  if (std::fclose(f) != 0 || !written) {
-    std::remove(tmp.c_str());
-    return;
-  }
-  std::rename(tmp.c_str(), path.c_str());
-}
+void KvFile::save(const std::string& path) const { (void)write_file_atomic(path, serialize()); }
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;

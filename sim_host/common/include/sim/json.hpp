@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/atomic_file.hpp"
+
 namespace sim {
 
 class Json {
@@ -52,10 +54,10 @@ class Json {
 
   const std::string& text() const { return out_; }
 
+  /// Whole or absent (sim::write_file_atomic); throws when the file cannot be written.
   void save(const std::string& path) const {
-    std::ofstream f(path);
-    if (!f) throw std::runtime_error("cannot write " + path);
-    f << out_ << '\n';
+    std::string err;
+    if (!write_file_atomic(path, out_ + "\n", &err)) throw std::runtime_error(err);
   }
 
  private:

@@ -27,6 +27,7 @@
 #include "sim/can/plant_bus.hpp"
 #include "sim/can/text_files.hpp"
 #include "sim/process.hpp"
+#include "sim/timing_json.hpp"
 
 namespace sim::can {
 
@@ -152,13 +153,12 @@ class NodeSide {
   /// timing.json + node_result.txt.
   template <class Loop>
   void finish(const Loop& loop) {
-    finish_impl(loop.stats(fw::app::kPhaseRead), loop.stats(fw::app::kPhaseStep), loop.stats(fw::app::kPhaseWrite),
-                loop.stats(fw::app::kPhaseTotal));
+    finish_impl(sim::NodeTiming::of_loop("", loop, a_.realtime() ? "host steady_clock" : "null (lockstep: see wall)",
+                                         a_.mode));
   }
 
  private:
-  void finish_impl(const fw::timing::Stats& r, const fw::timing::Stats& s, const fw::timing::Stats& w,
-                   const fw::timing::Stats& t);
+  void finish_impl(sim::NodeTiming t);
   CanArgs a_;
   hal::can::NodeBusConfig cfg_;
   hal::linux_can::SocketCan port_;
