@@ -227,9 +227,12 @@ void run_jobs(std::vector<Job>& jobs, int slots) {
         char b[160];
         std::string phase;
         if (!j.vm_log.empty()) {
-          phase = last_line(j.vm_log);
+          // While the guest runs, its plant's progress (simulated time, x real time, ETA);
+          // before that, run_vm.sh's phase (boot, ready).
+          const std::string prog = fs::path(j.vm_log).parent_path().string() + "/progress.txt";
+          phase = fs::exists(prog) ? last_line(prog) : last_line(j.vm_log);
           if (phase.rfind("vm: ", 0) == 0) phase = phase.substr(4);
-          if (phase.size() > 48) phase = phase.substr(0, 48) + "...";
+          if (phase.size() > 72) phase = phase.substr(0, 72) + "...";
         }
         std::snprintf(b, sizeof b, "%s %.0f s%s%s", j.label.c_str(), el, phase.empty() ? "" : ": ", phase.c_str());
         now += (now.empty() ? "" : " | ") + std::string(b);

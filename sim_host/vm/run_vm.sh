@@ -30,7 +30,23 @@ CACHE=$1; OUT=$2; SCRIPT=$3; shift 3
 mkdir -p "$OUT"
 OUT=$(cd "$OUT" && pwd)
 : > "$OUT/vm.log"
-log() { echo "vm: $*" >&2; echo "vm: $*" >> "$OUT/vm.log"; }
+# Progress: the guest's plant prints "hil-progress <text>" on the console about once a second
+# (SIM_PROGRESS, sim_host/common/include/sim/progress.hpp). On a terminal that text is redrawn
+# in place on stderr; either way its latest form is in OUT/progress.txt (the demo's status line
+# reads it). A log line first clears a redrawn progress line.
+PROG_DRAWN=
+log() {
+  if [ -n "$PROG_DRAWN" ]; then printf '\r\033[K' >&2; PROG_DRAWN=; fi
+  echo "vm: $*" >&2; echo "vm: $*" >> "$OUT/vm.log"
+}
+PROG_LAST=
+progress() {
+  p=$(grep -a '^hil-progress ' "$WORK/console.txt" 2>/dev/null | tail -n 1 | tr -d '\r')
+  [ -n "$p" ] && [ "$p" != "$PROG_LAST" ] || return 0
+  PROG_LAST=$p
+  printf '%s\n' "${p#hil-progress }" > "$OUT/progress.txt"
+  if [ -t 2 ]; then printf '\r\033[Kvm: %s' "${p#hil-progress }" | cut -c1-160 | tr -d '\n' >&2; PROG_DRAWN=1; fi
+}
 fail() { log "$*"; exit 1; }
 
 ACCEL_MODE=${VM_ACCEL:-auto}
@@ -144,6 +160,7 @@ attempt() {
           return 1
         fi ;;
       run)
+        progress
         if [ "$t" -ge "$TOTAL_S" ]; then
           kill -9 "$QPID" 2>/dev/null || true; wait "$QPID" 2>/dev/null || true; QPID=
           log "the guest script did not finish within VM_TIMEOUT=${TOTAL_S} s (waiting for the results on the second serial port); VM stopped"

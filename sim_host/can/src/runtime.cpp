@@ -242,7 +242,7 @@ PlantSide::PlantSide(const CanArgs& a, hal::can::Node node, double dt, std::vect
   inj_ = std::make_unique<FaultInjector>(spec_);
 }
 
-bool PlantSide::start() {
+bool PlantSide::start(double duration_s) {
   fs::create_directories(a_.out);
   const hal::linux_can::Filter flt{static_cast<std::uint32_t>(cfg_.node) << 5U, 0x7E0U};
   if (!port_.open(a_.ifname, &flt, 1)) {
@@ -255,6 +255,7 @@ bool PlantSide::start() {
     std::fprintf(stderr, "can_plant: no boot-up STATUS from the node on %s\n", a_.ifname.c_str());
     return false;
   }
+  progress_.begin(a_.scenario + " over " + a_.ifname, cfg_.dt, duration_s);
   return true;
 }
 
@@ -285,6 +286,7 @@ bool PlantSide::hold_ok(bool got_all) {
 }
 
 void PlantSide::finish(std::uint32_t periods, KvFile& kv) {
+  progress_.end();
   if (interrupted()) {
     periods = exchanged_;
     kv.ok = false;
@@ -717,6 +719,8 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
                         "plant.stderr", "node.stderr"})
     fs::remove(a.out + "/" + f);
   process::install_stop_handlers();
+  // On a terminal the plant redraws its progress line there (its stderr is a file).
+  if (::isatty(STDERR_FILENO) != 0) ::setenv("SIM_PROGRESS", "tty:/dev/tty", 0);
   const auto args = a.to_argv();
   const auto t0 = std::chrono::steady_clock::now();
   auto argv_of = [&](const char* role) {
@@ -837,7 +841,8 @@ bool run_in_vm(const std::vector<std::vector<std::string>>& guest_cmds, const st
   const std::string script = out_dir + "/guest.sh";
   {
     std::ofstream s(script);
-    s << "set -u\nrc=0\n";
+    // The plant's progress lines go to the guest console, which run_vm.sh reads live.
+    s << "set -u\nrc=0\nexport SIM_PROGRESS=lines:/dev/ttyS0\n";
     for (std::size_t i = 0; i < guest_cmds.size(); ++i) {
       for (const auto& w : guest_cmds[i]) s << sh_quote(w) << ' ';
       s << "|| rc=1\n";

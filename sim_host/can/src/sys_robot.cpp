@@ -115,7 +115,7 @@ Th true_theta(const ScenarioConfig& c) {
 int plant_main(const std::string& name, const CanArgs& a) {
   const ScenarioConfig c = config(name, a);
   PlantSide side(a, kNode, c.dt_s, {hal::can::kMsgCommand0});
-  if (!side.start()) return 1;
+  if (!side.start(c.duration_s)) return 1;
   const hal::can::MessageDef* enc = hal::can::find_message(hal::can::make_id(kNode, hal::can::kMsgSensor0));
   robot::Plant plant(c.plant);
   plant.reset(c.q0);

@@ -69,7 +69,7 @@ int plant_main(const CanArgs& a) {
   const TrackConfig c = config(a);
   const double dt = 1.0 / c.rate_hz;
   PlantSide side(a, kNode, dt, {hal::can::kMsgCommand0, hal::can::kMsgCommand0 + 1});
-  if (!side.start()) return 1;
+  if (!side.start(c.duration_s)) return 1;
   uuv::PlantState x0;
   x0.q = fw::Quat<double>::from(c.q0[0], c.q0[1], c.q0[2], c.q0[3]);
   x0.p = fw::Vec3<double>(c.p0[0], c.p0[1], c.p0[2]);

@@ -42,7 +42,7 @@ wing::ScenarioConfig config(const std::string& name, const CanArgs& a) {
 int plant_main(const std::string& name, const CanArgs& a) {
   const wing::ScenarioConfig c = config(name, a);
   PlantSide side(a, kNode, c.dt, {hal::can::kMsgCommand0});
-  if (!side.start()) return 1;
+  if (!side.start(c.duration)) return 1;
   const auto& pm = *hal::can::find_message(hal::can::make_id(kNode, hal::can::kMsgSensor0));
   const auto& fm = *hal::can::find_message(hal::can::make_id(kNode, hal::can::kMsgSensor0 + 1));
   wing::WingPlant plant(c.plant);

@@ -27,6 +27,7 @@
 #include "sim/can/plant_bus.hpp"
 #include "sim/can/text_files.hpp"
 #include "sim/process.hpp"
+#include "sim/progress.hpp"
 #include "sim/timing_json.hpp"
 
 namespace sim::can {
@@ -85,9 +86,12 @@ std::uint32_t sensor_unencodable();
 class PlantSide {
  public:
   PlantSide(const CanArgs& a, hal::can::Node node, double dt, std::vector<std::uint8_t> command_msgs);
-  bool start();  ///< open the port + can.log, wait for the node's boot-up
+  /// Open the port + can.log, wait for the node's boot-up; duration_s (the run's simulated
+  /// length, <= 0 unknown) sets the progress line's total and ETA.
+  bool start(double duration_s = -1.0);
   bool exchange(std::uint32_t k, const std::vector<hal::can::Frame>& sensor, hal::can::Decoded* cmd, bool* got) {
     ++exchanged_;
+    progress_.update(k);
     return bus_->exchange(k, sensor, cmd, got);
   }
   /// True once a stop signal arrived (sim/process.hpp): the period loop ends there and
@@ -121,6 +125,7 @@ class PlantSide {
   bool lost_ = false;
   double lost_first_ = -1, last_answer_before_loss_ = -1, rejoined_ = -1, last_answer_ = -1;
   std::uint32_t exchanged_ = 0;
+  sim::Progress progress_;  ///< simulated time, x real time, ETA (SIM_PROGRESS, sim/progress.hpp)
 };
 
 // ---- node process ----------------------------------------------------------------------
