@@ -38,7 +38,7 @@ bool PlantBus::send(const Frame& f) {
   return true;
 }
 
-void PlantBus::on_rx(const Frame& f, std::uint32_t k, Decoded* cmd, bool* got, std::uint64_t ts) {
+void PlantBus::on_rx(const Frame& f, std::uint32_t k, Decoded* cmd, bool* got, std::uint64_t ts, bool before_sync) {
   if ((f.flags & hal::can::kFlagErr) != 0U) return;
   ++rx_;
   log(f, ts != 0 ? ts : now_ns());
@@ -72,7 +72,7 @@ void PlantBus::on_rx(const Frame& f, std::uint32_t k, Decoded* cmd, bool* got, s
     return;
   }
   if (cmd == nullptr) return;
-  if (d.counter != (k % hal::can::kCounterModulo)) {
+  if (before_sync || d.counter != (k % hal::can::kCounterModulo)) {
     ++late_;
     return;
   }
@@ -145,6 +145,15 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
     while (port_.recv(f, 0) == Io::kOk) {}
     ++missed_;
     return false;
+  }
+  // Whatever is queued now was sent before SYNC k, so it belongs to an earlier period: a
+  // command frame read here is late whatever its 4-bit counter says (one in 16 carries the
+  // counter of k; a plant behind its realtime schedule reads its queue periods late). STATUS
+  // and TIMING are read as usual.
+  for (Frame f;;) {
+    std::uint64_t ts = 0;
+    if (port_.recv(f, 0, &ts) != Io::kOk) break;
+    on_rx(f, k, cmd, got, ts, true);
   }
   faults_.apply(k, sensor, out_);
   for (const Frame& f : out_) send(f);

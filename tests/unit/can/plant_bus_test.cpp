@@ -121,6 +121,27 @@ TEST(PlantBus, LinkDownWindowIsHeldForDownPeriods) {
   EXPECT_EQ(bus.missed(), 1U);
 }
 
+// Defect: a command frame of an earlier period still queued when period k began (the node
+// late, or a realtime plant behind its schedule reading its socket periods late) was
+// accepted as k's command when its 4-bit counter happened to equal k mod 16: a dead node
+// "answered again" in realtime runs. Anything read before SYNC k is late.
+TEST(PlantBus, CommandQueuedBeforeTheSyncIsLateWhateverItsCounter) {
+  QueuePort port;
+  auto cfg = robot_config();
+  cfg.reply_timeout_us = 20000;
+  sim::can::FaultInjector inj(sim::can::FaultSpec::parse(""));
+  sim::can::CanLog log;
+  sim::can::PlantBus bus(port, cfg, inj, log);
+  hal::can::Decoded cmd[1];
+  bool got[1];
+  // ROBOT_TORQUE of period 4 (counter 4), still queued when period 20 (20 mod 16 = 4) starts
+  port.rx.push_back(encode(Node::kRobot, hal::can::kMsgCommand0, {1234, -567}, 4));
+  EXPECT_FALSE(bus.exchange(20, {}, cmd, got));
+  EXPECT_FALSE(got[0]);
+  EXPECT_EQ(bus.late(), 1U);
+  EXPECT_EQ(bus.missed(), 1U);
+}
+
 TEST(SocketCanPort, SleepLongerThanASecond) {
   hal::linux_can::SocketCan port;
   const auto t0 = std::chrono::steady_clock::now();

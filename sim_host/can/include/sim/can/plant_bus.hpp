@@ -70,7 +70,9 @@ class PlantBus {
  private:
   void log(const hal::can::Frame& f, std::uint64_t wall_ns);
   bool send(const hal::can::Frame& f);
-  void on_rx(const hal::can::Frame& f, std::uint32_t k, hal::can::Decoded* cmd, bool* got, std::uint64_t ts);
+  /// before_sync: read before SYNC k went out, so a command frame is late (never k's).
+  void on_rx(const hal::can::Frame& f, std::uint32_t k, hal::can::Decoded* cmd, bool* got, std::uint64_t ts,
+             bool before_sync = false);
   std::uint64_t now_ns() const;
 
   hal::can::Port& port_;
