@@ -129,15 +129,21 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
                    err.c_str());
     link_is_down_ = want_down;
   }
-  std::uint64_t deadline;
+  std::uint64_t deadline, full_deadline = 0;
+  bool short_wait = false;
   if (cfg_.realtime) {
     const std::uint64_t start = t0_ns_ + static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * cfg_.dt * 1e9));
     timespec ts{static_cast<time_t>(start / 1000000000ULL), static_cast<long>(start % 1000000000ULL)};
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
     deadline = start + static_cast<std::uint64_t>(std::llround(cfg_.dt * 1e9));
   } else {
-    deadline = now_ns() + static_cast<std::uint64_t>(cfg_.reply_timeout_us) * std::uint64_t{1000};
+    const std::uint64_t now = now_ns();
+    full_deadline = now + static_cast<std::uint64_t>(cfg_.reply_timeout_us) * std::uint64_t{1000};
+    short_wait = node_lost_ && cfg_.lost_reply_timeout_us < cfg_.reply_timeout_us;
+    deadline = short_wait ? now + static_cast<std::uint64_t>(cfg_.lost_reply_timeout_us) * std::uint64_t{1000}
+                          : full_deadline;
   }
+  const std::uint64_t rx_before = rx_;
   if (link_is_down_) {
     // nothing passes; the node free-runs on its own tick timeout meanwhile
     port_.sleep_us(cfg_.down_period_us);
@@ -168,6 +174,10 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
     bool all = true;
     for (std::size_t i = 0; i < n_cmd; ++i) all = all && got[i];
     if (all) return true;
+    if (short_wait && rx_ != rx_before) {  // the node is back (its boot-up STATUS): wait for it in full
+      deadline = full_deadline;
+      short_wait = false;
+    }
     const std::uint64_t now = now_ns();
     if (now >= deadline) break;
     Frame f;

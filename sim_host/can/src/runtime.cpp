@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -47,6 +48,10 @@ std::vector<std::string> CanArgs::to_argv() const {
   if (external_node) v.push_back("--external-node");
   if (!image.empty()) v.insert(v.end(), {"--image", image});
   if (!pil_restart.empty()) v.insert(v.end(), {"--pil-restart", pil_restart});
+  if (node_kill >= 0) v.insert(v.end(), {"--node-kill", std::to_string(node_kill)});
+  if (!node_restart.empty()) v.insert(v.end(), {"--node-restart", node_restart});
+  if (plant_kill >= 0) v.insert(v.end(), {"--plant-kill", std::to_string(plant_kill)});
+  if (stop_at >= 0) v.insert(v.end(), {"--stop-at-period", std::to_string(stop_at)});
   for (const auto& e : extra) v.push_back("--" + e);
   return v;
 }
@@ -72,6 +77,10 @@ CanArgs CanArgs::parse(const std::vector<std::string>& a, std::size_t i) {
     else if (k == "--external-node") c.external_node = true;
     else if (k == "--image") c.image = need();
     else if (k == "--pil-restart") c.pil_restart = need();
+    else if (k == "--node-kill") c.node_kill = cli::parse_integer("--node-kill", need(), 1, 99999999);
+    else if (k == "--node-restart") c.node_restart = need();
+    else if (k == "--plant-kill") c.plant_kill = cli::parse_integer("--plant-kill", need(), 1, 99999999);
+    else if (k == "--stop-at-period") c.stop_at = cli::parse_integer("--stop-at-period", need(), 0, 99999999);
     else if (k.rfind("--", 0) == 0 && k.find('=') != std::string::npos) c.extra.push_back(k.substr(2));
     else throw cli::BadArgument("unknown option " + k);
   }
@@ -85,6 +94,18 @@ CanArgs CanArgs::parse(const std::vector<std::string>& a, std::size_t i) {
       throw cli::BadArgument("--pil-restart '" + c.pil_restart +
                              "': expected PERIODS:DOWN_S (0 < PERIODS < 1e8, 0 <= DOWN_S < 3600 s)");
   }
+  if (!c.node_restart.empty()) {
+    const std::size_t colon = c.node_restart.find(':');
+    const std::string what = "--node-restart '" + c.node_restart + "'";
+    if (colon == std::string::npos) throw cli::BadArgument(what + ": expected PERIOD:DOWN_S (1 <= PERIOD <= 99999999, 0 <= DOWN_S <= 600 s)");
+    cli::parse_integer("--node-restart PERIOD", c.node_restart.substr(0, colon), 1, 99999999);
+    const double down = cli::parse_number("--node-restart DOWN_S", c.node_restart.substr(colon + 1));
+    if (!(down >= 0.0 && down <= 600.0)) throw cli::BadArgument(what + ": expected DOWN_S in [0, 600] s");
+  }
+  if ((c.node_kill >= 0) + !c.node_restart.empty() + (c.plant_kill >= 0) > 1)
+    throw cli::BadArgument("--node-kill, --node-restart and --plant-kill: at most one per run");
+  if ((c.node_kill >= 0 || !c.node_restart.empty()) && (c.external_node || c.bus == "pil"))
+    throw cli::BadArgument("--node-kill / --node-restart: the node is not a process of this run (use --pil-restart)");
   FaultSpec::parse(c.fault);  // a malformed spec is refused here, before any process starts
   if (c.bus.rfind("vcan:", 0) == 0) c.ifname = c.bus.substr(5);
   return c;
@@ -260,28 +281,15 @@ bool PlantSide::start() {
 
 bool PlantSide::hold_ok(bool got_all) {
   const double k = static_cast<double>(exchanged_) - 1.0;  // the period just exchanged
-  if (got_all) {
-    if (lost_) {
-      lost_ = false;
-      if (rejoined_ < 0) rejoined_ = k;
-      std::fprintf(stderr, "can_plant: node answers again in period %.0f\n", k);
-    }
-    last_answer_ = k;
-    missing_run_ = 0U;
-    return true;
-  }
-  ++missing_run_;
-  if (missing_run_ == cfg_.hold_periods + 1U && !lost_) {
-    lost_ = true;
-    ++lost_events_;
-    if (lost_first_ < 0) {
-      lost_first_ = k;
-      last_answer_before_loss_ = last_answer_;
-    }
+  const bool was_lost = watch_.lost;
+  const bool hold = watch_.period(k, got_all);
+  if (was_lost && !watch_.lost)
+    std::fprintf(stderr, "can_plant: node answers again in period %.0f\n", k);
+  if (!was_lost && watch_.lost)
     std::fprintf(stderr, "can_plant: node lost in period %.0f (no commands for %u periods): actuators at zero\n", k,
-                 missing_run_);
-  }
-  return missing_run_ <= cfg_.hold_periods;
+                 watch_.missing_run);
+  if (bus_) bus_->set_node_lost(watch_.lost);
+  return hold;
 }
 
 void PlantSide::finish(std::uint32_t periods, KvFile& kv) {
@@ -307,10 +315,24 @@ void PlantSide::finish(std::uint32_t periods, KvFile& kv) {
   kv.values["faults_injected"] = inj_->injected();
   kv.values["sensor_unencodable"] = sensor_unencodable();
   kv.values["periods"] = periods;
-  kv.values["node_lost_events"] = lost_events_;
-  kv.values["node_lost_first_period"] = lost_first_;
-  kv.values["node_last_answer_before_loss"] = last_answer_before_loss_;
-  kv.values["node_rejoined_period"] = rejoined_;
+  kv.values["node_lost_events"] = watch_.lost_events;
+  kv.values["node_lost_first_period"] = watch_.lost_first;
+  kv.values["node_lost_last_period"] = watch_.lost_last;
+  kv.values["node_last_answer_before_loss"] = watch_.last_answer_before_loss;
+  kv.values["node_rejoined_period"] = watch_.rejoined;
+  kv.values["node_last_answer"] = watch_.last_answer;
+  kv.values["node_missing_periods"] = watch_.missing_periods;  // periods without all commands
+  kv.values["node_zero_periods"] = watch_.zero_periods;        // of them: actuators zeroed
+  kv.values["node_lost_at_end"] = watch_.lost ? 1 : 0;
+  kv.values["plant_t0_mono_s"] = 1e-9 * static_cast<double>(bus_->t0_ns());
+  if (watch_.lost && !interrupted()) {
+    // A node that never came back fails the run, whatever the plant's state says.
+    kv.ok = false;
+    char b[160];
+    std::snprintf(b, sizeof b, "node lost in period %.0f, not back by the end of the run (%u periods; last answer %.0f): ",
+                  watch_.lost_last, periods, watch_.last_answer);
+    kv.headline = b + kv.headline;
+  }
   for (int e = 1; e < hal::can::kNumErrors; ++e)
     kv.values[std::string("plant_rx_") + hal::can::to_string(static_cast<hal::can::Error>(e))] =
         bus_->rx_counts().n[e];
@@ -336,6 +358,7 @@ bool NodeSide::start() {
   }
   bus_ = std::make_unique<hal::can::NodeBus>(port_, cfg_);
   fw::app::bus_boot(*bus_);
+  start_mono_ = mono_s();
   return true;
 }
 
@@ -373,6 +396,17 @@ void NodeSide::finish_impl(const fw::timing::Stats& r, const fw::timing::Stats& 
   KvFile kv;
   kv.ok = true;
   kv.values["node_periods"] = periods_;
+  kv.values["node_start_mono_s"] = start_mono_;
+  kv.values["node_first_period"] = periods_ > 0 ? static_cast<double>(first_period_) : -1.0;
+  // the last SYNC'd period and the first free-run tick after it (the plant dead or silent)
+  kv.values["node_last_sync_period"] = last_sync_k_;
+  kv.values["node_last_sync_mono_s"] = last_sync_mono_;
+  kv.values["node_free_run_period"] = free_k_;
+  kv.values["node_free_run_mono_s"] = free_mono_;
+  kv.values["node_free_run_safe"] = free_safe_;
+  kv.values["node_free_run_after_sync_ms"] = free_k_ >= 0 ? 1e3 * (free_mono_ - last_sync_mono_) : -1;
+  kv.values["node_ticks_after_sync"] = ticks_after_sync_;
+  kv.values["node_safe_after_sync"] = safe_after_sync_;
   kv.values["node_safe_periods"] = safe_;
   kv.values["node_free_run"] = bus_->free_run_ticks();
   kv.values["node_frames_sent"] = bus_->frames_sent();
@@ -386,6 +420,29 @@ void NodeSide::finish_impl(const fw::timing::Stats& r, const fw::timing::Stats& 
   for (int e = 1; e < hal::can::kNumErrors; ++e)
     kv.values[std::string("node_rx_") + hal::can::to_string(static_cast<hal::can::Error>(e))] = bus_->rx_counts().n[e];
   kv.save(a_.out + "/node_result.txt");
+}
+
+double NodeSide::mono_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+void NodeSide::note_tick(std::uint32_t k, double mono, bool free_run, bool safe) {
+  if (!free_run) {
+    last_sync_k_ = k;
+    last_sync_mono_ = mono;
+    free_k_ = free_mono_ = free_safe_ = -1;
+    safe_after_sync_ = ticks_after_sync_ = 0;
+    return;
+  }
+  if (free_k_ < 0) {
+    free_k_ = k;
+    free_mono_ = mono;
+    free_safe_ = safe ? 1 : 0;
+  }
+  ++ticks_after_sync_;
+  if (safe) ++safe_after_sync_;
 }
 
 // ---- registry --------------------------------------------------------------------------
@@ -628,6 +685,60 @@ KvFile run_pil(const CanArgs& a, const std::string& self_exe) {
 }
 
 namespace {
+double mono_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// Waits (at most timeout_s; a stop signal ends the wait) for the child `pid` to stop itself
+/// at its kill point (SIGSTOP, --stop-at-period), then SIGKILLs and reaps it. Returns its
+/// status as process::wait_for does (128 + 9 after the kill); *killed_at is the
+/// CLOCK_MONOTONIC time of the kill, or -1 when the child ended before its kill point.
+int kill_at_stop(pid_t pid, double timeout_s, double* killed_at) {
+  *killed_at = -1.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    int st = 0;
+    const pid_t r = ::waitpid(pid, &st, WNOHANG | WUNTRACED);
+    if (r == pid && WIFSTOPPED(st)) {
+      ::kill(pid, SIGKILL);
+      *killed_at = mono_now();
+      while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
+      return WIFSIGNALED(st) ? 128 + WTERMSIG(st) : WEXITSTATUS(st);
+    }
+    if (r == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+    if (r < 0 && errno != EINTR) return process::kNotStarted;
+    const bool late = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s;
+    if (process::stop_requested() != 0 || late) {
+      ::kill(pid, SIGKILL);  // a stopped child takes no SIGTERM
+      while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
+      return late ? process::kTimedOut : process::kInterrupted;
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+}
+
+/// A restarted node's node.csv after the killed node's rows (node.0.csv: every complete row
+/// it wrote before the kill), so the merge sees both; written whole or not at all.
+void join_node_csv(const std::string& dir) {
+  std::ifstream a(dir + "/node.0.csv"), b(dir + "/node.csv");
+  std::string head, line;
+  if (!std::getline(a, head)) return;
+  const auto width = std::count(head.begin(), head.end(), ',');
+  std::ofstream o(dir + "/node.csv.tmp");
+  o << head << '\n';
+  const std::string all = slurp(dir + "/node.0.csv");
+  std::istringstream in(all.substr(head.size() + 1));
+  while (std::getline(in, line))
+    if (!in.eof() && std::count(line.begin(), line.end(), ',') == width) o << line << '\n';  // the torn last one is not
+  if (std::getline(b, line) && line == head)
+    while (std::getline(b, line)) o << line << '\n';
+  o.close();
+  if (o) fs::rename(dir + "/node.csv.tmp", dir + "/node.csv");
+  else fs::remove(dir + "/node.csv.tmp");
+}
+
 /// a.bus, with "auto" resolved (and the choice printed, with its reason).
 std::string resolved_bus(const CanArgs& a) {
   if (a.bus != "auto") return a.bus;
@@ -712,38 +823,96 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
   }
   // Every output of this run is written anew or absent: nothing of an earlier run survives.
   for (const char* f : {"result.txt", "node_result.txt", "trace.csv", "plant.csv", "node.csv", "can.log", "timing.json",
-                        "plant.stderr", "node.stderr"})
+                        "plant.stderr", "node.stderr", "node.0.csv", "node.0.stderr"})
     fs::remove(a.out + "/" + f);
   process::install_stop_handlers();
-  const auto args = a.to_argv();
+  // A process fault: the victim stops itself at period kill_p (--stop-at-period) and is
+  // SIGKILLed there; a node restart starts a fresh node down_s seconds after the kill.
+  const bool plant_victim = a.plant_kill >= 0;
+  long kill_p = plant_victim ? a.plant_kill : a.node_kill;
+  double down_s = -1.0;
+  if (!a.node_restart.empty()) {
+    kill_p = std::strtol(a.node_restart.c_str(), nullptr, 10);
+    down_s = std::strtod(a.node_restart.c_str() + a.node_restart.find(':') + 1, nullptr);
+  }
   const auto t0 = std::chrono::steady_clock::now();
-  auto argv_of = [&](const char* role) {
+  auto argv_of = [&](const char* role, long stop_at) {
+    CanArgs c = a;
+    c.node_kill = c.plant_kill = -1;
+    c.node_restart.clear();
+    c.stop_at = stop_at;
     std::vector<std::string> v = {self_exe, role};
-    v.insert(v.end(), args.begin(), args.end());
+    for (const auto& w : c.to_argv()) v.push_back(w);
     return v;
   };
   std::string spawn_err;
   // An external node (the flash image under PIL) is already on the bus: only the plant runs.
-  const pid_t node = a.external_node ? 0 : process::spawn(argv_of("node"), {}, a.out + "/node.stderr", &spawn_err);
-  const pid_t plant = (node > 0 || a.external_node) ? process::spawn(argv_of("plant"), {}, a.out + "/plant.stderr", &spawn_err) : -1;
+  const long node_stop = kill_p >= 0 && !plant_victim ? kill_p : -1;
+  pid_t node = a.external_node ? 0 : process::spawn(argv_of("node", node_stop), {}, a.out + "/node.stderr", &spawn_err);
+  const pid_t plant = (node > 0 || a.external_node)
+                          ? process::spawn(argv_of("plant", plant_victim ? kill_p : -1), {}, a.out + "/plant.stderr", &spawn_err)
+                          : -1;
   if ((node <= 0 && !a.external_node) || plant <= 0) {
     if (node > 0) process::wait_for(node, 0.0);  // kills and reaps the node started alone
     kv.headline = "cannot start the " + std::string(node > 0 ? "plant" : "node") + " process: " + spawn_err;
     kv.save(a.out + "/summary_can.txt");
     return kv;
   }
-  const int rp = process::wait_for(plant, 1800.0);
-  const int rn = a.external_node ? 0 : process::wait_for(node, rp == 0 ? 30.0 : 5.0);
+  int rp = -1, rn = 0;
+  double killed_at = -1.0;
+  if (kill_p >= 0) {
+    const int rk = kill_at_stop(plant_victim ? plant : node, 1800.0, &killed_at);
+    kv.values[plant_victim ? "plant_killed_rc" : "node_killed_rc"] = rk;
+    kv.values[plant_victim ? "plant_killed_period" : "node_killed_period"] = killed_at >= 0 ? static_cast<double>(kill_p) : -1.0;
+    kv.values["killed_mono_s"] = killed_at;
+    if (plant_victim) {
+      rp = rk;
+      // The node, without SYNC, free-runs on its tick timeout (safe at its first free-run
+      // tick); it is watched for 3 tick timeouts + 2 s, then ended (SIGTERM: its outputs are
+      // written), unless it ended by itself.
+      const int tick_ms = a.tick_timeout_ms > 0 ? a.tick_timeout_ms : (a.realtime() ? 3 : 1000);
+      rn = process::wait_for(node, 3e-3 * tick_ms + 2.0);
+      kv.values["node_stopped_by_runner"] = rn == process::kTimedOut ? 1 : 0;
+      if (rn == process::kTimedOut) rn = 0;
+    } else {
+      node = 0;
+      if (killed_at >= 0 && down_s >= 0) {
+        for (double t = 0; t < down_s && process::stop_requested() == 0; t += 0.01)
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        std::error_code ec;
+        fs::rename(a.out + "/node.csv", a.out + "/node.0.csv", ec);
+        fs::rename(a.out + "/node.stderr", a.out + "/node.0.stderr", ec);
+        if (process::stop_requested() == 0) {
+          kv.values["node_restarted_mono_s"] = mono_now();
+          node = process::spawn(argv_of("node", -1), {}, a.out + "/node.stderr", &spawn_err);
+        }
+      }
+    }
+  }
+  if (!plant_victim) {
+    rp = process::wait_for(plant, 1800.0);
+    rn = node > 0 ? process::wait_for(node, rp == 0 ? 30.0 : 5.0) : 0;
+  }
+  kv.values["plant_rc"] = rp;
+  kv.values["node_rc"] = rn;
   // A plant killed inside an ifdown window cannot bring the interface back up itself.
   if (std::string link_err; FaultSpec::parse(a.fault).ifdown.on() &&
                             !hal::linux_can::SocketCan::set_link(a.ifname, true, &link_err))
     std::fprintf(stderr, "can_hil: could not bring %s back up: %s\n", a.ifname.c_str(), link_err.c_str());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  kv.load(a.out + "/result.txt");
+  {
+    // the runner's own figures above survive the plant's result.txt
+    const auto mine = kv.values;
+    kv.load(a.out + "/result.txt");
+    for (const auto& [k, v] : mine) kv.values[k] = v;
+  }
   KvFile nk;
   nk.load(a.out + "/node_result.txt");
   for (const auto& [k, v] : nk.values) kv.values[k] = v;
+  if (plant_victim && killed_at >= 0 && kv.values.count("node_free_run_mono_s") && kv.values["node_free_run_period"] >= 0)
+    kv.values["node_safe_after_kill_ms"] = 1e3 * (kv.values["node_free_run_mono_s"] - killed_at);
   std::string err;
+  if (fs::exists(a.out + "/node.0.csv")) join_node_csv(a.out);
   const bool merged = merge_trace(a.out, *sc, a, &err);
   const double sim_s = kv.values.count("sim_time_s") ? kv.values["sim_time_s"] : 0.0;
   kv.values["wall_s"] = wall;
@@ -751,7 +920,9 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
   if (merged && !err.empty()) kv.text["trace_note"] = err;
   if (rp != 0 || rn != 0 || !merged) {
     kv.ok = false;
-    kv.headline = "CAN run failed (plant rc " + std::to_string(rp) + ", node rc " + std::to_string(rn) + (err.empty() ? "" : ", " + err) +
+    std::string what = "CAN run failed";
+    if (plant_victim && killed_at >= 0) what = "plant killed (SIGKILL) at period " + std::to_string(kill_p);
+    kv.headline = what + " (plant rc " + std::to_string(rp) + ", node rc " + std::to_string(rn) + (err.empty() ? "" : ", " + err) +
                   "): " + slurp(a.out + "/plant.stderr").substr(0, 300) + slurp(a.out + "/node.stderr").substr(0, 300);
   }
   kv.values["bus_vcan"] = 1;

@@ -142,6 +142,66 @@ TEST(PlantBus, CommandQueuedBeforeTheSyncIsLateWhateverItsCounter) {
   EXPECT_EQ(bus.missed(), 1U);
 }
 
+// Defect: a node that died mid-run and never came back left the plant exiting 0 with a
+// passing summary; the rule (docs/can.md "Process death and restart"): the node is lost in
+// the (hold + 1)-th period in a row without its commands, the actuators are zero from that
+// period on, and a node still lost at the end of the run fails it.
+TEST(NodeWatch, NodeLostInTheFourthSilentPeriodAndStillLostAtTheEnd) {
+  sim::can::NodeWatch w;
+  std::vector<bool> hold;
+  for (int k = 0; k < 20; ++k) hold.push_back(w.period(k, k < 10));  // the node dies after period 9
+  for (int k = 10; k < 13; ++k) EXPECT_TRUE(hold[static_cast<std::size_t>(k)]) << "held in period " << k;
+  for (int k = 13; k < 20; ++k) EXPECT_FALSE(hold[static_cast<std::size_t>(k)]) << "zero in period " << k;
+  EXPECT_TRUE(w.lost);  // the run's verdict: fails (PlantSide::exit_code() == kNodeLost)
+  EXPECT_EQ(w.lost_events, 1U);
+  EXPECT_EQ(w.lost_first, 13);
+  EXPECT_EQ(w.last_answer_before_loss, 9);
+  EXPECT_EQ(w.rejoined, -1);
+  EXPECT_EQ(w.missing_periods, 10U);
+  EXPECT_EQ(w.zero_periods, 7U);
+}
+
+// A node that comes back ends the loss (the run can pass), and the gap stays counted; a gap
+// of hold periods or less is no loss.
+TEST(NodeWatch, NodeThatAnswersAgainRejoinsAndTheGapIsCounted) {
+  sim::can::NodeWatch w;
+  for (int k = 0; k < 30; ++k) w.period(k, k < 10 || k >= 20 ? true : false);  // silent 10..19
+  for (int k = 30; k < 40; ++k) w.period(k, k < 33 || k >= 36);                // silent 33..35: held only
+  EXPECT_FALSE(w.lost);
+  EXPECT_EQ(w.lost_events, 1U);
+  EXPECT_EQ(w.lost_first, 13);
+  EXPECT_EQ(w.rejoined, 20);
+  EXPECT_EQ(w.missing_periods, 13U);
+  EXPECT_EQ(w.zero_periods, 7U);
+}
+
+// Defect: in lockstep a dead node cost the full reply timeout (2 s) in every remaining
+// period, so a run whose node never came back took hours. While the node is lost a period
+// waits lost_reply_timeout_us, and the full timeout again once a frame of the node arrives.
+TEST(PlantBus, LostNodeCostsTheShortWaitUntilItsFirstFrame) {
+  QueuePort port;
+  auto cfg = robot_config();
+  cfg.reply_timeout_us = 400000;
+  cfg.lost_reply_timeout_us = 10000;
+  sim::can::FaultInjector inj(sim::can::FaultSpec::parse(""));
+  sim::can::CanLog log;
+  sim::can::PlantBus bus(port, cfg, inj, log);
+  hal::can::Decoded cmd[1];
+  bool got[1];
+  auto timed = [&](std::uint32_t k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_FALSE(bus.exchange(k, {}, cmd, got));
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  EXPECT_GE(timed(0), 0.35);  // the node answering normally: the full timeout
+  bus.set_node_lost(true);
+  EXPECT_LT(timed(1), 0.2);
+  port.rx.push_back(encode(Node::kRobot, hal::can::kMsgStatus, {1, 1, 0, 0, 0, 0}, 0));  // a boot-up STATUS
+  EXPECT_GE(timed(2), 0.35);
+  bus.set_node_lost(false);
+  EXPECT_GE(timed(3), 0.35);
+}
+
 TEST(SocketCanPort, SleepLongerThanASecond) {
   hal::linux_can::SocketCan port;
   const auto t0 = std::chrono::steady_clock::now();

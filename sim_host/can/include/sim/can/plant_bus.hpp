@@ -28,6 +28,11 @@ struct PlantBusConfig {
   int boot_timeout_us = 20000000;  ///< wait for the node's boot-up STATUS
   int down_period_us = 20000;      ///< wall time per period while the link is down (node free-runs)
   std::uint32_t hold_periods = 3;
+  /// lockstep, while the node is lost (set_node_lost): wait this long for a period's commands,
+  /// the full reply_timeout_us once any frame of the node arrives in it (a restarted node's
+  /// boot-up STATUS), so a dead node costs 10 ms per period and a new one rejoins at its
+  /// first SYNC.
+  int lost_reply_timeout_us = 10000;
   std::vector<std::uint8_t> command_msgs;  ///< command message numbers expected every period
 };
 
@@ -51,8 +56,12 @@ class PlantBus {
   bool exchange(std::uint32_t k, const std::vector<hal::can::Frame>& sensor, hal::can::Decoded* cmd, bool* got);
   /// End-of-run SYNC so the node exits.
   void finish(std::uint32_t k);
+  /// The plant's drive watchdog declared the node lost (true) or answering again (false).
+  void set_node_lost(bool lost) { node_lost_ = lost; }
 
   const NodeView& node() const { return view_; }
+  /// CLOCK_MONOTONIC [ns] of period 0 (set by wait_boot; realtime periods start at t0 + k dt).
+  std::uint64_t t0_ns() const { return t0_ns_; }
   std::uint64_t frames_tx() const { return tx_; }
   std::uint64_t frames_rx() const { return rx_; }
   std::uint64_t bits_tx_rx() const { return bits_; }
@@ -88,6 +97,46 @@ class PlantBus {
   std::uint64_t tx_ = 0, rx_ = 0, bits_ = 0;
   std::uint32_t missed_ = 0, late_ = 0, bad_cmd_ = 0, status_frames_ = 0, bad_status_ = 0;
   bool link_is_down_ = false;
+  bool node_lost_ = false;
+};
+
+/// The plant's drive watchdog over the node, one call per period: a missing command is held
+/// for hold_periods periods; the (hold_periods + 1)-th period in a row without the node's
+/// commands is a loss (an event), the actuators are zero from it until the node answers
+/// again. The run's verdict: a node still lost at the end fails it; a node that came back
+/// leaves it to the scenario, the gap counted (missing_periods, zero_periods, events).
+struct NodeWatch {
+  std::uint32_t hold_periods = 3;
+  bool lost = false;
+  std::uint32_t missing_run = 0, lost_events = 0, missing_periods = 0, zero_periods = 0;
+  double lost_first = -1, last_answer_before_loss = -1, rejoined = -1, last_answer = -1, lost_last = -1;
+  /// Period k exchanged, all its commands arrived (got_all) or not. Returns true while the
+  /// applied command may be the held one (or the fresh one), false when it must be zero.
+  bool period(double k, bool got_all) {
+    if (got_all) {
+      if (lost) {
+        lost = false;
+        if (rejoined < 0) rejoined = k;
+      }
+      last_answer = k;
+      missing_run = 0U;
+      return true;
+    }
+    ++missing_run;
+    ++missing_periods;
+    if (missing_run == hold_periods + 1U && !lost) {
+      lost = true;
+      ++lost_events;
+      lost_last = k;
+      if (lost_first < 0) {
+        lost_first = k;
+        last_answer_before_loss = last_answer;
+      }
+    }
+    const bool hold = missing_run <= hold_periods;
+    if (!hold) ++zero_periods;
+    return hold;
+  }
 };
 
 }  // namespace sim::can

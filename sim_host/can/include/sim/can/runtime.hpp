@@ -9,6 +9,8 @@
 // in the in-process runner's column order, so the two traces can be compared byte for byte.
 #pragma once
 
+#include <signal.h>
+
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -43,6 +45,17 @@ struct CanArgs {
   /// (its progress lines) and start it again DOWN_S seconds later ("PERIODS:DOWN_S"; empty =
   /// no fault).
   std::string pil_restart;
+  /// Process faults of a SocketCAN run (the runner's, one at a time; docs/can.md "Process
+  /// death and restart"). node_kill: SIGKILL the node at period P, no new node. node_restart
+  /// "P:DOWN_S": SIGKILL it at period P and start a fresh node DOWN_S seconds later.
+  /// plant_kill: SIGKILL the plant at period P. -1 / empty = none.
+  long node_kill = -1;
+  std::string node_restart;
+  long plant_kill = -1;
+  /// Internal (the runner to the child it will kill): the process stops itself (SIGSTOP) at
+  /// period P -- the node after SYNC P arrived, before its commands; the plant before the
+  /// sensor frames of P -- and the runner, seeing it stopped, SIGKILLs it. -1 = never.
+  long stop_at = -1;
   std::string ifname = "vcan0";
   std::string mode = "lockstep";
   std::string scalar = "double";
@@ -86,6 +99,7 @@ class PlantSide {
   PlantSide(const CanArgs& a, hal::can::Node node, double dt, std::vector<std::uint8_t> command_msgs);
   bool start();  ///< open the port + can.log, wait for the node's boot-up
   bool exchange(std::uint32_t k, const std::vector<hal::can::Frame>& sensor, hal::can::Decoded* cmd, bool* got) {
+    if (a_.stop_at >= 0 && static_cast<long>(k) >= a_.stop_at) ::raise(SIGSTOP);  // the runner's kill point
     ++exchanged_;
     return bus_->exchange(k, sensor, cmd, got);
   }
@@ -96,8 +110,12 @@ class PlantSide {
   /// the bus figures into `kv` and DIR/result.txt. After a stop signal the run is a failure
   /// ("interrupted") over the periods exchanged so far.
   void finish(std::uint32_t periods, KvFile& kv);
-  /// The plant process's exit status: 0, or kInterrupted after a stop signal.
-  int exit_code() const { return interrupted() ? sim::process::kInterrupted : 0; }
+  /// The plant process's exit status: kInterrupted after a stop signal, kNodeLost when the
+  /// node was lost and had not answered again by the end of the run, else 0.
+  int exit_code() const {
+    return interrupted() ? sim::process::kInterrupted : (watch_.lost ? kNodeLost : 0);
+  }
+  static constexpr int kNodeLost = 3;
   PlantBus& bus() { return *bus_; }
   const FaultSpec& faults() const { return spec_; }
   /// Drive watchdog: true while the applied command should be the held one (missing
@@ -105,6 +123,8 @@ class PlantSide {
   /// period is the (hold + 1)-th in a row without its commands: reported on stderr and in
   /// result.txt (node_lost_events, the first lost period, the last period answered before
   /// it, the first period answered again), the actuators held at zero until it answers.
+  /// While it is lost, a lockstep period waits only PlantBusConfig::lost_reply_timeout_us
+  /// for commands unless a frame of the node arrives (PlantBus::set_node_lost).
   bool hold_ok(bool got_all);
 
  private:
@@ -115,10 +135,7 @@ class PlantSide {
   CanLog log_;
   std::unique_ptr<FaultInjector> inj_;
   std::unique_ptr<PlantBus> bus_;
-  std::uint32_t missing_run_ = 0;
-  std::uint32_t lost_events_ = 0;
-  bool lost_ = false;
-  double lost_first_ = -1, last_answer_before_loss_ = -1, rejoined_ = -1, last_answer_ = -1;
+  NodeWatch watch_;
   std::uint32_t exchanged_ = 0;
 };
 
@@ -131,7 +148,11 @@ class NodeSide {
   bool start();  ///< open the port (kernel filter for this node), send the boot-up STATUS
   hal::can::NodeBus& bus() { return *bus_; }
   /// The next period (NodeBus::wait), or false at the end of the run or after a stop signal.
-  bool next(std::uint32_t& k) { return sim::process::stop_requested() == 0 && bus_->wait(k); }
+  bool next(std::uint32_t& k) {
+    if (sim::process::stop_requested() != 0 || !bus_->wait(k)) return false;
+    if (a_.stop_at >= 0 && static_cast<long>(k) >= a_.stop_at) ::raise(SIGSTOP);  // the runner's kill point
+    return true;
+  }
   /// The node process's exit status: 0, or kInterrupted after a stop signal.
   int exit_code() const { return sim::process::stop_requested() != 0 ? sim::process::kInterrupted : 0; }
   /// The loop's clock: NullClock in lockstep (deterministic decisions and frames), the host
@@ -143,10 +164,15 @@ class NodeSide {
   template <class Loop>
   fw::app::LoopReport period(Loop& loop, std::uint32_t k) {
     const std::uint32_t t0 = host_.now();
+    const double mono = mono_s();
+    const bool free_run = bus_->free_run_ticks() != free_seen_;  // wait() made this tick without a SYNC
+    free_seen_ = bus_->free_run_ticks();
     const fw::app::LoopReport rep = fw::app::bus_period(*bus_, loop, k);
     wall_.add(host_.now() - t0);
     if (rep.safe) ++safe_;
+    if (periods_ == 0) first_period_ = k;
     ++periods_;
+    note_tick(k, mono, free_run, rep.safe);
     return rep;
   }
   /// timing.json + node_result.txt.
@@ -159,6 +185,10 @@ class NodeSide {
  private:
   void finish_impl(const fw::timing::Stats& r, const fw::timing::Stats& s, const fw::timing::Stats& w,
                    const fw::timing::Stats& t);
+  static double mono_s();  ///< CLOCK_MONOTONIC [s]: the same clock as the runner's in this machine
+  /// The last SYNC'd period and the first free-run tick after it (period, time, safe): how
+  /// long the node took from its last SYNC to the safe state when the plant died.
+  void note_tick(std::uint32_t k, double mono, bool free_run, bool safe);
   CanArgs a_;
   hal::can::NodeBusConfig cfg_;
   hal::linux_can::SocketCan port_;
@@ -166,7 +196,10 @@ class NodeSide {
   fw::timing::HostClock host_;
   fw::timing::NullClock null_;
   fw::timing::Stats wall_{1000000U};
-  std::uint32_t safe_ = 0, periods_ = 0;
+  std::uint32_t safe_ = 0, periods_ = 0, first_period_ = 0, free_seen_ = 0;
+  double start_mono_ = -1;  ///< when the port was open and the boot-up STATUS sent
+  double last_sync_k_ = -1, last_sync_mono_ = -1, free_k_ = -1, free_mono_ = -1, free_safe_ = -1;
+  std::uint32_t safe_after_sync_ = 0, ticks_after_sync_ = 0;
 };
 
 // ---- scenarios -------------------------------------------------------------------------
