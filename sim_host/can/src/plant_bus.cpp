@@ -155,11 +155,14 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
   // Whatever is queued now was sent before SYNC k, so it belongs to an earlier period: a
   // command frame read here is late whatever its 4-bit counter says (one in 16 carries the
   // counter of k; a plant behind its realtime schedule reads its queue periods late). STATUS
-  // and TIMING are read as usual.
+  // and TIMING are read as usual. They are taken off the socket now and handled (logged)
+  // after SYNC k, where the receive loop below would have read them: can.log keeps the
+  // order it had, whatever the timing.
+  queued_.clear();
   for (Frame f;;) {
     std::uint64_t ts = 0;
     if (port_.recv(f, 0, &ts) != Io::kOk) break;
-    on_rx(f, k, cmd, got, ts, true);
+    queued_.emplace_back(f, ts);
   }
   faults_.apply(k, sensor, out_);
   for (const Frame& f : out_) send(f);
@@ -170,6 +173,7 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
     hal::can::encode(*m, raw, static_cast<std::uint8_t>(k % 16U), sync);
   }
   send(sync);
+  for (const auto& [f, ts] : queued_) on_rx(f, k, cmd, got, ts, true);
   for (;;) {
     bool all = true;
     for (std::size_t i = 0; i < n_cmd; ++i) all = all && got[i];

@@ -351,6 +351,7 @@ NodeSide::NodeSide(const CanArgs& a, hal::can::Node node, double dt) : a_(a) {
 
 bool NodeSide::start() {
   fs::create_directories(a_.out);
+  open_mono_ = mono_s();
   const hal::linux_can::Filter flt{hal::can::NodeBus::rx_id(cfg_.node), hal::can::NodeBus::kRxMask};
   if (!port_.open(a_.ifname, &flt, 1)) {
     std::fprintf(stderr, "can_node: %s\n", port_.error().c_str());
@@ -396,6 +397,7 @@ void NodeSide::finish_impl(const fw::timing::Stats& r, const fw::timing::Stats& 
   KvFile kv;
   kv.ok = true;
   kv.values["node_periods"] = periods_;
+  kv.values["node_open_mono_s"] = open_mono_;
   kv.values["node_start_mono_s"] = start_mono_;
   kv.values["node_first_period"] = periods_ > 0 ? static_cast<double>(first_period_) : -1.0;
   // the last SYNC'd period and the first free-run tick after it (the plant dead or silent)

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hal/can/codec.hpp"
@@ -91,6 +92,7 @@ class PlantBus {
   hal::can::Decoder dec_;
   NodeView view_;
   std::vector<hal::can::Frame> out_;
+  std::vector<std::pair<hal::can::Frame, std::uint64_t>> queued_;  ///< read before SYNC k (frame, rx time)
   std::uint64_t t0_ns_ = 0;
   std::uint64_t sim_us_ = 0;  ///< log time of the next frame in lockstep
   std::uint32_t k_ = 0;

@@ -197,7 +197,8 @@ class NodeSide {
   fw::timing::NullClock null_;
   fw::timing::Stats wall_{1000000U};
   std::uint32_t safe_ = 0, periods_ = 0, first_period_ = 0, free_seen_ = 0;
-  double start_mono_ = -1;  ///< when the port was open and the boot-up STATUS sent
+  double open_mono_ = -1;   ///< before the port was opened: no SYNC sent earlier can reach the node
+  double start_mono_ = -1;  ///< the port open and the boot-up STATUS sent: every later SYNC reaches it
   double last_sync_k_ = -1, last_sync_mono_ = -1, free_k_ = -1, free_mono_ = -1, free_safe_ = -1;
   std::uint32_t safe_after_sync_ = 0, ticks_after_sync_ = 0;
 };
