@@ -7,7 +7,8 @@ if(NOT FW_TARGET AND NOT FW_SANITIZE AND TARGET can_hil AND TARGET hil)
                    ${PROJECT_BINARY_DIR}/hil_can_suite --bus auto)
   set_tests_properties(hil_can_suite PROPERTIES LABELS "hil" TIMEOUT 2700 FIXTURES_SETUP hil_suite_out)
   # The suite's checks can fail: a copy of its outputs broken as faulty nodes would break them
-  # (a command 1 LSB off, a column lost, a missing trace, a torque while safe) must be reported.
+  # (a command 1 LSB off, a column lost, a missing trace, a torque while safe; a node-kill run
+  # that exits 0, a late rejoin, an unsafe tick after a plant kill) must be reported.
   add_test(NAME hil_suite_bites
            COMMAND ${FW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hil_suite.py ${PROJECT_BINARY_DIR}
                    ${PROJECT_BINARY_DIR}/hil_can_suite --bites)

@@ -15,16 +15,25 @@ SocketCAN -- native vcan when the kernel has it, else inside the VM (sim_host/vm
   5. lockstep throughput (x real time) per system; realtime runs complete with valid,
      zero-while-safe commands (their missed deadlines are reported: under TCG they measure
      the emulator, not the node)
+  6. process death and restart (robot-vfc, lockstep and realtime): node SIGKILLed -> the
+     plant declares it lost in the 4th period without commands, zero actuators from there,
+     exit 3 and a failing summary with complete outputs; node restarted -> it answers the
+     first SYNC sent after it started, the gap counted; plant SIGKILLed -> the node's first
+     period after its last SYNC is a safe free-run tick, one tick timeout after that SYNC
+     (docs/can.md "Process death and restart")
 
   hil_suite.py BUILD_DIR OUT_DIR [--bus auto|vm|vcan:IF] [--quick] [--reuse] [--bites]
 Writes OUT_DIR/report.md and OUT_DIR/report.json; exit 1 on any failed check.
 --reuse analyses an existing OUT_DIR again (no CAN runs). --bites proves the checks can
 fail: it copies OUT_DIR, breaks the copy as a faulty node would (a command off by one LSB in
-a trace, a column lost, a torque during a safe period, a missing trace), analyses the copy and
-exits 0 only if every break is reported.
+a trace, a column lost, a torque during a safe period, a missing trace; a node-kill run
+exiting 0 as the plant did before the node-lost rule, a rejoin one period late, an unsafe
+free-run tick after a plant kill), analyses the copy and exits 0 only if every break is
+reported.
 """
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -68,6 +77,158 @@ FAULTS = [
 ]
 
 
+# Process death and restart (can_hil run --node-kill / --node-restart / --plant-kill), robot-vfc,
+# lockstep and realtime: name -> (mode, duration [s], option). The node is SIGKILLed at its
+# period PK (after SYNC PK, before its commands), the plant at its period PK (before the
+# sensor frames of PK). Lockstep restart: down 10 s, longer than the 4 periods x 2 s reply
+# timeout, so the plant declares the node lost before the fresh node starts.
+PK = 200
+PROC = [
+    ("node_kill", "lockstep", 0.6, "--node-kill %d" % PK),
+    ("node_kill", "realtime", 0.6, "--node-kill %d" % PK),
+    ("node_restart", "lockstep", 0.6, "--node-restart %d:10" % PK),
+    ("node_restart", "realtime", 1.0, "--node-restart %d:0.2" % PK),
+    ("plant_kill", "lockstep", 0.6, "--plant-kill %d" % PK),
+    ("plant_kill", "realtime", 0.6, "--plant-kill %d" % PK),
+]
+PROC_SCEN = "robot-vfc"
+HOLD = 3            # the plant's drive watchdog: commands held 3 periods, node lost in the 4th
+SIGKILL_RC = 137    # 128 + SIGKILL
+NODE_LOST_RC = 3    # PlantSide::kNodeLost
+TICK_MS = {"lockstep": 1000, "realtime": 3}  # the node's default tick timeouts
+TICK_SLACK_MS = 1 + 10  # the socket poll granularity + scheduling in the one-vCPU VM
+
+
+def sync_times(path):
+    """[(t, period)] of the SYNC frames in a can.log, in log order (boot pings and the
+    end-of-run SYNC left out)."""
+    out = []
+    if not os.path.exists(path):
+        return out
+    for line in open(path):
+        m = re.match(r"\((\d+\.\d+)\) \S+ ([0-9A-Fa-f]{3})#([0-9A-Fa-f]*)", line)
+        if m is None or int(m.group(2), 16) & 0x1F != 0 or len(m.group(3)) < 8:
+            continue
+        period = int.from_bytes(bytes.fromhex(m.group(3)[:8]), "little") & 0x0FFFFFFF
+        if period < 0x0FFFFFFE:
+            out.append((float(m.group(1)), period))
+    return out
+
+
+def check_process(d, kind, mode, rate):
+    """One process-fault run: the figures of the report table and whether it passed (with
+    the reasons it did not)."""
+    k = kv(os.path.join(d, "summary_can.txt"))
+    r = {"mode": mode, "fault": kind, "plant_rc": k.get("plant_rc"), "node_rc": k.get("node_rc"),
+         "ok": k.get("ok"), "why": []}
+
+    def need(cond, what):
+        if not cond:
+            r["why"].append(what)
+
+    # realtime: can.log stamps the plant's own frames with CLOCK_MONOTONIC, the clock of the
+    # runner's kill time and the node's start time (one VM); the plant's SYNC k was sent at
+    # syncs[k] (a plant slower than 1/dt lags its schedule, so the time says which period)
+    syncs = sync_times(os.path.join(d, "can.log")) if mode == "realtime" else []
+
+    def plant_period(mono):  # the last period whose SYNC went out at or before `mono`
+        if mono is None or mono < 0 or not syncs:
+            return None
+        before = [p for t, p in syncs if t <= mono]
+        return before[-1] if before else None
+
+    if kind in ("node_kill", "node_restart"):
+        r["killed_at"] = k.get("node_killed_period")
+        r["plant_period_at_kill"] = PK if mode == "lockstep" else plant_period(k.get("killed_mono_s"))
+        r["detected_at"] = k.get("node_lost_first_period") if kind == "node_restart" and mode == "lockstep" else k.get(
+            "node_lost_last_period")
+        r["lost_events"] = k.get("node_lost_events")
+        r["missing_periods"] = k.get("node_missing_periods")
+        r["zero_periods"] = k.get("node_zero_periods")
+        need(k.get("node_killed_rc") == SIGKILL_RC and r["killed_at"] == PK, "node SIGKILLed at period %d" % PK)
+        need(os.path.exists(os.path.join(d, "result.txt")), "result.txt written")
+        try:
+            h, rows = csv(os.path.join(d, "plant.csv"))
+            ik, i1, i2 = h.index("k"), h.index("tau1"), h.index("tau2")
+            ks = [int(float(x[ik])) for x in rows]
+            zero = [int(float(x[ik])) for x in rows if float(x[i1]) == 0.0 and float(x[i2]) == 0.0]
+        except (OSError, ValueError, IndexError):
+            ks, zero, rows = [], [], []
+        n = int(k.get("periods", -1))
+        need(ks == list(range(n)) and n > 0, "plant.csv complete (%d rows of %d periods)" % (len(ks), n))
+        det = r["detected_at"]
+        zero_set = set(zero)
+        if kind == "node_kill":
+            need(r["plant_rc"] == NODE_LOST_RC and k.get("ok") == 0.0 and k.get("node_lost_at_end") == 1.0,
+                 "plant exit %d, failing summary, node lost at the end" % NODE_LOST_RC)
+            # lost in the (HOLD + 1)-th period without commands: exactly PK + HOLD in lockstep;
+            # in realtime no later than the plant's period at the kill + HOLD (+1: that
+            # period may still have had its commands); earlier when deadlines were already
+            # missed (TCG)
+            ref = r["plant_period_at_kill"]
+            need(det is not None and ref is not None and (det == PK + HOLD if mode == "lockstep" else 0 <= det <= ref + HOLD + 1),
+                 "node lost at period %s (bound %s)" % (det, None if ref is None else ref + HOLD + (0 if mode == "lockstep" else 1)))
+            r["zero_from"] = det if det is not None and all(p in zero_set for p in range(int(det), n)) else None
+            need(r["zero_from"] is not None, "actuators zero from the loss to the end")
+            r["rejoin"] = None
+        else:
+            first = k.get("node_first_period")
+            r["node_first_period"] = first
+            r["rejoin"] = k.get("node_rejoined_period")
+            need(first is not None and first > PK, "the fresh node served periods after the kill")
+            if mode == "lockstep":
+                # the plant waits in full once the fresh node's boot-up STATUS arrives: it
+                # rejoins at the first SYNC it receives, the loss and the gap counted
+                need(r["plant_rc"] == 0 and k.get("ok") == 1.0 and r["node_rc"] == 0, "run passes after the rejoin")
+                need(det == PK + HOLD and r["rejoin"] == first and k.get("node_lost_at_end") == 0.0,
+                     "lost at %d, rejoined at the fresh node's first period (%s, %s)" % (PK + HOLD, r["rejoin"], first))
+                need(r["lost_events"] == 1 and r["missing_periods"] == first - PK and r["zero_periods"] == first - PK - HOLD,
+                     "gap counted: %s periods without commands, %s zero" % (r["missing_periods"], r["zero_periods"]))
+                r["zero_from"] = det if det is not None and all(p in zero_set for p in range(int(det), int(first))) else None
+                need(r["zero_from"] is not None, "actuators zero from the loss to the rejoin")
+            else:
+                # the fresh node's first SYNC is the next one the plant sent after the node
+                # opened its socket; realtime deadlines under TCG are the emulator's (reported)
+                # (the node's clock before it opened its socket, and after: no SYNC sent before
+                # the first can reach it, every one sent after the second does)
+                lo, hi = plant_period(k.get("node_open_mono_s")), plant_period(k.get("node_start_mono_s"))
+                r["next_sync_after_start"] = None if lo is None or hi is None else "%d..%d" % (lo + 1, hi + 1)
+                need(lo is not None and hi is not None and first is not None and lo + 1 <= first <= hi + 1,
+                     "first period %s = the next SYNC after the node started (%s)" % (first, r["next_sync_after_start"]))
+                need(r["missing_periods"] is not None and first is not None and r["plant_period_at_kill"] is not None and
+                     r["missing_periods"] >= first - r["plant_period_at_kill"] - 1, "gap counted")
+                r["zero_from"] = det
+    else:  # plant_kill
+        tick = TICK_MS[mode]
+        r["killed_at"] = k.get("plant_killed_period")
+        r["last_sync"] = k.get("node_last_sync_period")
+        r["detected_at"] = k.get("node_free_run_period")
+        r["safe_after_sync_ms"] = k.get("node_free_run_after_sync_ms")
+        r["safe_after_kill_ms"] = k.get("node_safe_after_kill_ms")
+        r["bound_ms"] = tick + 1
+        r["zero_from"] = r["detected_at"]
+        r["rejoin"] = None
+        need(k.get("plant_killed_rc") == SIGKILL_RC and r["killed_at"] == PK and k.get("ok") == 0.0,
+             "plant SIGKILLed at period %d, run failed" % PK)
+        need(r["last_sync"] is not None and r["last_sync"] < PK and r["detected_at"] == r["last_sync"] + 1 and
+             k.get("node_free_run_safe") == 1.0, "the first period after the last SYNC is a safe free-run tick")
+        need(k.get("node_ticks_after_sync", 0) >= 1 and k.get("node_safe_after_sync") == k.get("node_ticks_after_sync"),
+             "every tick after the last SYNC safe")
+        need(r["safe_after_sync_ms"] is not None and tick <= r["safe_after_sync_ms"] <= tick + TICK_SLACK_MS,
+             "safe %s ms after the last SYNC (tick %d ms + %d)" % (r["safe_after_sync_ms"], tick, TICK_SLACK_MS))
+        need(r["node_rc"] == 0 and all(os.path.exists(os.path.join(d, f)) for f in ("node_result.txt", "timing.json")),
+             "node ended cleanly with node_result.txt and timing.json")
+        last = None
+        try:
+            h, rows = csv(os.path.join(d, "node.csv"))
+            last = int(float(rows[-1][h.index("k")]))
+        except (OSError, ValueError, IndexError):
+            pass
+        need(last is not None and r["detected_at"] is not None and last >= r["detected_at"], "node.csv holds the safe ticks")
+    r["pass"] = not r["why"]
+    return r
+
+
 # Columns a CAN run cannot fill (they need the plant's true state and the node's filter state
 # in one process): nan in the CAN trace, finite in-process. Any other all-nan column is a loss.
 NOT_OVER_CAN = {"wing": {"V2", "xtilde_norm"}}
@@ -109,10 +270,31 @@ def node_safe(path):
     return safe
 
 
-def nonzero_while_safe(cmds, safe):
-    """Periods the node reports safe whose command frames carry a non-zero value."""
-    return sorted(k for k, frames in cmds.items() if safe.get(k) and any(
-        v != 0 for _, vals, _ in frames for sig, v in vals.items() if sig != "Counter"))
+LAG_WINDOW = 64  # realtime: how many periods back a command frame read late may come from
+
+
+def nonzero_while_safe(cmds, safe, lag=0):
+    """Periods the node reports safe whose command frames carry a non-zero value. lag = 0
+    (lockstep): a frame belongs to the period of the SYNC before it in can.log. lag > 0
+    (realtime, where the plant and the node fall behind and a frame is read periods late): a
+    frame read in period k came from a period j <= k with j = its counter mod 16, at most
+    `lag` back; it is flagged only if every such j is a period the node reports safe."""
+    out = []
+    for k, frames in cmds.items():
+        if k is None:
+            continue
+        for _, vals, _ in frames:
+            if not any(v != 0 for sig, v in vals.items() if sig != "Counter"):
+                continue
+            if lag == 0 or "Counter" not in vals:
+                senders = [k]
+            else:
+                j = k - ((k - int(vals["Counter"])) % 16)
+                senders = [p for p in range(j, k - lag - 1, -16) if p in safe]
+            if senders and all(safe.get(p) for p in senders):
+                out.append(k)
+                break
+    return sorted(out)
 
 
 def sh(cmd, **kw):
@@ -188,6 +370,26 @@ def bites(build, out):
             done = True
     open(os.path.join(d, "can.log"), "w").write("\n".join(lines))
     expect += ["fault burst x robot-vfc"]
+    # 5. node killed, never back: the plant's exit and summary as the code before the rule
+    #    wrote them (exit 0, passing, no node_lost_at_end)
+    p = os.path.join(copy, "proc", "node_kill", "lockstep", "summary_can.txt")
+    if os.path.exists(p):
+        lines = [l for l in open(p) if not l.startswith(("plant_rc ", "ok ", "node_lost_at_end "))]
+        open(p, "w").write("ok 1\nplant_rc 0\n" + "".join(lines))
+        expect += ["process node_kill x lockstep"]
+    # 6. node restart: a rejoin one period after the fresh node's first SYNC
+    p = os.path.join(copy, "proc", "node_restart", "lockstep", "summary_can.txt")
+    if os.path.exists(p):
+        t = kv(p)
+        lines = [l for l in open(p) if not l.startswith("node_rejoined_period ")]
+        open(p, "w").write("".join(lines) + "node_rejoined_period %g\n" % (t.get("node_rejoined_period", 0) + 1))
+        expect += ["process node_restart x lockstep"]
+    # 7. plant killed: the node's first tick after the last SYNC not safe
+    p = os.path.join(copy, "proc", "plant_kill", "realtime", "summary_can.txt")
+    if os.path.exists(p):
+        lines = [l for l in open(p) if not l.startswith("node_free_run_safe ")]
+        open(p, "w").write("".join(lines) + "node_free_run_safe 0\n")
+        expect += ["process plant_kill x realtime"]
     r = sh([sys.executable, os.path.abspath(__file__), build, copy, "--reuse"], stdout=subprocess.DEVNULL)
     failures = json.load(open(os.path.join(copy, "report.json")))["failures"]
     missed = [e for e in expect if not any(f.startswith(e) for f in failures)]
@@ -253,6 +455,10 @@ def main():
             cmds.append("can_hil run %s --out %s/fault/%s/%s --bus vcan:%s --no-plots --duration %g --fault %s "
                         "--tick-timeout-ms %d" % (s, guest_out, s, name, iface, FPERIODS / RATE_HZ[scen[s][0]], spec,
                                                  FAULT_TICK_MS))
+    if PROC_SCEN in scen:
+        for kind, mode, dur, opt in PROC:
+            cmds.append("can_hil run %s --out %s/proc/%s/%s --bus vcan:%s --no-plots --duration %g --mode %s %s" %
+                        (PROC_SCEN, guest_out, kind, mode, iface, dur, mode, opt))
     rt = [s for s in ("can-fixture", "robot-vfc") if s in scen]
     for s in rt:
         cmds.append("can_hil run %s --out %s/rt/%s --bus vcan:%s --no-plots --duration 1 --mode realtime" %
@@ -467,7 +673,7 @@ def main():
         k = kv(os.path.join(d, "summary_can.txt"))
         cmds = commands_by_period(dbc, os.path.join(d, "can.log"))
         invalid = sum(1 for frames in cmds.values() for _, _, pr in frames if pr)
-        nz = nonzero_while_safe(cmds, node_safe(os.path.join(d, "node.csv")))
+        nz = nonzero_while_safe(cmds, node_safe(os.path.join(d, "node.csv")), LAG_WINDOW)
         report["realtime"][s] = {"missed_periods": k.get("missed_periods"), "x_realtime": k.get("x_realtime"),
                                  "loop_wall_max_us": k.get("loop_wall_max_us"), "loop_max_us": k.get("loop_max_us"),
                                  "frames": k.get("can_frames"), "command_frames": sum(len(f) for f in cmds.values()),
@@ -480,6 +686,14 @@ def main():
         check("ok" in k and os.path.exists(os.path.join(d, "trace.csv")) and (k.get("can_frames") or 0) > 0
               and k.get("bad_commands", 1) == 0 and invalid == 0 and not nz,
               "realtime %s: completed, valid commands, zero while safe" % s)
+
+    report["process"] = {}
+    if PROC_SCEN in scen:
+        for kind, mode, dur, opt in PROC:
+            r = check_process(os.path.join(out, "proc", kind, mode), kind, mode, RATE_HZ[scen[PROC_SCEN][0]])
+            r["option"] = opt
+            report["process"]["%s/%s" % (kind, mode)] = r
+            check(r["pass"], "process %s x %s: %s" % (kind, mode, "; ".join(r["why"])))
 
     report["failures"] = failures
     json.dump(report, open(os.path.join(out, "report.json"), "w"), indent=1)
@@ -505,6 +719,21 @@ def main():
     md += ["", "| realtime (1/dt) | missed deadlines | x real time | loop wall max us | frames |", "|---|---|---|---|---|"]
     for s, r in report["realtime"].items():
         md.append("| %s | %s | %s | %s | %s |" % (s, r["missed_periods"], r["x_realtime"], r["loop_wall_max_us"], r["frames"]))
+    md += ["", "Process faults (%s; killed at period %d; lost = the 4th period without commands):" % (PROC_SCEN, PK), "",
+           "| fault / mode | killed | detected at period | actuators zero from | plant rc / node rc | rejoin period | figures | pass |",
+           "|---|---|---|---|---|---|---|---|"]
+    for name, r in report["process"].items():
+        if r["fault"] == "plant_kill":
+            fig = "last SYNC %s, safe %s ms after it (bound %s), %s ms after the kill" % (
+                r.get("last_sync"), r.get("safe_after_sync_ms"), r.get("bound_ms"), r.get("safe_after_kill_ms"))
+            killed = "plant @ %s" % r.get("killed_at")
+        else:
+            fig = "plant period at kill %s, lost events %s, no commands %s, zero %s" % (
+                r.get("plant_period_at_kill"), r.get("lost_events"), r.get("missing_periods"), r.get("zero_periods"))
+            killed = "node @ %s" % r.get("killed_at")
+        md.append("| %s | %s | %s | %s | %s / %s | %s | %s | %s |" % (
+            name, killed, r.get("detected_at"), r.get("zero_from"), r.get("plant_rc"), r.get("node_rc"), r.get("rejoin"), fig,
+            "PASS" if r["pass"] else "FAIL: " + "; ".join(r["why"])))
     md += ["", "failures: %s" % (", ".join(failures) if failures else "none")]
     open(os.path.join(out, "report.md"), "w").write("\n".join(md) + "\n")
     print("\n".join(md))
