@@ -1,6 +1,7 @@
 // can_hil: the CAN side of the host-in-the-loop (statically linked so it runs in the VM too).
 //   can_hil list
 //   can_hil run   <scenario> --bus vcan:IF|vm|auto --out DIR [--mode lockstep|realtime] [--fault SPEC] ...
+//                 [--node-kill P | --node-restart P:DOWN_S | --plant-kill P]   process faults (docs/can.md)
 //   can_hil batch <s1,s2,...> --bus vcan:IF|vm|auto --out DIR ...  several runs, one VM boot (DIR/<s>)
 //   can_hil plant <scenario> --if IF --out DIR ...      (started by run)
 //   can_hil node  <scenario> --if IF --out DIR ...      (started by run)
