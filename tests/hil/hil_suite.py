@@ -156,6 +156,11 @@ def check_process(d, kind, mode, rate):
             ks, zero, rows = [], [], []
         n = int(k.get("periods", -1))
         need(ks == list(range(n)) and n > 0, "plant.csv complete (%d rows of %d periods)" % (len(ks), n))
+        try:
+            trace_rows = len(csv(os.path.join(d, "trace.csv"))[1])
+        except OSError:
+            trace_rows = -1
+        need(trace_rows == n, "trace.csv merged with every period (%d rows)" % trace_rows)
         det = r["detected_at"]
         zero_set = set(zero)
         if kind == "node_kill":

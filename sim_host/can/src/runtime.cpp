@@ -118,6 +118,9 @@ bool Csv::open(const std::string& path, const std::vector<std::string>& cols) {
   n_ = cols.size();
   for (std::size_t i = 0; i < cols.size(); ++i) std::fprintf(f_, "%s%s", i ? "," : "", cols[i].c_str());
   std::fputc('\n', f_);
+  // The header on disk at once: a process killed before its first buffer flush still leaves
+  // a table the merge can read (its rows then nan in trace.csv), not an empty file.
+  std::fflush(f_);
   return true;
 }
 void Csv::row(const std::vector<double>& v) {
@@ -878,6 +881,7 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
       if (rn == process::kTimedOut) rn = 0;
     } else {
       node = 0;
+      if (killed_at < 0) rn = rk;  // the node ended before its kill point: its own status counts
       if (killed_at >= 0 && down_s >= 0) {
         for (double t = 0; t < down_s && process::stop_requested() == 0; t += 0.01)
           std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -893,7 +897,7 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
   }
   if (!plant_victim) {
     rp = process::wait_for(plant, 1800.0);
-    rn = node > 0 ? process::wait_for(node, rp == 0 ? 30.0 : 5.0) : 0;
+    if (node > 0) rn = process::wait_for(node, rp == 0 ? 30.0 : 5.0);
   }
   kv.values["plant_rc"] = rp;
   kv.values["node_rc"] = rn;
