@@ -96,7 +96,7 @@ HOLD = 3            # the plant's drive watchdog: commands held 3 periods, node 
 SIGKILL_RC = 137    # 128 + SIGKILL
 NODE_LOST_RC = 3    # PlantSide::kNodeLost
 TICK_MS = {"lockstep": 1000, "realtime": 3}  # the node's default tick timeouts
-TICK_SLACK_MS = 1 + 10  # the socket poll granularity + scheduling in the one-vCPU VM
+TICK_SLACK_MS = 1 + 25  # the socket poll granularity + scheduling in the one-vCPU VM (10.3 ms seen for a 3 ms tick)
 
 
 def sync_times(path):
