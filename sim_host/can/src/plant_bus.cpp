@@ -38,7 +38,7 @@ bool PlantBus::send(const Frame& f) {
   return true;
 }
 
-void PlantBus::on_rx(const Frame& f, std::uint32_t k, Decoded* cmd, bool* got, std::uint64_t ts) {
+void PlantBus::on_rx(const Frame& f, std::uint32_t k, Decoded* cmd, bool* got, std::uint64_t ts, bool before_sync) {
   if ((f.flags & hal::can::kFlagErr) != 0U) return;
   ++rx_;
   log(f, ts != 0 ? ts : now_ns());
@@ -72,7 +72,7 @@ void PlantBus::on_rx(const Frame& f, std::uint32_t k, Decoded* cmd, bool* got, s
     return;
   }
   if (cmd == nullptr) return;
-  if (d.counter != (k % hal::can::kCounterModulo)) {
+  if (before_sync || d.counter != (k % hal::can::kCounterModulo)) {
     ++late_;
     return;
   }
@@ -129,15 +129,21 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
                    err.c_str());
     link_is_down_ = want_down;
   }
-  std::uint64_t deadline;
+  std::uint64_t deadline, full_deadline = 0;
+  bool short_wait = false;
   if (cfg_.realtime) {
     const std::uint64_t start = t0_ns_ + static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * cfg_.dt * 1e9));
     timespec ts{static_cast<time_t>(start / 1000000000ULL), static_cast<long>(start % 1000000000ULL)};
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
     deadline = start + static_cast<std::uint64_t>(std::llround(cfg_.dt * 1e9));
   } else {
-    deadline = now_ns() + static_cast<std::uint64_t>(cfg_.reply_timeout_us) * std::uint64_t{1000};
+    const std::uint64_t now = now_ns();
+    full_deadline = now + static_cast<std::uint64_t>(cfg_.reply_timeout_us) * std::uint64_t{1000};
+    short_wait = node_lost_ && cfg_.lost_reply_timeout_us < cfg_.reply_timeout_us;
+    deadline = short_wait ? now + static_cast<std::uint64_t>(cfg_.lost_reply_timeout_us) * std::uint64_t{1000}
+                          : full_deadline;
   }
+  const std::uint64_t rx_before = rx_;
   if (link_is_down_) {
     // nothing passes; the node free-runs on its own tick timeout meanwhile
     port_.sleep_us(cfg_.down_period_us);
@@ -145,6 +151,18 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
     while (port_.recv(f, 0) == Io::kOk) {}
     ++missed_;
     return false;
+  }
+  // Whatever is queued now was sent before SYNC k, so it belongs to an earlier period: a
+  // command frame read here is late whatever its 4-bit counter says (one in 16 carries the
+  // counter of k; a plant behind its realtime schedule reads its queue periods late). STATUS
+  // and TIMING are read as usual. They are taken off the socket now and handled (logged)
+  // after SYNC k, where the receive loop below would have read them: can.log keeps the
+  // order it had, whatever the timing.
+  queued_.clear();
+  for (Frame f;;) {
+    std::uint64_t ts = 0;
+    if (port_.recv(f, 0, &ts) != Io::kOk) break;
+    queued_.emplace_back(f, ts);
   }
   faults_.apply(k, sensor, out_);
   for (const Frame& f : out_) send(f);
@@ -155,10 +173,15 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
     hal::can::encode(*m, raw, static_cast<std::uint8_t>(k % 16U), sync);
   }
   send(sync);
+  for (const auto& [f, ts] : queued_) on_rx(f, k, cmd, got, ts, true);
   for (;;) {
     bool all = true;
     for (std::size_t i = 0; i < n_cmd; ++i) all = all && got[i];
     if (all) return true;
+    if (short_wait && rx_ != rx_before) {  // the node is back (its boot-up STATUS): wait for it in full
+      deadline = full_deadline;
+      short_wait = false;
+    }
     const std::uint64_t now = now_ns();
     if (now >= deadline) break;
     Frame f;
