@@ -1,7 +1,7 @@
 // Recordings of robot-vfc / robot-nf: the scenario's plant (sim::robot::Plant, the scenario's
 // config and initial state) in closed loop with the replay rig (fw::app::RobotNode<double>
 // behind the CAN codec), sensor frames encoded as the CAN plant node encodes them
-// (sim_host/can/src/sys_robot.cpp: raw = {Enc1, Enc2, Status1, Status2}).
+// (sim::robot::Definition::Plant::sensor: raw = {Enc1, Enc2, Status1, Status2}).
 // fw::Counted first: qualified fw::sin(x) calls in templates see only earlier overloads.
 #include "fw/core/counting_scalar.hpp"
 

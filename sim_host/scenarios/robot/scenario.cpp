@@ -1,4 +1,5 @@
-#include "sim/robot/scenario.hpp"
+// The robot's scenario definition (sim/robot/definition.hpp) and its in-process runs.
+#include "sim/robot/definition.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,14 +8,10 @@
 #include <limits>
 #include <vector>
 
-#include "fw/app/loop.hpp"
 #include "fw/control/robot/navigation_function.hpp"
 #include "fw/control/robot/velocity_field.hpp"
-#include "fw/timing/host_clock.hpp"
+#include "sim/can/scenario.hpp"
 #include "sim/json.hpp"
-#include "sim/timing_json.hpp"
-#include "sim/robot/inproc.hpp"
-#include "sim/trace.hpp"
 
 namespace sim::robot {
 
@@ -130,9 +127,377 @@ ScenarioConfig nf_adapt_config() {
   return c;
 }
 
+const std::vector<ScenarioEntry>& scenario_table() {
+  static const std::vector<ScenarioEntry> t = {
+      {"robot-vfc", "2-link WAM, adaptive velocity-field control (2.9)-(2.10) on the circular contour, 30 s",
+       vfc_config},
+      {"robot-nf", "2-link WAM, adaptive navigation-function control (2.31)-(2.32) through 4 obstacles, 20 s",
+       nf_config},
+      {"robot-vfc-adapt",
+       "robot-vfc twice: adaptation (2.10) on, and theta-hat frozen at its start (DIR/frozen), 30 s",
+       vfc_adapt_config},
+      {"robot-nf-adapt",
+       "robot-nf from theta-hat(0) = theta/2, adaptation (2.32) on and frozen (DIR/frozen), 20 s",
+       nf_adapt_config},
+  };
+  return t;
+}
+
 namespace {
 
-void write_config_json(const ScenarioConfig& c, const std::string& scalar, const std::string& path) {
+/// "a,b,c" -> {a, b, c}; empty if any field is not a number.
+std::vector<double> parse_list(const std::string& v) {
+  std::vector<double> out;
+  std::size_t pos = 0;
+  while (pos <= v.size()) {
+    const std::size_t c = std::min(v.find(',', pos), v.size());
+    const std::string f = v.substr(pos, c - pos);
+    char* end = nullptr;
+    const double d = std::strtod(f.c_str(), &end);
+    if (f.empty() || end != f.c_str() + f.size()) return {};
+    out.push_back(d);
+    pos = c + 1;
+  }
+  return out;
+}
+
+using D2 = fw::Vec2<double>;
+using Th = fw::robot::Theta<double>;
+
+}  // namespace
+
+bool Definition::config(const std::string& name, double duration_s, const std::vector<std::string>& extra, Config& cfg,
+                        std::string& err) {
+  const ScenarioEntry* e = nullptr;
+  for (const auto& s : scenario_table())
+    if (name == s.name) e = &s;
+  if (e == nullptr) {
+    err = "no robot scenario '" + name + "'";
+    return false;
+  }
+  cfg = e->config();
+  if (duration_s > 0.0) cfg.duration_s = duration_s;
+  // Scenario-specific options (docs/robot.md): velocity_hz=F (velocity filter corner),
+  // goal=X,Y (NF goal), adapt=on|off (update law on / θ̂ frozen at theta0), theta0=a,b,c,d,e
+  // (initial θ̂ of the mode's controller), gradient=qq|xx (V = qᵀq or ½xᵀx in the VFC's
+  // norm-squared term), rho=F (its weight), q0=D1,D2 (start, degrees), payload=KG (tip mass
+  // of the plant), compare_frozen=1 (also run frozen into DIR/frozen).
+  const bool vfc_mode = cfg.mode == fw::app::RobotMode::kVelocityField;
+  for (const std::string& o : extra) {
+    const auto eq = o.find('=');
+    const std::string k = o.substr(0, eq), v = o.substr(eq + 1);
+    const std::vector<double> nums = parse_list(v);
+    if (k == "velocity_hz" && nums.size() == 1) {
+      cfg.node.velocity_wn_rad_s = 2.0 * kPi * nums[0];
+    } else if (k == "goal" && nums.size() == 2) {
+      cfg.node.nf.world.goal1 = nums[0];
+      cfg.node.nf.world.goal2 = nums[1];
+    } else if (k == "adapt" && (v == "on" || v == "off")) {
+      cfg.node.vfc.adapt = cfg.node.nf.adapt = v == "on";
+    } else if (k == "theta0" && nums.size() == 5) {
+      for (int i = 0; i < 5; ++i) (vfc_mode ? cfg.node.vfc.theta0 : cfg.node.nf.theta0)[i] = nums[static_cast<std::size_t>(i)];
+    } else if (k == "gradient" && (v == "qq" || v == "xx")) {
+      cfg.node.vfc.gradient = v == "xx" ? fw::robot::GradientTerm::kTaskHalfNorm : fw::robot::GradientTerm::kJointQuadratic;
+    } else if (k == "rho" && nums.size() == 1) {
+      cfg.node.vfc.rho = nums[0];
+    } else if (k == "q0" && nums.size() == 2) {
+      cfg.q0 = {nums[0] * kPi / 180.0, nums[1] * kPi / 180.0};
+    } else if (k == "payload" && nums.size() == 1) {
+      cfg.plant.payload_kg = nums[0];
+    } else if (k == "compare_frozen" && nums.size() == 1) {
+      cfg.compare_frozen = nums[0] != 0.0;
+    } else {
+      err = "bad robot option --" + o +
+            " (velocity_hz=F, goal=X,Y, adapt=on|off, theta0=a,b,c,d,e, gradient=qq|xx, rho=F, q0=D1,D2, "
+            "payload=KG, compare_frozen=0|1)";
+      return false;
+    }
+  }
+  if (cfg.metrics_window_s > cfg.duration_s) cfg.metrics_window_s = cfg.duration_s;
+  cfg.node.mode = cfg.mode;
+  cfg.node.dt_s = cfg.dt_s;
+  return true;
+}
+
+long Definition::steps(const Config& c) { return std::lround(c.duration_s / c.dt_s); }
+
+fw::app::LoopConfig Definition::loop_config(const Config& c) {
+  fw::app::LoopConfig lc;
+  lc.period_ns = static_cast<std::uint32_t>(c.dt_s * 1e9 + 0.5);
+  return lc;
+}
+
+std::vector<std::string> Definition::trace_columns() {
+  return {"t",     "q1",     "q2",        "qd1",       "qd2",      "tau1",     "tau2",   "x1",
+          "x2",    "qm1",    "qm2",       "qdhat1",    "qdhat2",   "eta1",     "eta2",   "eta_true1",
+          "eta_true2", "th1", "th2",      "th3",       "th4",      "th5",      "V",      "phi",
+          "contour_err", "clearance", "tau_cmd1", "tau_cmd2", "limited", "safe", "status"};
+}
+std::vector<std::string> Definition::plant_columns() {
+  return {"t", "q1", "q2", "qd1", "qd2", "tau1", "tau2", "x1", "x2", "eta_true1", "eta_true2", "phi", "contour_err",
+          "clearance"};
+}
+std::vector<std::string> Definition::node_columns() {
+  return {"qm1", "qm2", "qdhat1", "qdhat2", "eta1", "eta2", "th1", "th2", "th3", "th4", "th5", "tau_cmd1", "tau_cmd2",
+          "limited", "safe", "status", "safe_reason"};
+}
+
+// ---- plant adapter ----
+Definition::Plant::Plant(const Config& c)
+    : c_(c), plant_(c.plant), enc_(hal::can::find_message(hal::can::make_id(kNode, hal::can::kMsgSensor0))) {
+  plant_.reset(c.q0);
+}
+
+void Definition::Plant::sensor(std::uint32_t k, std::vector<hal::can::Frame>& out) {
+  const hal::RobotSensorMsg m = plant_.sense();
+  const std::int32_t raw[5] = {m.encoder_counts[0], m.encoder_counts[1], static_cast<std::int32_t>(m.encoder_status[0]),
+                               static_cast<std::int32_t>(m.encoder_status[1]), 0};
+  out.resize(1);
+  sim::can::encode_sensor(*enc_, raw, static_cast<std::uint8_t>(k % 16U), out[0]);
+}
+
+void Definition::Plant::command(const hal::can::Decoded* cmd, const bool* got, bool hold_ok) {
+  if (got[0]) {
+    applied_.torque_mNm[0] = cmd[0].raw[0];
+    applied_.torque_mNm[1] = cmd[0].raw[1];
+  }
+  if (!hold_ok) applied_ = hal::RobotActuatorMsg{};
+  plant_.actuate(applied_);
+}
+
+bool Definition::Plant::state_finite() const { return std::isfinite(plant_.q()[0]) && std::isfinite(plant_.q()[1]); }
+
+void Definition::Plant::row(std::uint32_t k, std::vector<double>& o) const {
+  const D2 q(plant_.q()[0], plant_.q()[1]), qd(plant_.qd()[0], plant_.qd()[1]);
+  const auto xa = plant_.x();
+  const D2 x(xa[0], xa[1]);
+  const bool vfc = c_.mode == fw::app::RobotMode::kVelocityField;
+  // η at the true state: q' - field (VFC), the task-space η of (2.31) (NF); nan where undefined.
+  D2 eta_true;
+  double phi = 0.0;
+  if (vfc) {
+    fw::robot::JointField<double> jf;
+    if (fw::robot::contour_field_joint(c_.node.vfc.geometry, c_.node.vfc.field, q, c_.node.vfc.min_abs_det, jf) !=
+        fw::robot::Status::kOk)
+      eta_true.setConstant(std::numeric_limits<double>::quiet_NaN());
+    else
+      eta_true = qd - jf.v;
+  } else {
+    using Nf = fw::robot::AdaptiveNavigation<double>;
+    Nf::Terms t;
+    if (Nf::terms(c_.node.nf, q, qd, t) != fw::robot::Status::kOk)
+      eta_true.setConstant(std::numeric_limits<double>::quiet_NaN());
+    else
+      eta_true = t.eta;
+    phi = t.phi;
+  }
+  const auto& fp = c_.node.vfc.field;
+  const double cerr = std::hypot(x(0) - fp.xc1, x(1) - fp.xc2) - fp.r0;
+  fw::robot::NavValue<double> nv;
+  (void)fw::robot::navigation_function(c_.node.nf.world, x, nv);
+  o = {static_cast<double>(k), static_cast<double>(k) * c_.dt_s, q(0), q(1), qd(0), qd(1), plant_.tau()[0],
+       plant_.tau()[1], x(0), x(1), eta_true(0), eta_true(1), phi, cerr, nv.clearance};
+}
+
+// ---- V (2.21) / (2.36) in double at the true state, from the merged row ----
+Definition::Derive::Derive(const Config& c) : c_(c) {
+  const auto ta = sim::robot::Plant(c.plant).theta();
+  for (int i = 0; i < 5; ++i) theta_(i) = ta[static_cast<std::size_t>(i)];
+}
+
+std::vector<double> Definition::Derive::operator()(const Getter& g) const {
+  const Config& c = c_;
+  const Th& theta = theta_;
+  const D2 q(g("q1"), g("q2")), qd(g("qd1"), g("qd2"));
+  static const std::string kTh[5] = {"th1", "th2", "th3", "th4", "th5"};
+  Th th;
+  for (int i = 0; i < 5; ++i) th(i) = g(kTh[i]);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (c.mode == fw::app::RobotMode::kVelocityField) {
+    const auto& p = c.node.vfc;
+    fw::robot::JointField<double> jf;
+    if (fw::robot::contour_field_joint(p.geometry, p.field, q, p.min_abs_det, jf) != fw::robot::Status::kOk) return {nan};
+    const D2 eta = qd - jf.v;
+    double v = 0.5 * eta.dot(fw::robot::mass_matrix(theta, q) * eta);
+    for (int i = 0; i < 5; ++i) v += 0.5 * fw::square(theta(i) - th(i)) / p.gamma[i];
+    return {v};
+  }
+  using Nf = fw::robot::AdaptiveNavigation<double>;
+  const auto& p = c.node.nf;
+  Nf::Terms t;
+  if (Nf::terms(p, q, qd, t) != fw::robot::Status::kOk) return {nan};
+  const fw::Mat2<double> mx = t.jinv.transpose() * fw::robot::mass_matrix(theta, q) * t.jinv;
+  double inner = 0.5 * t.eta.dot(mx * t.eta);
+  for (int i = 0; i < 5; ++i) inner += 0.5 * fw::square(theta(i) - th(i)) / p.gamma[i];
+  return {t.phi + p.lyap_gamma * inner};
+}
+
+// ---- metrics ----
+Definition::Metrics::Metrics(const Config& c)
+    : c_(c), vfc_(c.mode == fw::app::RobotMode::kVelocityField), steps_(Definition::steps(c)) {
+  v0_ = v_prev_ = v_last_ = std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < 5; ++i) {
+    th_min_[i] = std::numeric_limits<double>::infinity();
+    th_max_[i] = -std::numeric_limits<double>::infinity();
+  }
+  min_clear_ = min_ws_clear_ = std::numeric_limits<double>::infinity();
+}
+
+void Definition::Metrics::add(const Getter& g) {
+  const long k = k_++;
+  const double t = g("t");
+  const D2 x(g("x1"), g("x2"));
+  const D2 eta_true(g("eta_true1"), g("eta_true2"));
+  static const std::string kTh[5] = {"th1", "th2", "th3", "th4", "th5"};
+  for (int i = 0; i < 5; ++i) {
+    const double th = g(kTh[i]);
+    th_min_[i] = std::min(th_min_[i], th);
+    th_max_[i] = std::max(th_max_[i], th);
+    th_end_[i] = th;
+  }
+  const double v = g("V"), cerr = g("contour_err");
+  const auto& fp = c_.node.vfc.field;
+  const auto& world = c_.node.nf.world;
+  if (!vfc_) {
+    min_clear_ = std::min(min_clear_, g("clearance"));
+    min_ws_clear_ = std::min(min_ws_clear_, world.r0 - std::hypot(x(0) - world.c01, x(1) - world.c02));
+    if (k == 0) phi0_ = g("phi");
+  }
+  if (!std::isfinite(v)) ++bad_v_;
+  if (k == 0) v0_ = v;
+  if (k > 0 && std::isfinite(v) && std::isfinite(v_prev_)) {
+    const double rise = v - v_prev_;
+    if (rise > 0.0) {
+      v_max_rise_ = std::max(v_max_rise_, rise);
+      v_sum_rise_ += rise;
+    }
+  }
+  v_prev_ = v;
+  v_last_ = v;
+  if (g("limited") != 0.0) ++limited_periods_;
+  if (g("safe") != 0.0) ++safe_periods_;
+  tau_abs_max_[0] = std::max(tau_abs_max_[0], std::fabs(g("tau1")));
+  tau_abs_max_[1] = std::max(tau_abs_max_[1], std::fabs(g("tau2")));
+  const double t_window = c_.duration_s - c_.metrics_window_s;
+  if (vfc_) {
+    const double ang = std::atan2(x(1) - fp.xc2, x(0) - fp.xc1);
+    if (have_ang_) {
+      double d = ang - ang_prev_;
+      while (d > kPi) d -= 2.0 * kPi;
+      while (d < -kPi) d += 2.0 * kPi;
+      ang_unwrapped_ += d;
+    }
+    have_ang_ = true;
+    ang_prev_ = ang;
+    if (t_reach_contour_ < 0.0 && std::fabs(cerr) < 5e-3) t_reach_contour_ = t;
+    const double em = std::max(std::fabs(eta_true(0)), std::fabs(eta_true(1)));
+    eta_max_all_ = std::max(eta_max_all_, em);
+    if (t >= t_window - 1e-12) {
+      if (!have_window_) {
+        ang_at_window_ = ang_unwrapped_;
+        have_window_ = true;
+      }
+      contour_err_last_ = std::max(contour_err_last_, std::fabs(cerr));
+      contour_sq_last_ += cerr * cerr;
+      eta_sq_last_ += eta_true.squaredNorm();
+      ++n_last_;
+      eta_max_last_ = std::max(eta_max_last_, em);
+    }
+  } else {
+    const D2 goal(world.goal1, world.goal2);
+    const double e = (x - goal).norm();
+    if (e < c_.goal_tolerance_m) {
+      if (t_goal_ < 0.0) t_goal_ = t;
+    } else {
+      t_goal_ = -1.0;
+    }
+    final_err_ = e;
+    if (k < steps_) goal_err_integral_ += e * c_.dt_s;
+  }
+}
+
+sim::robot::Metrics Definition::Metrics::finish() const {
+  sim::robot::Metrics m;
+  auto& mv = m.values;
+  bool bounded = true;
+  for (int i = 0; i < 5; ++i) {
+    const std::string n = std::to_string(i + 1);
+    mv["theta_hat" + n + "_min"] = th_min_[i];
+    mv["theta_hat" + n + "_max"] = th_max_[i];
+    mv["theta_hat" + n + "_end"] = th_end_[i];
+    if (!std::isfinite(th_min_[i]) || !std::isfinite(th_max_[i]) || std::fabs(th_min_[i]) > 100.0 ||
+        std::fabs(th_max_[i]) > 100.0)
+      bounded = false;
+  }
+  mv["V0"] = v0_;
+  mv["V_end"] = v_last_;
+  mv["V_max_rise_per_step"] = v_max_rise_;
+  mv["V_sum_of_rises"] = v_sum_rise_;
+  mv["V_undefined_periods"] = static_cast<double>(bad_v_);
+  mv["limited_periods"] = static_cast<double>(limited_periods_);
+  mv["safe_periods"] = static_cast<double>(safe_periods_);
+  mv["tau1_abs_max_Nm"] = tau_abs_max_[0];
+  mv["tau2_abs_max_Nm"] = tau_abs_max_[1];
+  char buf[256];
+  if (vfc_) {
+    const double dang = ang_unwrapped_ - ang_at_window_;
+    const double lap = dang > 0.0 ? 2.0 * kPi * c_.metrics_window_s / dang : std::numeric_limits<double>::infinity();
+    mv["contour_err_max_last_window_m"] = contour_err_last_;
+    mv["eta1_rms_last_window_rad_s"] = n_last_ > 0 ? std::sqrt(eta_sq_last_ / static_cast<double>(n_last_)) : 0.0;
+    mv["contour_err_rms_last_window_m"] = n_last_ > 0 ? std::sqrt(contour_sq_last_ / static_cast<double>(n_last_)) : 0.0;
+    mv["lap_time_s"] = lap;
+    mv["laps_total"] = ang_unwrapped_ / (2.0 * kPi);
+    mv["eta1_abs_max_all_rad_s"] = eta_max_all_;
+    mv["eta1_abs_max_last_window_rad_s"] = eta_max_last_;
+    mv["t_reach_contour_5mm_s"] = t_reach_contour_;
+    m.ok = bounded && contour_err_last_ < 5e-3 && lap > 3.0 && lap < 8.0 && t_reach_contour_ >= 0.0 && bad_v_ == 0 &&
+           safe_periods_ == 0;
+    std::snprintf(buf, sizeof buf,
+                  "contour error (last %.0f s) max %.2f mm, lap %.2f s, max|eta1| %.3f rad/s (last %.0f s %.3f), "
+                  "estimates bounded: %s",
+                  c_.metrics_window_s, contour_err_last_ * 1e3, lap, eta_max_all_, c_.metrics_window_s, eta_max_last_,
+                  bounded ? "yes" : "no");
+  } else {
+    mv["final_error_m"] = final_err_;
+    mv["goal_error_integral_m_s"] = goal_err_integral_;
+    mv["t_reach_goal_s"] = t_goal_;
+    mv["min_clearance_m"] = min_clear_;
+    mv["min_workspace_clearance_m"] = min_ws_clear_;
+    mv["phi0"] = phi0_;
+    mv["condition_2_44_value"] = v0_;  // V2(0) = φ(x0) + γ Ψ(q(0), 0); (2.44) asks < 1
+    m.ok = bounded && final_err_ < 2e-3 && t_goal_ >= 0.0 && min_clear_ > 0.0 && bad_v_ == 0 && safe_periods_ == 0 &&
+           v_last_ < v0_;
+    std::snprintf(buf, sizeof buf,
+                  "final error %.3f mm, reached (<%.0f mm) at %.2f s, min clearance %.1f mm, V2 %.3f -> %.3g "
+                  "(max rise/step %.2e)",
+                  final_err_ * 1e3, c_.goal_tolerance_m * 1e3, t_goal_, min_clear_ * 1e3, v0_, v_last_, v_max_rise_);
+  }
+  m.headline = buf;
+  return m;
+}
+
+template <typename S>
+Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
+  ScenarioConfig c = cfg;
+  c.node.mode = c.mode;
+  c.node.dt_s = c.dt_s;
+  return sim::can::run_inproc<Definition, S>(c, out_dir);
+}
+
+template <typename S>
+Metrics run_with_frozen(const ScenarioConfig& cfg, const std::string& out_dir) {
+  ScenarioConfig on = cfg, frozen = cfg;
+  on.node.vfc.adapt = on.node.nf.adapt = true;
+  frozen.node.vfc.adapt = frozen.node.nf.adapt = false;
+  frozen.name = cfg.name + " (frozen)";
+  Metrics m = run_scenario<S>(on, out_dir);
+  const Metrics f = run_scenario<S>(frozen, out_dir.empty() ? out_dir : out_dir + "/frozen");
+  for (const auto& kv : f.values) m.values["frozen_" + kv.first] = kv.second;
+  m.headline += " | frozen: " + f.headline;
+  return m;
+}
+
+void Definition::write_json(const Config& c, const std::string& scalar, const std::string& path) {
   Json j;
   j.begin_object();
   j.kv("scenario", c.name).kv("scalar", scalar);
@@ -194,265 +559,6 @@ void write_config_json(const ScenarioConfig& c, const std::string& scalar, const
   j.end_object();
   j.end_object();
   j.save(path);
-}
-
-using D2 = fw::Vec2<double>;
-using Th = fw::robot::Theta<double>;
-
-D2 v2(const std::array<double, 2>& a) { return D2(a[0], a[1]); }
-
-/// V1 (2.21) in double at the true state.
-double lyapunov_v1(const fw::robot::AdaptiveVelocityField<double>::Params& p, const D2& q, const D2& qd,
-                   const Th& theta, const Th& theta_hat, D2& eta_true) {
-  fw::robot::JointField<double> jf;
-  if (fw::robot::contour_field_joint(p.geometry, p.field, q, p.min_abs_det, jf) != fw::robot::Status::kOk) {
-    eta_true.setConstant(std::numeric_limits<double>::quiet_NaN());
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-  eta_true = qd - jf.v;
-  double v = 0.5 * eta_true.dot(fw::robot::mass_matrix(theta, q) * eta_true);
-  for (int i = 0; i < 5; ++i) v += 0.5 * fw::square(theta(i) - theta_hat(i)) / p.gamma[i];
-  return v;
-}
-
-/// V2 (2.36) in double at the true state.
-double lyapunov_v2(const fw::robot::AdaptiveNavigation<double>::Params& p, const D2& q, const D2& qd,
-                   const Th& theta, const Th& theta_hat, D2& eta_true, double& phi) {
-  using Nf = fw::robot::AdaptiveNavigation<double>;
-  Nf::Terms t;
-  if (Nf::terms(p, q, qd, t) != fw::robot::Status::kOk) {
-    eta_true.setConstant(std::numeric_limits<double>::quiet_NaN());
-    phi = t.phi;
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-  eta_true = t.eta;
-  phi = t.phi;
-  const fw::Mat2<double> mx = t.jinv.transpose() * fw::robot::mass_matrix(theta, q) * t.jinv;
-  double inner = 0.5 * t.eta.dot(mx * t.eta);
-  for (int i = 0; i < 5; ++i) inner += 0.5 * fw::square(theta(i) - theta_hat(i)) / p.gamma[i];
-  return t.phi + p.lyap_gamma * inner;
-}
-
-}  // namespace
-
-template <typename S>
-Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir) {
-  using Node = fw::app::RobotNode<S>;
-  const bool vfc = cfg.mode == fw::app::RobotMode::kVelocityField;
-  fw::app::RobotNodeConfig<double> ncfg_d = cfg.node;
-  ncfg_d.mode = cfg.mode;
-  ncfg_d.dt_s = cfg.dt_s;
-  const fw::app::RobotNodeConfig<S> ncfg = cast_config<S>(ncfg_d);
-
-  Plant plant(cfg.plant);
-  plant.reset(cfg.q0);
-  InprocBus bus;
-  Node node(bus.enc1, bus.enc2, bus.dac1, bus.dac2, ncfg);
-  fw::timing::HostClock clock;  // wall time per phase -> timing.json (measured, not enforced)
-  fw::app::LoopConfig lc;
-  lc.enforce_budget = false;  // lockstep: the plant waits; keeps the trace deterministic
-  lc.period_ns = static_cast<std::uint32_t>(cfg.dt_s * 1e9 + 0.5);
-  fw::app::ControlLoop<Node> loop(node, clock, lc);
-
-  const bool write = !out_dir.empty();
-  TraceWriter tr;
-  if (write) {
-    std::filesystem::create_directories(out_dir);
-    write_config_json(cfg, std::is_same_v<S, float> ? "float" : "double", out_dir + "/scenario.json");
-    tr.open(out_dir + "/trace.csv",
-            {"t", "q1", "q2", "qd1", "qd2", "tau1", "tau2", "x1", "x2", "qm1", "qm2", "qdhat1", "qdhat2", "eta1",
-             "eta2", "eta_true1", "eta_true2", "th1", "th2", "th3", "th4", "th5", "V", "phi", "contour_err",
-             "clearance", "tau_cmd1", "tau_cmd2", "limited", "safe", "status"});
-  }
-
-  const auto th_arr = plant.theta();
-  Th theta;
-  for (int i = 0; i < 5; ++i) theta(i) = th_arr[static_cast<std::size_t>(i)];
-  const auto& fp = ncfg_d.vfc.field;
-  const auto& world = ncfg_d.nf.world;
-  const D2 goal(world.goal1, world.goal2);
-
-  const long steps = std::lround(cfg.duration_s / cfg.dt_s);
-  const double t_window = cfg.duration_s - cfg.metrics_window_s;
-  double contour_err_last = 0.0, eta_max_last = 0.0, eta_max_all = 0.0, contour_sq_last = 0.0;
-  double eta_sq_last = 0.0;
-  long n_last = 0;
-  double goal_err_integral = 0.0;
-  double ang_prev = 0.0, ang_unwrapped = 0.0, ang_at_window = 0.0;
-  bool have_ang = false, have_window = false;
-  double t_reach_contour = -1.0;
-  double v0 = std::numeric_limits<double>::quiet_NaN(), v_prev = v0, v_last = v0, v_max_rise = 0.0, v_sum_rise = 0.0;
-  double th_min[5], th_max[5];
-  for (int i = 0; i < 5; ++i) {
-    th_min[i] = std::numeric_limits<double>::infinity();
-    th_max[i] = -std::numeric_limits<double>::infinity();
-  }
-  double min_clear = std::numeric_limits<double>::infinity(), min_ws_clear = std::numeric_limits<double>::infinity();
-  double t_goal = -1.0, final_err = 0.0, phi0 = 0.0;
-  long limited_periods = 0, safe_periods = 0, bad_v = 0;
-  double tau_abs_max[2] = {0.0, 0.0};
-
-  for (long k = 0; k <= steps; ++k) {
-    const double t = static_cast<double>(k) * cfg.dt_s;
-    bus.set(plant.sense());
-    const fw::app::LoopReport rep = loop.run_once(static_cast<std::uint32_t>(k));
-    plant.actuate(bus.cmd());
-    const auto& in = node.internals();
-
-    const D2 q = v2(plant.q()), qd = v2(plant.qd());
-    const auto xa = plant.x();
-    const D2 x(xa[0], xa[1]);
-    Th th_hat;
-    for (int i = 0; i < 5; ++i) {
-      th_hat(i) = static_cast<double>(in.theta_hat(i));
-      th_min[i] = std::min(th_min[i], th_hat(i));
-      th_max[i] = std::max(th_max[i], th_hat(i));
-    }
-    D2 eta_true;
-    double v = 0.0, phi = 0.0;
-    const double cerr = std::hypot(x(0) - fp.xc1, x(1) - fp.xc2) - fp.r0;
-    fw::robot::NavValue<double> nv;
-    (void)fw::robot::navigation_function(world, x, nv);
-    if (vfc) {
-      v = lyapunov_v1(ncfg_d.vfc, q, qd, theta, th_hat, eta_true);
-    } else {
-      v = lyapunov_v2(ncfg_d.nf, q, qd, theta, th_hat, eta_true, phi);
-      min_clear = std::min(min_clear, nv.clearance);
-      min_ws_clear = std::min(min_ws_clear, world.r0 - std::hypot(x(0) - world.c01, x(1) - world.c02));
-      if (k == 0) phi0 = phi;
-    }
-    if (!std::isfinite(v)) ++bad_v;
-    if (k == 0) v0 = v;
-    if (k > 0 && std::isfinite(v) && std::isfinite(v_prev)) {
-      const double rise = v - v_prev;
-      if (rise > 0.0) {
-        v_max_rise = std::max(v_max_rise, rise);
-        v_sum_rise += rise;
-      }
-    }
-    v_prev = v;
-    v_last = v;
-    if (in.limited) ++limited_periods;
-    if (rep.safe) ++safe_periods;
-    for (int i = 0; i < 2; ++i) tau_abs_max[i] = std::max(tau_abs_max[i], std::fabs(plant.tau()[static_cast<std::size_t>(i)]));
-
-    if (vfc) {
-      const double ang = std::atan2(x(1) - fp.xc2, x(0) - fp.xc1);
-      if (have_ang) {
-        double d = ang - ang_prev;
-        while (d > kPi) d -= 2.0 * kPi;
-        while (d < -kPi) d += 2.0 * kPi;
-        ang_unwrapped += d;
-      }
-      have_ang = true;
-      ang_prev = ang;
-      if (t_reach_contour < 0.0 && std::fabs(cerr) < 5e-3) t_reach_contour = t;
-      const double em = std::max(std::fabs(eta_true(0)), std::fabs(eta_true(1)));
-      eta_max_all = std::max(eta_max_all, em);
-      if (t >= t_window - 1e-12) {
-        if (!have_window) {
-          ang_at_window = ang_unwrapped;
-          have_window = true;
-        }
-        contour_err_last = std::max(contour_err_last, std::fabs(cerr));
-        contour_sq_last += cerr * cerr;
-        eta_sq_last += eta_true.squaredNorm();
-        ++n_last;
-        eta_max_last = std::max(eta_max_last, em);
-      }
-    } else {
-      const double e = (x - goal).norm();
-      if (e < cfg.goal_tolerance_m) {
-        if (t_goal < 0.0) t_goal = t;
-      } else {
-        t_goal = -1.0;
-      }
-      final_err = e;
-      if (k < steps) goal_err_integral += e * cfg.dt_s;
-    }
-
-    if (write) {
-      tr.row({t, q(0), q(1), qd(0), qd(1), plant.tau()[0], plant.tau()[1], x(0), x(1), static_cast<double>(in.q(0)),
-              static_cast<double>(in.q(1)), static_cast<double>(in.qd(0)), static_cast<double>(in.qd(1)),
-              static_cast<double>(in.eta(0)), static_cast<double>(in.eta(1)), eta_true(0), eta_true(1), th_hat(0),
-              th_hat(1), th_hat(2), th_hat(3), th_hat(4), v, vfc ? 0.0 : phi, cerr, nv.clearance,
-              static_cast<double>(in.tau_cmd(0)), static_cast<double>(in.tau_cmd(1)), in.limited ? 1.0 : 0.0,
-              rep.safe ? 1.0 : 0.0, static_cast<double>(static_cast<int>(in.status))});
-    }
-    if (k < steps) plant.advance(cfg.dt_s);
-  }
-  if (write) sim::write_timing_json(out_dir + "/timing.json", "robot_node", loop);
-
-  Metrics m;
-  auto& mv = m.values;
-  bool bounded = true;
-  for (int i = 0; i < 5; ++i) {
-    const std::string n = std::to_string(i + 1);
-    mv["theta_hat" + n + "_min"] = th_min[i];
-    mv["theta_hat" + n + "_max"] = th_max[i];
-    mv["theta_hat" + n + "_end"] = static_cast<double>(node.internals().theta_hat(i));
-    if (!std::isfinite(th_min[i]) || !std::isfinite(th_max[i]) || std::fabs(th_min[i]) > 100.0 ||
-        std::fabs(th_max[i]) > 100.0)
-      bounded = false;
-  }
-  mv["V0"] = v0;
-  mv["V_end"] = v_last;
-  mv["V_max_rise_per_step"] = v_max_rise;
-  mv["V_sum_of_rises"] = v_sum_rise;
-  mv["V_undefined_periods"] = static_cast<double>(bad_v);
-  mv["limited_periods"] = static_cast<double>(limited_periods);
-  mv["safe_periods"] = static_cast<double>(safe_periods);
-  mv["tau1_abs_max_Nm"] = tau_abs_max[0];
-  mv["tau2_abs_max_Nm"] = tau_abs_max[1];
-  char buf[256];
-  if (vfc) {
-    const double dang = ang_unwrapped - ang_at_window;
-    const double lap = dang > 0.0 ? 2.0 * kPi * cfg.metrics_window_s / dang : std::numeric_limits<double>::infinity();
-    mv["contour_err_max_last_window_m"] = contour_err_last;
-    mv["eta1_rms_last_window_rad_s"] = n_last > 0 ? std::sqrt(eta_sq_last / static_cast<double>(n_last)) : 0.0;
-    mv["contour_err_rms_last_window_m"] = n_last > 0 ? std::sqrt(contour_sq_last / static_cast<double>(n_last)) : 0.0;
-    mv["lap_time_s"] = lap;
-    mv["laps_total"] = ang_unwrapped / (2.0 * kPi);
-    mv["eta1_abs_max_all_rad_s"] = eta_max_all;
-    mv["eta1_abs_max_last_window_rad_s"] = eta_max_last;
-    mv["t_reach_contour_5mm_s"] = t_reach_contour;
-    m.ok = bounded && contour_err_last < 5e-3 && lap > 3.0 && lap < 8.0 && t_reach_contour >= 0.0 && bad_v == 0 &&
-           safe_periods == 0;
-    std::snprintf(buf, sizeof buf,
-                  "contour error (last %.0f s) max %.2f mm, lap %.2f s, max|eta1| %.3f rad/s (last %.0f s %.3f), "
-                  "estimates bounded: %s",
-                  cfg.metrics_window_s, contour_err_last * 1e3, lap, eta_max_all, cfg.metrics_window_s, eta_max_last,
-                  bounded ? "yes" : "no");
-  } else {
-    mv["final_error_m"] = final_err;
-    mv["goal_error_integral_m_s"] = goal_err_integral;
-    mv["t_reach_goal_s"] = t_goal;
-    mv["min_clearance_m"] = min_clear;
-    mv["min_workspace_clearance_m"] = min_ws_clear;
-    mv["phi0"] = phi0;
-    mv["condition_2_44_value"] = v0;  // V2(0) = φ(x0) + γ Ψ(q(0), 0); (2.44) asks < 1
-    m.ok = bounded && final_err < 2e-3 && t_goal >= 0.0 && min_clear > 0.0 && bad_v == 0 && safe_periods == 0 &&
-           v_last < v0;
-    std::snprintf(buf, sizeof buf,
-                  "final error %.3f mm, reached (<%.0f mm) at %.2f s, min clearance %.1f mm, V2 %.3f -> %.3g "
-                  "(max rise/step %.2e)",
-                  final_err * 1e3, cfg.goal_tolerance_m * 1e3, t_goal, min_clear * 1e3, v0, v_last, v_max_rise);
-  }
-  m.headline = buf;
-  return m;
-}
-
-template <typename S>
-Metrics run_with_frozen(const ScenarioConfig& cfg, const std::string& out_dir) {
-  ScenarioConfig on = cfg, frozen = cfg;
-  on.node.vfc.adapt = on.node.nf.adapt = true;
-  frozen.node.vfc.adapt = frozen.node.nf.adapt = false;
-  frozen.name = cfg.name + " (frozen)";
-  Metrics m = run_scenario<S>(on, out_dir);
-  const Metrics f = run_scenario<S>(frozen, out_dir.empty() ? out_dir : out_dir + "/frozen");
-  for (const auto& kv : f.values) m.values["frozen_" + kv.first] = kv.second;
-  m.headline += " | frozen: " + f.headline;
-  return m;
 }
 
 template Metrics run_scenario<double>(const ScenarioConfig&, const std::string&);
