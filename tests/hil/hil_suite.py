@@ -234,9 +234,10 @@ def check_process(d, kind, mode, rate):
     return r
 
 
-# Columns a CAN run cannot fill (they need the plant's true state and the node's filter state
-# in one process): nan in the CAN trace, finite in-process. Any other all-nan column is a loss.
-NOT_OVER_CAN = {"wing": {"V2", "xtilde_norm"}}
+# Columns a CAN run cannot fill, per system: nan in the CAN trace, finite in-process. None: every
+# column, the derived ones too (the wing's V2 and |x~| from the plant's true state and the node's
+# estimates and K-filter estimate, joined at the merge), is compared. Any all-nan column is a loss.
+NOT_OVER_CAN = {}
 
 
 def commands_by_period(dbc, path):

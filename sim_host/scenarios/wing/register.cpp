@@ -1,4 +1,5 @@
-// Wing scenarios and analysis for the hil runner.
+// Registers the wing scenarios (wing_definition.hpp) and analysis with the hil runner, and the
+// single-run ones with can_hil: both lists come from the one scenario table.
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -6,80 +7,24 @@
 
 #include "registry.hpp"
 #include "run_support.hpp"
+#include "sim/can/scenario.hpp"
 #include "wing_analysis.hpp"
-#include "wing_scenario.hpp"
+#include "wing_definition.hpp"
 
 namespace sim::wing {
 
 namespace {
 
-void apply_options(ScenarioConfig& c, const hil::RunOptions& o) {
-  if (o.duration_s > 0) c.duration = o.duration_s;
-  for (const auto& kv : o.extra) {
-    const auto eq = kv.find('=');
-    const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
-    if (k == "init-fraction") c.ctl.ab.initial_fraction = std::stod(v);
-    else if (k == "rate-hz") {
-      set_loop_rate(c, std::stod(v));
-    } else if (k == "ideal") {
-      if (v != "0") apply_ideal_actuator(c);
-    } else if (k == "law") {
-      c.ctl.ab.law = v == "normalised" ? fw::wing::UpdateLaw::kNormalisedGradient : fw::wing::UpdateLaw::kThesisGradient;
-    } else if (k == "nu") {
-      c.ctl.ab.nu = std::stod(v);
-    } else if (k == "theta-min") {
-      c.ctl.ab.theta_bar_min = std::stod(v);
-    } else if (k == "theta-max") {
-      c.ctl.ab.theta_bar_max = std::stod(v);
-    } else if (k == "gamma1") {
-      c.ctl.ab.gamma1 = std::stod(v);
-    } else if (k == "gamma2") {
-      c.ctl.ab.gamma2 = std::stod(v);
-    }
-    else if (k == "actuator") {
-      c.ctl.act.mode = v == "cascade" ? fw::wing::ActuatorMode::kCascade
-                       : v == "none"  ? fw::wing::ActuatorMode::kNone
-                                      : fw::wing::ActuatorMode::kInterconnected;
-    } else if (k == "gamma") {
-      c.ctl.ab.gamma1 = std::stod(v);
-      c.ctl.ab.gamma2 = std::stod(v);
-    } else if (k == "servo") {
-      c.plant.servo = v != "0";
-    } else if (k == "freeze") {
-      c.ctl.freeze_on_saturation = v != "0";
-    } else if (k == "servo-wn") {
-      c.plant.servo_wn = std::stod(v);
-      c.ctl.act.p1 = c.plant.p1();
-      c.ctl.act.p2 = c.plant.p2();
-    } else if (k == "freeze-e2") {
-      c.ctl.ab.adapt_e2_max = std::stod(v);
-    } else if (k == "ku") {
-      c.ctl.act.ku = std::stod(v);
-    } else if (k == "lambda") {
-      c.ctl.act.lambda = std::stod(v);
-    } else if (k == "d22") {
-      c.ctl.ab.d22 = std::stod(v);
-    } else if (k == "c22") {
-      c.ctl.ab.c22 = std::stod(v);
-    } else if (k == "c11") {
-      c.ctl.ab.c11 = std::stod(v);
-    } else if (k == "lambda-e2") {
-      c.ctl.act.lambda_e2 = std::stod(v);
-    } else if (k == "wf") {
-      c.ctl.act.wf = std::stod(v);
-    } else if (k == "filter-pole") {
-      c.ctl.ab.filter_pole = std::stod(v);
-    } else {
-      std::fprintf(stderr, "wing: unknown option --%s (see docs/wing.md)\n", kv.c_str());
-    }
-  }
-}
-
 hil::RunResult result_of(const ScenarioConfig& c, const Metrics& m);
 
 hil::RunResult run_named(const std::string& name, const hil::RunOptions& o) {
-  ScenarioConfig c = make_config(name);
-  apply_options(c, o);
+  ScenarioConfig c;
+  std::string err;
+  if (!Definition::config(name, o.duration_s, o.extra, c, err)) {
+    hil::RunResult r;
+    r.headline = err;
+    return r;
+  }
   const RunOutput r = run_scenario(c, o.scalar, o.out_dir);
   hil::make_plots("plot_wing.py", o.out_dir, o);
   return result_of(c, r.m);
@@ -136,7 +81,7 @@ hil::RunResult run_compare(const std::string& base, double duration, void (*comm
     common(c);
     v.apply(c);
     c.name = base + "/" + v.label;
-    apply_options(c, o);
+    apply_options(c, o.duration_s, o.extra);
     const std::string dir = o.out_dir + "/" + v.label;
     std::filesystem::create_directories(dir);
     const RunOutput r = run_scenario(c, o.scalar, dir);
@@ -163,26 +108,35 @@ void frozen(ScenarioConfig& c) {
 }  // namespace
 
 void register_scenarios(hil::Registry& reg) {
-  reg.add({"wing-u20", "wing", "U = 20 m/s, control on at t = 0, alpha(0) = 0.1 rad (thesis fig 3.2)",
-           [](const hil::RunOptions& o) { return run_named("wing-u20", o); }});
-  reg.add({"wing-u15-lco", "wing", "U = 15 m/s, open loop 15 s (LCO), then control (figs 3.3-3.4)",
-           [](const hil::RunOptions& o) { return run_named("wing-u15-lco", o); }});
-  reg.add({"wing-u20-zero-box", "wing",
-           "U = 20, zero initial estimates (3.51), shipped actuator: thesis law vs known-sign box 0.5..4 (side by side)",
-           [](const hil::RunOptions& o) {
-             return run_compare("wing-u20", 20.0, zero_estimates, {{"thesis", thesis_law}, {"box", known_sign_box}}, o);
-           }});
-  reg.add({"wing-u15-zero-box", "wing",
-           "U = 15 LCO switch-on, zero initial estimates, shipped actuator: thesis law vs known-sign box (side by side)",
-           [](const hil::RunOptions& o) {
-             return run_compare("wing-u15-lco", 40.0, zero_estimates, {{"thesis", thesis_law}, {"box", known_sign_box}}, o);
-           }});
-  reg.add({"wing-u20-adapt40", "wing",
-           "U = 20, estimates at 40 % of nominal, 60 s: adaptation on (gamma 0.003) vs frozen (side by side)",
-           [](const hil::RunOptions& o) {
-             return run_compare("wing-u20", 60.0, forty_percent, {{"adaptive", adaptive}, {"frozen", frozen}}, o);
-           }});
+  for (const ScenarioEntry& e : scenario_table()) {
+    const std::string name = e.name;
+    hil::RunFn fn;
+    if (e.single_run) {
+      fn = [name](const hil::RunOptions& o) { return run_named(name, o); };
+    } else if (name == "wing-u20-zero-box") {
+      fn = [](const hil::RunOptions& o) {
+        return run_compare("wing-u20", 20.0, zero_estimates, {{"thesis", thesis_law}, {"box", known_sign_box}}, o);
+      };
+    } else if (name == "wing-u15-zero-box") {
+      fn = [](const hil::RunOptions& o) {
+        return run_compare("wing-u15-lco", 40.0, zero_estimates, {{"thesis", thesis_law}, {"box", known_sign_box}}, o);
+      };
+    } else if (name == "wing-u20-adapt40") {
+      fn = [](const hil::RunOptions& o) {
+        return run_compare("wing-u20", 60.0, forty_percent, {{"adaptive", adaptive}, {"frozen", frozen}}, o);
+      };
+    }
+    reg.add({name, "wing", e.description, fn});
+  }
   reg.add_analysis("wing", [](const std::vector<std::string>& a) { return analyze(a); });
 }
 
 }  // namespace sim::wing
+
+namespace sim::can {
+/// The single-run wing scenarios over CAN (the side-by-side comparisons stay in-process).
+void register_wing() {
+  for (const sim::wing::ScenarioEntry& e : sim::wing::scenario_table())
+    if (e.single_run) can_scenarios().push_back(can_scenario<sim::wing::Definition>(e.name, "wing"));
+}
+}  // namespace sim::can

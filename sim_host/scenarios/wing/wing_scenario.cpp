@@ -1,17 +1,15 @@
+// The wing's scenario definition (wing_definition.hpp) and its in-process runs.
 #include "wing_scenario.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
-#include "fw/app/loop.hpp"
 #include "fw/app/wing_config.hpp"
-#include "fw/app/wing_node.hpp"
-#include "fw/timing/host_clock.hpp"
-#include "inproc_backends.hpp"
+#include "sim/can/scenario.hpp"
 #include "sim/json.hpp"
-#include "sim/timing_json.hpp"
-#include "sim/trace.hpp"
+#include "wing_definition.hpp"
 
 namespace sim::wing {
 
@@ -102,180 +100,283 @@ std::string config_json(const ScenarioConfig& c, const std::string& scalar) {
   return j.text();
 }
 
-namespace {
+const std::vector<ScenarioEntry>& scenario_table() {
+  static const std::vector<ScenarioEntry> t = {
+      {"wing-u20", "U = 20 m/s, control on at t = 0, alpha(0) = 0.1 rad (thesis fig 3.2)", true},
+      {"wing-u15-lco", "U = 15 m/s, open loop 15 s (LCO), then control (figs 3.3-3.4)", true},
+      {"wing-u20-zero-box",
+       "U = 20, zero initial estimates (3.51), shipped actuator: thesis law vs known-sign box 0.5..4 (side by side)",
+       false},
+      {"wing-u15-zero-box",
+       "U = 15 LCO switch-on, zero initial estimates, shipped actuator: thesis law vs known-sign box (side by side)",
+       false},
+      {"wing-u20-adapt40",
+       "U = 20, estimates at 40 % of nominal, 60 s: adaptation on (gamma 0.003) vs frozen (side by side)", false},
+  };
+  return t;
+}
 
-template <typename S>
-RunOutput run_t(const ScenarioConfig& c, const std::string& scalar, const std::string& out_dir) {
-  using Node = fw::app::WingNode<S>;
-  // cast-free: the controller's Params are double-valued for every S; copied whole, so every
-  // field of the scenario's controller configuration reaches the node
-  const typename Node::Controller::Params cp = c.ctl;
-  WingPlant plant(c.plant);
-  InprocWingBus bus;
-  Node node(bus.pitch(), bus.flap(), cp, S(c.dt));
-  fw::timing::HostClock clock;  // wall time per phase -> timing.json (measured, not enforced)
-  fw::app::LoopConfig lc;
-  lc.enforce_budget = false;  // lockstep: the plant waits; keeps the trace deterministic
-  lc.period_ns = static_cast<std::uint32_t>(c.dt * 1e9 + 0.5);
-  fw::app::ControlLoop<Node> loop(node, clock, lc);
-
-  const auto of = fw::wing::derive_output_feedback(c.plant.wing, c.U);
-  typename fw::wing::AdaptiveBackstepping<double>::Truth truth;
-  truth.theta0 = of.theta0();
-  truth.theta1 = of.theta1();
-  fw::Vec<double, fw::wing::kNumTheta> th_true = of.theta;
-
-  TraceWriter tw;
-  const bool write = !out_dir.empty();
-  if (write) {
-    tw.open(out_dir + "/trace.csv",
-            {"t", "h", "alpha", "hd", "alphad", "beta", "betad", "u", "beta_d", "beta_c", "r", "e1", "e2", "V2",
-             "xtilde_norm", "thb0_norm", "thb1_norm", "th0_inv_beta2", "th1_beta2", "th1_beta3", "th1_beta4",
-             "th1_theta2", "th1_theta4", "control_on", "safe"});
+void apply_options(ScenarioConfig& c, double duration_s, const std::vector<std::string>& extra) {
+  if (duration_s > 0) c.duration = duration_s;
+  for (const auto& kv : extra) {
+    const auto eq = kv.find('=');
+    const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
+    if (k == "init-fraction") c.ctl.ab.initial_fraction = std::stod(v);
+    else if (k == "rate-hz") {
+      set_loop_rate(c, std::stod(v));
+    } else if (k == "ideal") {
+      if (v != "0") apply_ideal_actuator(c);
+    } else if (k == "law") {
+      c.ctl.ab.law = v == "normalised" ? fw::wing::UpdateLaw::kNormalisedGradient : fw::wing::UpdateLaw::kThesisGradient;
+    } else if (k == "nu") {
+      c.ctl.ab.nu = std::stod(v);
+    } else if (k == "theta-min") {
+      c.ctl.ab.theta_bar_min = std::stod(v);
+    } else if (k == "theta-max") {
+      c.ctl.ab.theta_bar_max = std::stod(v);
+    } else if (k == "gamma1") {
+      c.ctl.ab.gamma1 = std::stod(v);
+    } else if (k == "gamma2") {
+      c.ctl.ab.gamma2 = std::stod(v);
+    }
+    else if (k == "actuator") {
+      c.ctl.act.mode = v == "cascade" ? fw::wing::ActuatorMode::kCascade
+                       : v == "none"  ? fw::wing::ActuatorMode::kNone
+                                      : fw::wing::ActuatorMode::kInterconnected;
+    } else if (k == "gamma") {
+      c.ctl.ab.gamma1 = std::stod(v);
+      c.ctl.ab.gamma2 = std::stod(v);
+    } else if (k == "servo") {
+      c.plant.servo = v != "0";
+    } else if (k == "freeze") {
+      c.ctl.freeze_on_saturation = v != "0";
+    } else if (k == "servo-wn") {
+      c.plant.servo_wn = std::stod(v);
+      c.ctl.act.p1 = c.plant.p1();
+      c.ctl.act.p2 = c.plant.p2();
+    } else if (k == "freeze-e2") {
+      c.ctl.ab.adapt_e2_max = std::stod(v);
+    } else if (k == "ku") {
+      c.ctl.act.ku = std::stod(v);
+    } else if (k == "lambda") {
+      c.ctl.act.lambda = std::stod(v);
+    } else if (k == "d22") {
+      c.ctl.ab.d22 = std::stod(v);
+    } else if (k == "c22") {
+      c.ctl.ab.c22 = std::stod(v);
+    } else if (k == "c11") {
+      c.ctl.ab.c11 = std::stod(v);
+    } else if (k == "lambda-e2") {
+      c.ctl.act.lambda_e2 = std::stod(v);
+    } else if (k == "wf") {
+      c.ctl.act.wf = std::stod(v);
+    } else if (k == "filter-pole") {
+      c.ctl.ab.filter_pole = std::stod(v);
+    } else {
+      std::fprintf(stderr, "wing: unknown option --%s (see docs/wing.md)\n", kv.c_str());
+    }
   }
-  RunOutput out;
-  Metrics& m = out.m;
-  const long n = std::lround(c.duration / c.dt);
-  double v2_min = 1e300, v2_on = -1;
-  double last_alpha_out = -1, last_h_out = -1;
-  double lco_max = -1e9, lco_min = 1e9, lco_sum = 0;
-  long lco_n = 0;
-  std::vector<double> lco_t, lco_a;
-  for (long k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) * c.dt;
-    const bool on = t >= c.control_on_time - 1e-9;
-    bus.set(plant.sense());
-    node.set_control_enabled(on);
-    const auto rep = loop.run_once(static_cast<std::uint32_t>(k));
-    plant.actuate(bus.cmd());
-    const auto& z = plant.z();
-    const auto& ctl = node.controller();
-    const auto& o = node.last_output();
-    // truth for V2: x = T z, xhat with the true parameters
-    fw::Vec4<double> zz;
-    zz << z[0], z[1], z[2], z[3];
-    const fw::Vec4<double> x = of.T * zz;
-    const auto& ab = ctl.backstepping();
-    const fw::Mat<double, 4, fw::wing::kNumFilters> F = ab.filter_bank();
-    const fw::Vec4<double> xhat = fw::wing::KFilterBank<double>::estimate(F, th_true, of.B);
-    truth.x_tilde = x - xhat;
-    const double e1 = static_cast<double>(o.ab.e1), e2 = static_cast<double>(o.ab.e2);
-    const double v2 = ab.lyapunov_v2(truth, e1, e2);
-    const auto th0 = ab.theta0_hat();
-    const auto th1 = ab.theta1_hat();
-    double nb0 = 0, nb1 = 0;
-    for (int i = 0; i < fw::wing::kNumTheta0; ++i) {
-      nb0 += th0(i) * th0(i) / (ab.sigma0()(i) * ab.sigma0()(i));
-      nb1 += th1(i) * th1(i) / (ab.sigma1()(i) * ab.sigma1()(i));
-    }
-    nb0 = std::sqrt(nb0);
-    nb1 = std::sqrt(nb1);
-    const double u = plant.command();
-    if (write) {
-      tw.row({t, z[0], z[1], z[2], z[3], z[4], z[5], u, static_cast<double>(o.beta_d),
-              static_cast<double>(o.act.beta_c), static_cast<double>(o.act.r), e1, e2, v2, truth.x_tilde.norm(), nb0,
-              nb1, th0(0), th1(fw::wing::kNumTheta), th1(fw::wing::kNumTheta + 1), th1(fw::wing::kNumTheta + 2),
-              th1(1), th1(3), on ? 1.0 : 0.0, rep.safe ? 1.0 : 0.0});
-    }
-    out.s.t.push_back(t);
-    out.s.h.push_back(z[0]);
-    out.s.alpha.push_back(z[1]);
-    out.s.beta.push_back(z[4]);
-    out.s.u.push_back(u);
-    out.s.v2.push_back(v2);
-    out.s.e1.push_back(e1);
-    out.s.e2.push_back(e2);
-    out.s.th_norm.push_back(std::max(nb0, nb1));
-    m.thb0_end = nb0;
-    m.thb1_end = nb1;
-    for (double v : z) m.finite = m.finite && std::isfinite(v);
-    if (rep.safe) ++m.safe_periods;
-    if (on) {
-      m.max_abs_beta = std::max(m.max_abs_beta, std::fabs(z[4]));
-      m.max_abs_u = std::max(m.max_abs_u, std::fabs(u));
-      m.max_flap_rate = std::max(m.max_flap_rate, std::fabs(z[5]));
-      m.theta_norm_max = std::max(m.theta_norm_max, std::max(nb0, nb1));
-      m.max_abs_alpha_on = std::max(m.max_abs_alpha_on, std::fabs(z[1]));
-      m.iae_alpha += std::fabs(z[1]) * c.dt;
-      if (v2_on < 0) v2_on = v2;
-      v2_min = std::min(v2_min, v2);
-      m.v2_max_rise = std::max(m.v2_max_rise, v2 - v2_min);
-      m.v2_end = v2;
-      if (std::fabs(z[1]) >= c.settle_tol) last_alpha_out = t;
-      if (std::fabs(z[0]) >= 1e-3) last_h_out = t;
-    } else if (t >= c.control_on_time - 3.0) {  // LCO figures over the last 3 s of open loop
-      lco_max = std::max(lco_max, z[1]);
-      lco_min = std::min(lco_min, z[1]);
-      lco_sum += z[1];
-      ++lco_n;
-      lco_t.push_back(t);
-      lco_a.push_back(z[1]);
-    }
-    if (t >= c.duration - 1.0) {
-      m.final_alpha = std::max(m.final_alpha, std::fabs(z[1]));
-      m.final_h = std::max(m.final_h, std::fabs(z[0]));
-    }
-    plant.advance(c.dt);
+}
+
+bool Definition::config(const std::string& name, double duration_s, const std::vector<std::string>& extra, Config& c,
+                        std::string& err) {
+  if (fw::app::wing_config::find_scenario(name.c_str()) == nullptr) {
+    err = "no wing scenario '" + name + "'";
+    return false;
   }
-  if (!out_dir.empty()) sim::write_timing_json(out_dir + "/timing.json", "wing_node", loop);
-  m.v2_start = v2_on;
+  c = make_config(name);
+  apply_options(c, duration_s, extra);
+  return true;
+}
+
+std::vector<std::string> Definition::trace_columns() {
+  return {"t",         "h",           "alpha",     "hd",        "alphad",        "beta",      "betad",
+          "u",         "beta_d",      "beta_c",    "r",         "e1",            "e2",        "V2",
+          "xtilde_norm", "thb0_norm", "thb1_norm", "th0_inv_beta2", "th1_beta2", "th1_beta3", "th1_beta4",
+          "th1_theta2", "th1_theta4", "control_on", "safe"};
+}
+std::vector<std::string> Definition::plant_columns() {
+  return {"t", "h", "alpha", "hd", "alphad", "beta", "betad", "u", "control_on"};
+}
+std::vector<std::string> Definition::node_columns() {
+  std::vector<std::string> v = {"beta_d",    "beta_c",    "r",         "e1",         "e2",
+                                "thb0_norm", "thb1_norm", "th0_inv_beta2", "th1_beta2", "th1_beta3",
+                                "th1_beta4", "th1_theta2", "th1_theta4", "safe",      "safe_reason"};
+  for (int i = 0; i < kTh0; ++i) v.push_back("th0hat_" + std::to_string(i));
+  for (int i = 0; i < kTh1; ++i) v.push_back("th1hat_" + std::to_string(i));
+  for (int i = 0; i < 4; ++i) v.push_back("xhat" + std::to_string(i + 1));
+  return v;
+}
+
+void Definition::write_json(const Config& c, const std::string& scalar, const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return;
+  const std::string js = config_json(c, scalar);
+  std::fputs(js.c_str(), f);
+  std::fputc('\n', f);
+  std::fclose(f);
+}
+
+// ---- plant adapter ----
+Definition::Plant::Plant(const Config& c)
+    : c_(c),
+      plant_(c.plant),
+      pitch_(hal::can::find_message(hal::can::make_id(kNode, hal::can::kMsgSensor0))),
+      flap_(hal::can::find_message(hal::can::make_id(kNode, hal::can::kMsgSensor0 + 1))) {}
+
+void Definition::Plant::sensor(std::uint32_t k, std::vector<hal::can::Frame>& out) {
+  const hal::WingSensorMsg m = plant_.sense();
+  const std::int32_t pr[3] = {m.pitch_urad, m.pitch_valid ? 1 : 0, 0};
+  const std::int32_t fr[4] = {m.flap_angle_urad, m.flap_rate_10urad_s, m.flap_valid ? 1 : 0, 0};
+  out.resize(2);
+  sim::can::encode_sensor(*pitch_, pr, static_cast<std::uint8_t>(k % 16U), out[0]);
+  sim::can::encode_sensor(*flap_, fr, static_cast<std::uint8_t>(k % 16U), out[1]);
+}
+
+void Definition::Plant::command(const hal::can::Decoded* cmd, const bool* got, bool hold_ok) {
+  if (got[0]) applied_.flap_cmd_urad = cmd[0].raw[0];
+  if (!hold_ok) applied_ = hal::WingActuatorMsg{};
+  plant_.actuate(applied_);
+}
+
+void Definition::Plant::row(std::uint32_t k, std::vector<double>& o) const {
+  const double t = static_cast<double>(k) * c_.dt;
+  const bool on = t >= c_.control_on_time - 1e-9;
+  const auto& z = plant_.z();
+  o = {static_cast<double>(k), t, z[0], z[1], z[2], z[3], z[4], z[5], plant_.command(), on ? 1.0 : 0.0};
+}
+
+bool Definition::Plant::state_finite() const {
+  bool finite = true;
+  for (double v : plant_.z()) finite = finite && std::isfinite(v);
+  return finite;
+}
+
+// ---- V2, |x̃| ----
+Definition::Derive::Derive(const Config& c)
+    : of_(fw::wing::derive_output_feedback(c.plant.wing, c.U)), ab_(c.ctl.ab) {}
+
+std::vector<double> Definition::Derive::operator()(const Getter& g) const {
+  static const auto names = [] {
+    std::vector<std::string> v;
+    for (int i = 0; i < kTh0; ++i) v.push_back("th0hat_" + std::to_string(i));
+    for (int i = 0; i < kTh1; ++i) v.push_back("th1hat_" + std::to_string(i));
+    return v;
+  }();
+  // x = T z (true state), x̃ = x - x̂ (x̂: the node's K-filter estimate with the true parameters)
+  fw::Vec4<double> zz;
+  zz << g("h"), g("alpha"), g("hd"), g("alphad");
+  const fw::Vec4<double> x = of_.T * zz;
+  const fw::Vec4<double> xhat(g("xhat1"), g("xhat2"), g("xhat3"), g("xhat4"));
+  const fw::Vec4<double> xt = x - xhat;
+  // V2 (3.39): AdaptiveBackstepping::lyapunov_v2's terms in its order, with the node's estimates
+  const double e1 = g("e1"), e2 = g("e2");
+  const auto& p = ab_.params();
+  const auto t0 = of_.theta0();
+  const auto t1 = of_.theta1();
+  double v = 0.5 * e1 * e1 + 0.5 * e2 * e2;
+  const double b2abs = ab_.model().beta2() < 0.0 ? -ab_.model().beta2() : ab_.model().beta2();
+  for (int i = 0; i < kTh0; ++i) {
+    const double d0 = t0(i) - g(names[static_cast<std::size_t>(i)]);
+    v += 0.5 * b2abs * d0 * d0 / (p.gamma1 * ab_.sigma0()(i) * ab_.sigma0()(i));
+    const double d1 = t1(i) - g(names[static_cast<std::size_t>(kTh0 + i)]);
+    v += 0.5 * d1 * d1 / (p.gamma2 * ab_.sigma1()(i) * ab_.sigma1()(i));
+  }
+  v += (1.0 / p.d11 + 1.0 / p.d22) * xt.dot(ab_.P() * xt);
+  return {v, xt.norm()};
+}
+
+// ---- metrics ----
+void Definition::Metrics::add(const Getter& g) {
+  sim::wing::Metrics& m = m_;
+  ++n_;
+  const double t = g("t");
+  const bool on = g("control_on") != 0.0;
+  const double h = g("h"), alpha = g("alpha"), beta = g("beta"), betad = g("betad"), u = g("u"), v2 = g("V2");
+  const double nb0 = g("thb0_norm"), nb1 = g("thb1_norm");
+  t_.push_back(t);
+  u_.push_back(u);
+  v2_.push_back(v2);
+  m.thb0_end = nb0;
+  m.thb1_end = nb1;
+  for (const char* s : {"h", "alpha", "hd", "alphad", "beta", "betad"}) m.finite = m.finite && std::isfinite(g(s));
+  if (g("safe") != 0.0) ++m.safe_periods;
+  if (on) {
+    m.max_abs_beta = std::max(m.max_abs_beta, std::fabs(beta));
+    m.max_abs_u = std::max(m.max_abs_u, std::fabs(u));
+    m.max_flap_rate = std::max(m.max_flap_rate, std::fabs(betad));
+    m.theta_norm_max = std::max(m.theta_norm_max, std::max(nb0, nb1));
+    m.max_abs_alpha_on = std::max(m.max_abs_alpha_on, std::fabs(alpha));
+    m.iae_alpha += std::fabs(alpha) * c_.dt;
+    if (v2_on_ < 0) v2_on_ = v2;
+    v2_min_ = std::min(v2_min_, v2);
+    m.v2_max_rise = std::max(m.v2_max_rise, v2 - v2_min_);
+    m.v2_end = v2;
+    if (std::fabs(alpha) >= c_.settle_tol) last_alpha_out_ = t;
+    if (std::fabs(h) >= 1e-3) last_h_out_ = t;
+  } else if (t >= c_.control_on_time - 3.0) {  // LCO figures over the last 3 s of open loop
+    lco_max_ = std::max(lco_max_, alpha);
+    lco_min_ = std::min(lco_min_, alpha);
+    lco_sum_ += alpha;
+    ++lco_n_;
+    lco_t_.push_back(t);
+    lco_a_.push_back(alpha);
+  }
+  if (t >= c_.duration - 1.0) {
+    m.final_alpha = std::max(m.final_alpha, std::fabs(alpha));
+    m.final_h = std::max(m.final_h, std::fabs(h));
+  }
+}
+
+sim::wing::Metrics Definition::Metrics::finish() const {
+  const ScenarioConfig& c = c_;
+  sim::wing::Metrics m = m_;
+  m.v2_start = v2_on_;
   {
     std::size_t first = 0;
-    for (std::size_t i = 0; i < out.s.t.size(); ++i) {
-      if (out.s.t[i] >= c.control_on_time - 1e-9 && std::fabs(out.s.u[i]) >= c.plant.travel - 1e-5) {  // 1e-5: the fixed-point travel constant S(0.26) is 0.259995
-        m.last_saturation = out.s.t[i];
+    for (std::size_t i = 0; i < t_.size(); ++i) {
+      if (t_[i] >= c.control_on_time - 1e-9 && std::fabs(u_[i]) >= c.plant.travel - 1e-5) {  // 1e-5: the fixed-point travel constant S(0.26) is 0.259995
+        m.last_saturation = t_[i];
         first = i + 1;
       }
-      if (first == 0 && out.s.t[i] < c.control_on_time - 1e-9) first = i + 1;
+      if (first == 0 && t_[i] < c.control_on_time - 1e-9) first = i + 1;
     }
     double vmin = 1e300, rise = 0;
-    for (std::size_t i = first; i < out.s.v2.size(); ++i) {
-      vmin = std::min(vmin, out.s.v2[i]);
-      rise = std::max(rise, out.s.v2[i] - vmin);
+    for (std::size_t i = first; i < v2_.size(); ++i) {
+      vmin = std::min(vmin, v2_[i]);
+      rise = std::max(rise, v2_[i] - vmin);
     }
-    m.v2_rel_rise_unsat = first < out.s.v2.size() && out.s.v2[first] > 0 ? rise / out.s.v2[first] : 0;
+    m.v2_rel_rise_unsat = first < v2_.size() && v2_[first] > 0 ? rise / v2_[first] : 0;
   }
-  m.v2_rel_rise = v2_on > 0 ? m.v2_max_rise / v2_on : 0;
-  const double end = static_cast<double>(n) * c.dt;
+  m.v2_rel_rise = v2_on_ > 0 ? m.v2_max_rise / v2_on_ : 0;
+  const double end = static_cast<double>(n_) * c.dt;
   auto settle = [&](double last_out) { return last_out < 0 ? c.control_on_time : (last_out + c.dt < end - 0.5 ? last_out + c.dt : -1.0); };
-  m.settle_alpha = settle(last_alpha_out);
-  m.settle_h = settle(last_h_out);
+  m.settle_alpha = settle(last_alpha_out_);
+  m.settle_h = settle(last_h_out_);
   m.suppress_time = m.settle_alpha >= 0 ? m.settle_alpha - c.control_on_time : -1;
-  if (lco_n > 0) {
-    m.lco_amp = 0.5 * (lco_max - lco_min);
-    m.lco_mean = lco_sum / static_cast<double>(lco_n);
+  if (lco_n_ > 0) {
+    m.lco_amp = 0.5 * (lco_max_ - lco_min_);
+    m.lco_mean = lco_sum_ / static_cast<double>(lco_n_);
     // frequency: upward crossings of the mean
     int cross = 0;
     double t_first = -1, t_last = -1;
-    for (std::size_t i = 1; i < lco_a.size(); ++i) {
-      if (lco_a[i - 1] < m.lco_mean && lco_a[i] >= m.lco_mean) {
-        if (t_first < 0) t_first = lco_t[i];
-        t_last = lco_t[i];
+    for (std::size_t i = 1; i < lco_a_.size(); ++i) {
+      if (lco_a_[i - 1] < m.lco_mean && lco_a_[i] >= m.lco_mean) {
+        if (t_first < 0) t_first = lco_t_[i];
+        t_last = lco_t_[i];
         ++cross;
       }
     }
     if (cross > 1) m.lco_freq = (cross - 1) / (t_last - t_first);
   }
   m.ok = m.finite && m.settle_alpha >= 0 && m.max_abs_beta <= c.plant.travel + 1e-9;
-  if (write) {
-    tw.close();
-    std::FILE* f = std::fopen((out_dir + "/scenario.json").c_str(), "w");
-    if (f != nullptr) {
-      const std::string js = config_json(c, scalar);
-      std::fputs(js.c_str(), f);
-      std::fputc('\n', f);
-      std::fclose(f);
-    }
-  }
-  return out;
+  return m;
 }
 
-}  // namespace
-
 RunOutput run_scenario(const ScenarioConfig& c, const std::string& scalar, const std::string& out_dir) {
-  if (scalar == "double") return run_t<double>(c, scalar, out_dir);
-  if (scalar == "float") return run_t<float>(c, scalar, out_dir);
-  if (scalar == "fixed") return run_t<fw::WingFixed>(c, scalar, out_dir);
+  if (scalar == "double") return {sim::can::run_inproc<Definition, double>(c, out_dir)};
+  if (scalar == "float") return {sim::can::run_inproc<Definition, float>(c, out_dir)};
+  if (scalar == "fixed") return {sim::can::run_inproc<Definition, fw::WingFixed>(c, out_dir)};
   throw std::runtime_error("wing: --scalar " + scalar + " not supported (double|float)");
 }
 

@@ -36,10 +36,6 @@ void apply_ideal_actuator(ScenarioConfig& c);
 /// plant keeps 10 RK4 substeps per period).
 void set_loop_rate(ScenarioConfig& c, double rate_hz);
 
-struct Series {
-  std::vector<double> t, h, alpha, beta, u, v2, e1, e2, th_norm;
-};
-
 struct Metrics {
   bool ok = false;
   double settle_alpha = -1;   ///< first time after which |alpha| < tol for good [s] (-1: never)
@@ -67,11 +63,10 @@ struct Metrics {
 
 struct RunOutput {
   Metrics m;
-  Series s;
 };
 
-/// Run a scenario with scalar S ("double"|"float"); writes DIR/trace.csv and scenario.json
-/// when out_dir is non-empty.
+/// Run a scenario in-process (wing_definition.hpp) with scalar "double"|"float"|"fixed";
+/// writes DIR/trace.csv, scenario.json, timing.json when out_dir is non-empty.
 RunOutput run_scenario(const ScenarioConfig& c, const std::string& scalar, const std::string& out_dir);
 
 /// scenario.json text.

@@ -19,6 +19,7 @@
 //     bool state_finite() const; };
 //   template <typename S> struct Node {             the firmware node on its CanDevices
 //     using Type; Node(hal::can::NodeBus&, const Config&); Type node;
+//     void before(std::uint32_t k);                 node-side settings of period k (e.g. a switch-on)
 //     void row(std::uint32_t k, const fw::app::LoopReport&, std::vector<double>&) const; };  "k" + node_columns()
 //   class Derive { explicit Derive(const Config&);                derived_columns() from the merged row
 //     std::vector<double> operator()(const Getter&) const; };
@@ -157,7 +158,10 @@ auto run_inproc(const typename Def::Config& c, const std::string& out_dir) {
     plant.sensor(kk, frames);
     fw::app::LoopReport rep{};
     link.exchange(kk, frames, cmd.data(), got.get(),
-                  [&](std::uint32_t p) { rep = fw::app::bus_period(link.bus(), loop, p); });
+                  [&](std::uint32_t p) {
+                    host.before(p);
+                    rep = fw::app::bus_period(link.bus(), loop, p);
+                  });
     plant.command(cmd.data(), got.get(), true);
     plant.row(kk, prow);
     host.row(kk, rep, nrow);
@@ -220,6 +224,7 @@ int node_main(const typename Def::Config& c, const CanArgs& a) {
   std::vector<double> nrow;
   std::uint32_t k = 0;
   while (side.next(k)) {
+    host.before(k);
     const fw::app::LoopReport rep = side.period(loop, k);
     host.row(k, rep, nrow);
     nc.row(nrow);

@@ -87,6 +87,7 @@ struct Definition {
         : dev(bus), node(dev.enc1, dev.enc2, dev.dac1, dev.dac2, cast_config<S>(c.node)) {}
     fw::app::RobotCanDevices dev;
     Type node;
+    void before(std::uint32_t) {}
     void row(std::uint32_t k, const fw::app::LoopReport& rep, std::vector<double>& o) const {
       const auto& in = node.internals();
       o = {static_cast<double>(k), static_cast<double>(in.q(0)), static_cast<double>(in.q(1)),
