@@ -83,7 +83,7 @@ Recording record_uuv_track(std::size_t steps) {
       [&](std::size_t k, std::int32_t* w) {
         const hal::UuvSensorMsg m = plant.sense();
         const auto kk = static_cast<std::uint32_t>(k);
-        // as sim_host/can/src/sys_uuv.cpp sensor_frames()
+        // as sim::uuv::Definition::Plant::sensor()
         const auto& n = m.nav;
         const std::int32_t v[4] = {n.v[0], n.v[1], n.v[2], 0};
         const std::int32_t om[4] = {n.w[0], n.w[1], static_cast<std::int32_t>(m.valid), 0};

@@ -11,7 +11,8 @@
 
 #include "registry.hpp"
 #include "run_support.hpp"
-#include "sim/uuv/track.hpp"
+#include "sim/can/scenario.hpp"
+#include "sim/uuv/definition.hpp"
 
 namespace sim::uuv {
 
@@ -47,33 +48,15 @@ void add_metrics(hil::RunResult& r, const TrackSummary& s, const std::string& pr
   r.metrics[pre + "ss_reversals_hz"] = s.ss_reversals_hz;
 }
 
-hil::RunResult run_config(TrackConfig c, const hil::RunOptions& o);
-
-hil::RunResult run_track_scenario(const hil::RunOptions& o) { return run_config(scenario_config(), o); }
-
-hil::RunResult run_practical(const hil::RunOptions& o) { return run_config(practical_config(), o); }
-
-hil::RunResult run_practical_nav(const hil::RunOptions& o) {
-  TrackConfig c = practical_config();
-  c.name = "uuv-practical-nav";
-  set_dvl_ins_noise(c.plant);
-  c.gate_steady_only = true;
-  return run_config(c, o);
-}
-
-hil::RunResult run_practical_fix(const hil::RunOptions& o) {
-  TrackConfig c = practical_config();
-  c.name = "uuv-practical-fix";
-  set_position_fixes(c.plant, 2.0);
-  c.tau_p = fw::uuv::practical::kTauPFix;
-  c.gate_steady_only = true;
-  return run_config(c, o);
-}
-
-hil::RunResult run_config(TrackConfig c, const hil::RunOptions& o) {
+hil::RunResult run_named(const std::string& name, const hil::RunOptions& o) {
+  TrackConfig c;
+  std::string err;
+  if (!Definition::config(name, o.duration_s, o.extra, c, err)) {
+    hil::RunResult r;
+    r.headline = err;
+    return r;
+  }
   c.scalar = o.scalar;
-  apply_options(c, o.extra);
-  if (o.duration_s > 0.0) c.duration_s = o.duration_s;
   const TrackSummary s = run_track(c, o.out_dir);
   hil::RunResult r;
   // Pass: finite, never safe, |ep| in the ball from some time on and for all of t >= settle_s.
@@ -132,11 +115,20 @@ hil::RunResult run_sweep_scenario(const hil::RunOptions& o) {
 }  // namespace
 
 void register_scenarios(hil::Registry& reg) {
-  reg.add({"uuv-track", "uuv", "UUV robust 3-D position tracking, thesis fig. 4.1 (120 s)", run_track_scenario});
-  reg.add({"uuv-practical", "uuv", "UUV practical configuration on a real vehicle's limits (300 N, 100 N m), 400 Hz", run_practical});
-  reg.add({"uuv-practical-nav", "uuv", "uuv-practical on a DVL/INS navigation solution (white noise + biases)", run_practical_nav});
-  reg.add({"uuv-practical-fix", "uuv", "uuv-practical with 2 Hz acoustic position fixes, dead reckoning between", run_practical_fix});
-  reg.add({"uuv-sweep", "uuv", "UUV gain sweep mu = 350/700/1400: Theorem 4 ball radius vs gain", run_sweep_scenario});
+  for (const ScenarioEntry& e : scenario_table()) {
+    const std::string name = e.name;
+    hil::RunFn fn = [name](const hil::RunOptions& o) { return run_named(name, o); };
+    if (e.config == nullptr) fn = run_sweep_scenario;
+    reg.add({name, "uuv", e.description, fn});
+  }
 }
 
 }  // namespace sim::uuv
+
+namespace sim::can {
+/// The single-run UUV scenarios over CAN (the sweep is several runs, in-process only).
+void register_uuv() {
+  for (const sim::uuv::ScenarioEntry& e : sim::uuv::scenario_table())
+    if (e.config != nullptr) can_scenarios().push_back(can_scenario<sim::uuv::Definition>(e.name, "uuv"));
+}
+}  // namespace sim::can

@@ -40,6 +40,7 @@ struct Definition {
   using Config = ScenarioConfig;
   using Fixed = fw::WingFixed;
   using Getter = sim::can::CanScenario::Getter;
+  static constexpr bool kStopWhenNotFinite = false;  ///< a diverged plant runs to the end
   static constexpr hal::can::Node kNode = hal::can::Node::kWing;
   static constexpr int kTh0 = fw::wing::kNumTheta0, kTh1 = fw::wing::kNumTheta1;
 

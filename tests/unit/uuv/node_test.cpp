@@ -7,7 +7,7 @@
 #include "fw/app/loop.hpp"
 #include "fw/app/uuv_node.hpp"
 #include "fw/timing/host_clock.hpp"
-#include "sim/uuv/inproc.hpp"
+#include "inproc_fakes.hpp"
 #include "sim/uuv/plant.hpp"
 
 namespace {

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "fw/app/uuv_node.hpp"
-#include "sim/uuv/inproc.hpp"
+#include "inproc_fakes.hpp"
 #include "sim/uuv/track.hpp"
 #include "uuv_reference.hpp"
 

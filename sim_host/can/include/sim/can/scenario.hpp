@@ -17,13 +17,15 @@
 //     void advance(double dt);
 //     void row(std::uint32_t k, std::vector<double>&) const;   "k" + plant_columns()
 //     bool state_finite() const; };
+//   static constexpr bool kStopWhenNotFinite;       the plant process ends the run at a non-finite state
 //   template <typename S> struct Node {             the firmware node on its CanDevices
 //     using Type; Node(hal::can::NodeBus&, const Config&); Type node;
 //     void before(std::uint32_t k);                 node-side settings of period k (e.g. a switch-on)
 //     void row(std::uint32_t k, const fw::app::LoopReport&, std::vector<double>&) const; };  "k" + node_columns()
 //   class Derive { explicit Derive(const Config&);                derived_columns() from the merged row
 //     std::vector<double> operator()(const Getter&) const; };
-//   class Metrics { explicit Metrics(const Config&); void add(const Getter&); Result finish() const; };
+//   class Metrics { explicit Metrics(const Config&, ...); void add(const Getter&) (or bool: false ends
+//     the run after this row); Result finish() const; };
 //   template <typename S> static void write_config_json(const Config&, const std::string& path);
 //   using Fixed;                                    the node's fixed-point scalar
 //
@@ -41,6 +43,8 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "fw/app/bus_node.hpp"
@@ -122,8 +126,8 @@ inline Getter row_getter(const std::vector<std::string>& cols, const std::vector
 /// go through the in-memory port to the node (NodeBus::wait, bus_period), its command frames
 /// back to the plant; trace row; plant.advance(dt). If out_dir is non-empty, writes
 /// scenario.json, trace.csv, timing.json there. Returns the definition's metrics.
-template <class Def, typename S>
-auto run_inproc(const typename Def::Config& c, const std::string& out_dir) {
+template <class Def, typename S, class... MetricsArgs>
+auto run_inproc(const typename Def::Config& c, const std::string& out_dir, MetricsArgs&&... margs) {
   const double dt = Def::dt(c);
   typename Def::Plant plant(c);
   MemLink link(Def::kNode, dt, Def::command_msgs());
@@ -142,7 +146,7 @@ auto run_inproc(const typename Def::Config& c, const std::string& out_dir) {
     Def::template write_config_json<S>(c, out_dir + "/scenario.json");
     tr.open(out_dir + "/trace.csv", cols);
   }
-  typename Def::Metrics metrics(c);
+  typename Def::Metrics metrics(c, std::forward<MetricsArgs>(margs)...);
   const std::size_t n_cmd = Def::command_msgs().size();
   std::vector<hal::can::Decoded> cmd(n_cmd);
   std::unique_ptr<bool[]> got(new bool[n_cmd]);
@@ -166,8 +170,11 @@ auto run_inproc(const typename Def::Config& c, const std::string& out_dir) {
     plant.row(kk, prow);
     host.row(kk, rep, nrow);
     map.assemble(prow, nrow, derive(merged), row);
-    metrics.add(traced);
+    bool go_on = true;
+    if constexpr (std::is_same_v<decltype(metrics.add(traced)), bool>) go_on = metrics.add(traced);
+    else metrics.add(traced);
     if (write) tr.row(row);
+    if (!go_on) break;
     if (k < steps) plant.advance(dt);
   }
   if (write) sim::write_timing_json(out_dir + "/timing.json", Def::timing_node(), loop);
@@ -190,7 +197,7 @@ int plant_main(const typename Def::Config& c, const CanArgs& a) {
   std::unique_ptr<bool[]> got(new bool[n_cmd]);
   std::vector<hal::can::Frame> frames;
   std::vector<double> prow;
-  long finite_rows = 0;
+  long finite_rows = 0, rows = 0;
   for (long k = 0; k <= steps; ++k) {
     if (side.interrupted()) break;  // finish() records the periods run
     const auto kk = static_cast<std::uint32_t>(k);
@@ -200,14 +207,16 @@ int plant_main(const typename Def::Config& c, const CanArgs& a) {
     plant.command(cmd.data(), got.get(), side.hold_ok(all));
     plant.row(kk, prow);
     pc.row(prow);
+    ++rows;
     if (plant.state_finite()) ++finite_rows;
+    else if (Def::kStopWhenNotFinite) break;
     if (k < steps) plant.advance(dt);
   }
   KvFile kv;
   kv.ok = finite_rows == steps + 1;
   kv.headline = "plant state finite in every period: " + std::string(kv.ok ? "yes" : "no");
-  kv.values["sim_time_s"] = static_cast<double>(steps + 1) * dt;
-  side.finish(static_cast<std::uint32_t>(steps + 1), kv);
+  kv.values["sim_time_s"] = static_cast<double>(rows) * dt;
+  side.finish(static_cast<std::uint32_t>(rows), kv);
   return side.exit_code();
 }
 

@@ -33,6 +33,7 @@ struct Definition {
   using Config = ScenarioConfig;
   using Fixed = fw::RobotFixed;
   using Getter = sim::can::CanScenario::Getter;
+  static constexpr bool kStopWhenNotFinite = false;  ///< a diverged plant runs to the end
   static constexpr hal::can::Node kNode = hal::can::Node::kRobot;
 
   /// The named scenario's config with --duration (< 0: its own) and the --key=value options

@@ -1,5 +1,5 @@
-// In-process HAL backends of the UUV node: the navigation sensor reads the plant's current
-// UuvSensorMsg, the thrusters fill the UuvActuatorMsg the plant applies.
+// Test doubles of the UUV node's HAL devices for the unit tests: the navigation sensor reads
+// the UuvSensorMsg set last, the thrusters keep the last command.
 #pragma once
 
 #include "hal/devices.hpp"
