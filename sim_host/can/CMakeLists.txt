@@ -23,8 +23,8 @@ set(_can_sys_libs "")
 set(_can_sys_defs "")
 foreach(sys IN ITEMS robot wing uuv)
   if(TARGET sim_scen_${sys})
-    # a system whose scenario definition registers itself (sim_host/scenarios/<sys>/register.cpp)
-    # has no sys_<sys>.cpp
+    # each system's scenario definition registers its CAN scenarios
+    # (sim_host/scenarios/<sys>/register.cpp); src/sys_<sys>.cpp only where a system has one
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/sys_${sys}.cpp)
       list(APPEND _can_sys_src src/sys_${sys}.cpp)
     endif()

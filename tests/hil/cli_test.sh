@@ -58,6 +58,15 @@ done
 timeout 20 "$HIL" run --help > "$W/help.txt" 2>&1
 for s in $("$HIL" list | awk '{print $1}'); do grep -q "^  $s " "$W/help.txt" || bad "hil run --help does not list $s"; done
 [ -e "$W/o" ] && bad "a refused run created its output directory" || ok "no refused run wrote an output"
+# One scenario table per system: every can_hil scenario (but the CAN layer's test fixture) is a
+# hil scenario of the same system.
+"$HIL" list | awk '{print $1, $2}' > "$W/hil_list.txt"
+n_can=0
+for s in $("$CAN" list | awk '$2 != "fixture" {print $1 ":" $2}'); do
+  n_can=$((n_can + 1))
+  grep -qx "${s%%:*} ${s#*:}" "$W/hil_list.txt" || bad "can_hil scenario $s is not a hil scenario of that system"
+done
+[ "$n_can" -gt 0 ] && ok "can_hil lists $n_can scenarios, each a hil scenario" || bad "can_hil lists no scenario"
 
 # Injection: --out with a quote. The bus is an interface that does not exist, so can_hil
 # stops at once ("no CAN interface"); a shell command line would have run `touch`.

@@ -2,11 +2,12 @@
 //   can_hil node  <scenario> --if IF --out DIR [...]   firmware node (HAL over SocketCAN)
 //   can_hil plant <scenario> --if IF --out DIR [...]   plant simulator (owns time)
 //   can_hil run   <scenario> --bus vcan:IF|vm|auto ... both, then DIR/trace.csv
-// Each system contributes a CanScenario (sim_host/can/src/sys_<sys>.cpp): its plant-side
-// loop (the in-process scenario loop with the exchange over the bus) and its node-side loop
-// (the node unchanged, on hal/linux CAN devices). The plant writes DIR/plant.csv, the node
-// DIR/node.csv (node internals, keyed by period); merge_trace() joins them into DIR/trace.csv
-// in the in-process runner's column order, so the two traces can be compared byte for byte.
+// Each system contributes CanScenarios from its one scenario definition (sim/can/scenario.hpp,
+// registered by sim_host/scenarios/<sys>/register.cpp): the plant process (the definition's
+// plant adapter against PlantSide) and the node process (the firmware node on its CanDevices
+// over NodeSide). The plant writes DIR/plant.csv, the node DIR/node.csv (node internals, keyed
+// by period); merge_trace() joins them into DIR/trace.csv in the in-process runner's column
+// order, with the definition's derived columns, so the two traces can be compared byte for byte.
 #pragma once
 
 #include <signal.h>

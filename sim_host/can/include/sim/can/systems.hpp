@@ -1,4 +1,6 @@
-// Registration of the CAN scenarios of every configured system (sim_host/can/src/sys_*.cpp).
+// Registration of the CAN scenarios of every configured system: the fixture
+// (sim_host/can/src/sys_fixture.cpp) and each system's scenario table
+// (sim_host/scenarios/<sys>/register.cpp).
 #pragma once
 
 namespace sim::can {

@@ -1,7 +1,6 @@
-// Robot scenarios: one config struct per run (serialised whole into scenario.json), the
-// lockstep loop plant <-> node through the in-process backends, and the headline metrics.
-//   per period k: msg = plant.sense(); bus.set(msg); loop.run_once(k);
-//                 plant.actuate(bus.cmd()); trace row; plant.advance(dt)
+// Robot scenarios: one config struct per run (serialised whole into scenario.json) and the
+// in-process runs of the scenario definition (sim/robot/definition.hpp: the frames of each
+// period through an in-memory CAN port to the node, sim/can/scenario.hpp run_inproc).
 #pragma once
 
 #include <array>
@@ -40,8 +39,8 @@ struct Metrics {
   std::map<std::string, double> values;
 };
 
-/// Run a scenario with controller scalar S ∈ {double, float}. If out_dir is non-empty,
-/// writes out_dir/trace.csv and out_dir/scenario.json.
+/// Run a scenario in-process with controller scalar S ∈ {double, float, fw::RobotFixed}. If
+/// out_dir is non-empty, writes out_dir/trace.csv, scenario.json and timing.json.
 template <typename S>
 Metrics run_scenario(const ScenarioConfig& cfg, const std::string& out_dir);
 

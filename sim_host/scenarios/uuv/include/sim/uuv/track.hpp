@@ -1,7 +1,6 @@
 // The uuv-track scenario as a library call (used by `hil run uuv-track`, `uuv-sweep` and
-// the closed-loop tests): the thesis simulation (4.47)-(4.49) in the in-process structure
-// of docs/architecture.md: msg = plant.sense(); nav.set(msg); loop.run_once(k);
-// plant.actuate(thrusters.msg()); trace row; plant.advance(dt).
+// the closed-loop tests): the thesis simulation (4.47)-(4.49), run in-process by the UUV's
+// scenario definition (sim/uuv/definition.hpp; docs/architecture.md "Scenario structure").
 #pragma once
 
 #include <algorithm>
