@@ -30,8 +30,8 @@ namespace fs = std::filesystem;
 namespace {
 
 /// Byte comparison of the two traces, line by line. Columns that are nan in every row of the
-/// CAN trace (quantities a system cannot reproduce across the process split, e.g. the wing's
-/// V2) are excluded and listed in `skipped`. Returns 0 if identical, else the 1-based line of
+/// CAN trace (quantities a run cannot reproduce across the process split, e.g. the node's
+/// internals when the node is a flash image) are excluded and listed in `skipped`. Returns 0 if identical, else the 1-based line of
 /// the first difference (-1: a file is missing or the headers differ).
 long first_difference(const std::string& a, const std::string& b, std::string& skipped) {
   std::ifstream fa(a), fb(b);
