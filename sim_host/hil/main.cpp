@@ -155,8 +155,15 @@ int main(int argc, char** argv) {
     if (a[0] == "list") {
       int w = 8;
       for (const auto& s : reg.scenarios()) w = std::max(w, static_cast<int>(s.name.size()));
+      // Header and notes start with '#': a script reads the scenario rows with awk '!/^#/'.
+      std::printf("# %-*s %-6s %-10s %-4s %s\n", w - 2, "scenario", "system", "simulated", "CAN", "what it shows");
       for (const auto& s : reg.scenarios())
-        std::printf("%-*s %-6s %s\n", w, s.name.c_str(), s.system.c_str(), s.description.c_str());
+        std::printf("%-*s %-6s %-10s %-4s %s\n", w, s.name.c_str(), s.system.c_str(), s.length.c_str(),
+                    s.over_can ? "yes" : "-", s.description.c_str());
+      std::printf(
+          "# wall time on a 2-core machine: in-process a few seconds per run (0.4-3.4 s each without plots;\n"
+          "# the plots add 5-25 s); over the VM (TCG) 10-15 s of boot, then about 1x real time for the robot.\n"
+          "# CAN yes: also over SocketCAN (--bus vcan:IF|vm; docs/pil.md: the ones with a flash image, --bus pil).\n");
       return 0;
     }
     if (a[0] == "run" && a.size() >= 2) {

@@ -36,6 +36,8 @@ struct Scenario {
   std::string system;
   std::string description;
   RunFn run;
+  std::string length;     ///< simulated time of its runs, e.g. "30 s" or "2 x 30 s" (hil list)
+  bool over_can = false;  ///< it also runs over SocketCAN (a can_hil scenario)
 };
 
 class Registry {

@@ -56,11 +56,14 @@ for h in "--help" "help" "run --help" "run robot-vfc --help"; do
   if [ "$rc" -eq 0 ] && [ -z "$miss" ] && [ ! -s "$W/err.txt" ]; then ok "hil $h"; else bad "hil $h: rc $rc, missing:$miss"; fi
 done
 timeout 20 "$HIL" run --help > "$W/help.txt" 2>&1
-for s in $("$HIL" list | awk '{print $1}'); do grep -q "^  $s " "$W/help.txt" || bad "hil run --help does not list $s"; done
+for s in $("$HIL" list | awk '!/^#/ {print $1}'); do grep -q "^  $s " "$W/help.txt" || bad "hil run --help does not list $s"; done
+# hil list says how long each scenario runs: a simulated length ("30 s", "2 x 20 s") on every row.
+bad_len=$("$HIL" list | awk '!/^#/ && !($3 ~ /^[0-9]+$/ && $4 == "s") && !($3 ~ /^[0-9]+$/ && $4 == "x" && $5 ~ /^[0-9]+$/ && $6 == "s") {print $1}')
+[ -z "$bad_len" ] && ok "hil list gives every scenario's simulated length" || bad "hil list rows without a length: $bad_len"
 [ -e "$W/o" ] && bad "a refused run created its output directory" || ok "no refused run wrote an output"
 # One scenario table per system: every can_hil scenario (but the CAN layer's test fixture) is a
 # hil scenario of the same system.
-"$HIL" list | awk '{print $1, $2}' > "$W/hil_list.txt"
+"$HIL" list | awk '!/^#/ {print $1, $2}' > "$W/hil_list.txt"
 n_can=0
 for s in $("$CAN" list | awk '$2 != "fixture" {print $1 ":" $2}'); do
   n_can=$((n_can + 1))

@@ -1,5 +1,6 @@
 // Registers the robot scenarios (sim/robot/definition.hpp) with the hil runner and with
 // can_hil: both lists come from the one scenario table.
+#include <cstdio>
 #include <string>
 
 #include "registry.hpp"
@@ -43,7 +44,10 @@ hil::RunResult run(const std::string& name, const hil::RunOptions& opts) {
 void register_scenarios(hil::Registry& reg) {
   for (const ScenarioEntry& e : scenario_table()) {
     const std::string name = e.name;
-    reg.add({name, "robot", e.description, [name](const hil::RunOptions& o) { return run(name, o); }});
+    const ScenarioConfig c = e.config();
+    char len[32];
+    std::snprintf(len, sizeof len, "%s%.0f s", c.compare_frozen ? "2 x " : "", c.duration_s);
+    reg.add({name, "robot", e.description, [name](const hil::RunOptions& o) { return run(name, o); }, len, true});
   }
 }
 

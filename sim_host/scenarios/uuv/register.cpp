@@ -119,7 +119,10 @@ void register_scenarios(hil::Registry& reg) {
     const std::string name = e.name;
     hil::RunFn fn = [name](const hil::RunOptions& o) { return run_named(name, o); };
     if (e.config == nullptr) fn = run_sweep_scenario;
-    reg.add({name, "uuv", e.description, fn});
+    char len[32];
+    if (e.config != nullptr) std::snprintf(len, sizeof len, "%.0f s", e.config().duration_s);
+    else std::snprintf(len, sizeof len, "3 x %.0f s", scenario_config().duration_s);  // mu = 350, 700, 1400
+    reg.add({name, "uuv", e.description, fn, len, e.config != nullptr});
   }
 }
 

@@ -111,22 +111,31 @@ void register_scenarios(hil::Registry& reg) {
   for (const ScenarioEntry& e : scenario_table()) {
     const std::string name = e.name;
     hil::RunFn fn;
+    double len_s = 0.0;  // the simulated time of one run
     if (e.single_run) {
+      ScenarioConfig c;
+      std::string err;
+      if (Definition::config(name, -1.0, {}, c, err)) len_s = c.duration;
       fn = [name](const hil::RunOptions& o) { return run_named(name, o); };
     } else if (name == "wing-u20-zero-box") {
+      len_s = 20.0;
       fn = [](const hil::RunOptions& o) {
         return run_compare("wing-u20", 20.0, zero_estimates, {{"thesis", thesis_law}, {"box", known_sign_box}}, o);
       };
     } else if (name == "wing-u15-zero-box") {
+      len_s = 40.0;
       fn = [](const hil::RunOptions& o) {
         return run_compare("wing-u15-lco", 40.0, zero_estimates, {{"thesis", thesis_law}, {"box", known_sign_box}}, o);
       };
     } else if (name == "wing-u20-adapt40") {
+      len_s = 60.0;
       fn = [](const hil::RunOptions& o) {
         return run_compare("wing-u20", 60.0, forty_percent, {{"adaptive", adaptive}, {"frozen", frozen}}, o);
       };
     }
-    reg.add({name, "wing", e.description, fn});
+    char len[32];
+    std::snprintf(len, sizeof len, "%s%.0f s", e.single_run ? "" : "2 x ", len_s);
+    reg.add({name, "wing", e.description, fn, len, e.single_run});
   }
   reg.add_analysis("wing", [](const std::vector<std::string>& a) { return analyze(a); });
 }
