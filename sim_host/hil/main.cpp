@@ -17,9 +17,7 @@
 
 #include "registry.hpp"
 #include "sim/cli.hpp"
-#ifdef SIM_HAS_CAN
-#include "sim/can/fault.hpp"
-#endif
+#include "sim/can/runtime.hpp"
 #include "run_support.hpp"
 
 namespace sim {
@@ -53,6 +51,13 @@ const char* const kOptions =
     "  --fault SPEC   plant-side CAN faults, e.g. drop=0.01,burst=100:5 (docs/can.md) [none]\n"
     "  --no-plots     skip the PNG plots [plots on]\n"
     "  --key=value    scenario options (docs/robot.md, docs/wing.md, docs/uuv.md)\n"
+    "options of run over CAN (not with --bus inproc; the same parser as can_hil's):\n"
+    "  --tick-timeout-ms MS     the node's free-run timeout [1000 lockstep, 3 realtime]\n"
+    "  --image ELF              --bus pil: the flash image [the scenario's, build/cortex-m4f or -m3]\n"
+    "  --pil-restart P:DOWN_S   --bus pil: kill the image after P periods, a fresh one DOWN_S s later\n"
+    "  --node-kill P            SIGKILL the node at period P (docs/can.md, \"Process death\")\n"
+    "  --node-restart P:DOWN_S  ... and start a fresh node DOWN_S s later\n"
+    "  --plant-kill P           SIGKILL the plant at period P\n"
     "options of demo only:\n"
     "  --can-window S simulated seconds of robot-vfc, wing-u20, uuv-track over CAN (not with --bus inproc) [2]\n"
     "  --no-pil       skip the processor-in-the-loop run [run it when build/cortex-m4f has the robot image]\n"
@@ -97,31 +102,22 @@ bool wants_help(const std::vector<std::string>& a, std::size_t from) {
   return false;
 }
 
+/// The run options through the one parser (sim::can::CanArgs::parse_options, which can_hil
+/// uses too), from o's defaults; a bad value throws cli::BadArgument (one line, exit 2).
 bool parse_options(const std::vector<std::string>& a, std::size_t i, sim::hil::RunOptions& o) {
-  for (; i < a.size(); ++i) {
-    const std::string& k = a[i];
-    auto need = [&](const char* what) -> const std::string& {
-      if (i + 1 >= a.size()) throw sim::cli::BadArgument(std::string("missing value for ") + what);
-      return a[++i];
-    };
-    if (k == "--out") o.out_dir = need("--out");
-    else if (k == "--bus") o.bus = sim::cli::parse_bus(need("--bus"), true);
-    else if (k == "--mode") o.mode = sim::cli::parse_mode(need("--mode"));
-    else if (k == "--scalar") o.scalar = sim::cli::parse_scalar(need("--scalar"));
-    else if (k == "--fault") {
-      o.fault = need("--fault");
-#ifdef SIM_HAS_CAN
-      sim::can::FaultSpec::parse(o.fault);  // refused here, with the parser's message
-#endif
-    }
-    else if (k == "--duration") o.duration_s = sim::cli::parse_duration(need("--duration"));
-    else if (k == "--no-plots") o.plots = false;
-    else if (k.rfind("--", 0) == 0 && k.find('=') != std::string::npos) o.extra.push_back(k.substr(2));
-    else {
-      std::fprintf(stderr, "hil: unknown option '%s'\n", k.c_str());
-      return false;
-    }
-  }
+  sim::can::CanArgs c;
+  c.out = o.out_dir;
+  c.bus = o.bus;
+  sim::can::CanArgs::parse_options(a, i, c, sim::can::CanArgs::Front::kHil);
+  o.out_dir = c.out;
+  o.bus = c.bus;
+  o.mode = c.mode;
+  o.scalar = c.scalar;
+  o.fault = c.fault;
+  o.duration_s = c.duration;
+  o.plots = c.plots;
+  o.extra = c.extra;
+  o.can_options = c.transport_argv();
   return true;
 }
 

@@ -18,6 +18,9 @@ struct RunOptions {
   double duration_s = -1.0;       ///< < 0: the scenario's own duration
   bool plots = true;              ///< write PNG plots (needs /usr/bin/python3 + matplotlib)
   std::vector<std::string> extra; ///< scenario-specific --key=value options
+  /// Options only a CAN transport uses (--tick-timeout-ms, --image, --pil-restart, --node-kill,
+  /// --node-restart, --plant-kill), checked and passed on to can_hil as they are.
+  std::vector<std::string> can_options;
 };
 
 /// Headline figures a scenario reports (printed, and written to DIR/summary.json).

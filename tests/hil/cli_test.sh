@@ -30,17 +30,23 @@ for exe in "$HIL" "$CAN"; do
   refused "$name --fault burst=huge" "$exe" run robot-vfc --bus $N --out "$W/o" --fault burst=9223372036854775807:10
   refused "$name --duration (missing)" "$exe" run robot-vfc --bus $N --out "$W/o" --duration
 done
-refused "can_hil --tick-timeout-ms 1e12" "$CAN" run robot-vfc --bus $N --out "$W/o" --tick-timeout-ms 1000000000000
-refused "can_hil --node-kill 0" "$CAN" run robot-vfc --bus $N --out "$W/o" --node-kill 0
-refused "can_hil --node-kill 2.5" "$CAN" run robot-vfc --bus $N --out "$W/o" --node-kill 2.5
-refused "can_hil --node-restart 200" "$CAN" run robot-vfc --bus $N --out "$W/o" --node-restart 200
-refused "can_hil --node-restart 200:-1" "$CAN" run robot-vfc --bus $N --out "$W/o" --node-restart 200:-1
-refused "can_hil --node-restart 200:nan" "$CAN" run robot-vfc --bus $N --out "$W/o" --node-restart 200:nan
-refused "can_hil --node-restart x:1" "$CAN" run robot-vfc --bus $N --out "$W/o" --node-restart x:1
-refused "can_hil --plant-kill -3" "$CAN" run robot-vfc --bus $N --out "$W/o" --plant-kill -3
-refused "can_hil --plant-kill (missing)" "$CAN" run robot-vfc --bus $N --out "$W/o" --plant-kill
-refused "can_hil --node-kill with --plant-kill" "$CAN" run robot-vfc --bus $N --out "$W/o" --node-kill 5 --plant-kill 5
-refused "can_hil --node-restart under pil" "$CAN" run robot-vfc --bus pil --out "$W/o" --node-restart 5:1
+# The options of a run over CAN: one parser for hil run and can_hil run (CanArgs::parse_options).
+for exe in "$HIL" "$CAN"; do
+  name=$(basename "$exe")
+  refused "$name --tick-timeout-ms 1e12" "$exe" run robot-vfc --bus $N --out "$W/o" --tick-timeout-ms 1000000000000
+  refused "$name --node-kill 0" "$exe" run robot-vfc --bus $N --out "$W/o" --node-kill 0
+  refused "$name --node-kill 2.5" "$exe" run robot-vfc --bus $N --out "$W/o" --node-kill 2.5
+  refused "$name --node-restart 200" "$exe" run robot-vfc --bus $N --out "$W/o" --node-restart 200
+  refused "$name --node-restart 200:-1" "$exe" run robot-vfc --bus $N --out "$W/o" --node-restart 200:-1
+  refused "$name --node-restart 200:nan" "$exe" run robot-vfc --bus $N --out "$W/o" --node-restart 200:nan
+  refused "$name --node-restart x:1" "$exe" run robot-vfc --bus $N --out "$W/o" --node-restart x:1
+  refused "$name --plant-kill -3" "$exe" run robot-vfc --bus $N --out "$W/o" --plant-kill -3
+  refused "$name --plant-kill (missing)" "$exe" run robot-vfc --bus $N --out "$W/o" --plant-kill
+  refused "$name --node-kill with --plant-kill" "$exe" run robot-vfc --bus $N --out "$W/o" --node-kill 5 --plant-kill 5
+  refused "$name --node-restart under pil" "$exe" run robot-vfc --bus pil --out "$W/o" --node-restart 5:1
+done
+refused "hil --node-kill with --bus inproc" "$HIL" run robot-vfc --bus inproc --out "$W/o" --node-kill 5
+refused "hil --if (can_hil's internal option)" "$HIL" run robot-vfc --bus inproc --out "$W/o" --if vcan0
 refused "hil --unknown" "$HIL" run robot-vfc --bus $N --out "$W/o" --unknown
 refused "hil unknown scenario" "$HIL" run no-such-scenario --bus $N --out "$W/o"
 refused "hil unknown verb" "$HIL" runn robot-vfc

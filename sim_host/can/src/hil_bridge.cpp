@@ -102,6 +102,7 @@ sim::hil::RunResult run_hil(const sim::hil::Scenario& s, const sim::hil::RunOpti
   std::vector<std::string> argv = {SIM_CAN_HIL_EXE, "run"};
   for (const auto& w : a.to_argv()) argv.push_back(w);
   argv.insert(argv.end(), {"--bus", a.bus});
+  argv.insert(argv.end(), o.can_options.begin(), o.can_options.end());
   fs::create_directories(a.out);
   fs::remove(a.out + "/summary_can.txt");
   std::string err;

@@ -56,17 +56,36 @@ std::vector<std::string> CanArgs::to_argv() const {
   return v;
 }
 
+std::vector<std::string> CanArgs::transport_argv() const {
+  std::vector<std::string> v;
+  if (tick_timeout_ms > 0) v.insert(v.end(), {"--tick-timeout-ms", std::to_string(tick_timeout_ms)});
+  if (!image.empty()) v.insert(v.end(), {"--image", image});
+  if (!pil_restart.empty()) v.insert(v.end(), {"--pil-restart", pil_restart});
+  if (node_kill >= 0) v.insert(v.end(), {"--node-kill", std::to_string(node_kill)});
+  if (!node_restart.empty()) v.insert(v.end(), {"--node-restart", node_restart});
+  if (plant_kill >= 0) v.insert(v.end(), {"--plant-kill", std::to_string(plant_kill)});
+  return v;
+}
+
 CanArgs CanArgs::parse(const std::vector<std::string>& a, std::size_t i) {
   CanArgs c;
   if (i < a.size() && a[i].rfind("--", 0) != 0) c.scenario = a[i++];
+  parse_options(a, i, c, Front::kCanHil);
+  return c;
+}
+
+void CanArgs::parse_options(const std::vector<std::string>& a, std::size_t i, CanArgs& c, Front front) {
+  const bool hil = front == Front::kHil;
   for (; i < a.size(); ++i) {
     const std::string& k = a[i];
+    if (hil && (k == "--if" || k == "--external-node" || k == "--stop-at-period"))
+      throw cli::BadArgument("unknown option " + k + " (can_hil's, not hil's)");
     auto need = [&]() -> const std::string& {
       if (i + 1 >= a.size()) throw cli::BadArgument("missing value for " + k);
       return a[++i];
     };
     if (k == "--out") c.out = need();
-    else if (k == "--bus") c.bus = cli::parse_bus(need(), false);
+    else if (k == "--bus") c.bus = cli::parse_bus(need(), hil);
     else if (k == "--if") c.ifname = cli::parse_bus("vcan:" + need(), false).substr(5);
     else if (k == "--mode") c.mode = cli::parse_mode(need());
     else if (k == "--scalar") c.scalar = cli::parse_scalar(need());
@@ -106,9 +125,10 @@ CanArgs CanArgs::parse(const std::vector<std::string>& a, std::size_t i) {
     throw cli::BadArgument("--node-kill, --node-restart and --plant-kill: at most one per run");
   if ((c.node_kill >= 0 || !c.node_restart.empty()) && (c.external_node || c.bus == "pil"))
     throw cli::BadArgument("--node-kill / --node-restart: the node is not a process of this run (use --pil-restart)");
+  if (c.bus == "inproc" && !c.transport_argv().empty())
+    throw cli::BadArgument(c.transport_argv()[0] + ": needs a CAN bus (--bus auto|vm|vcan:IF|pil), not --bus inproc");
   FaultSpec::parse(c.fault);  // a malformed spec is refused here, before any process starts
   if (c.bus.rfind("vcan:", 0) == 0) c.ifname = c.bus.substr(5);
-  return c;
 }
 
 // ---- files -----------------------------------------------------------------------------

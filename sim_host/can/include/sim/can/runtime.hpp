@@ -69,7 +69,19 @@ struct CanArgs {
   std::vector<std::string> extra;  ///< scenario --key=value options
   bool realtime() const { return mode == "realtime"; }
   std::vector<std::string> to_argv() const;
+  /// The options only a CAN transport uses (--tick-timeout-ms, --image, --pil-restart and the
+  /// process faults), as can_hil arguments: what `hil run` passes on to `can_hil run`.
+  std::vector<std::string> transport_argv() const;
+  /// `can_hil <verb> [scenario] options...`: the scenario (a[i] when it is not an option),
+  /// then parse_options.
   static CanArgs parse(const std::vector<std::string>& a, std::size_t i);
+  /// The one parser of a run's options, for can_hil and for hil run/demo (front = kHil):
+  /// every value checked, a bad one refused with one line (cli::BadArgument). It starts from
+  /// c's values, so a front end presets its own defaults (hil: --out out/<scenario>, --bus
+  /// auto). kHil also takes --bus inproc, refuses the runner's internal options (--if,
+  /// --external-node, --stop-at-period) and the CAN-only ones with --bus inproc.
+  enum class Front { kCanHil, kHil };
+  static void parse_options(const std::vector<std::string>& a, std::size_t i, CanArgs& c, Front front);
 };
 
 /// Column-named CSV rows written with %.17g (plant.csv / node.csv).
