@@ -148,7 +148,7 @@ VdotCount true_state_vdot(double guess) {
   for (int k = 0; k < 3000; ++k) {
     const double t = k * dt;
     const Ctl::Output o = ctl.step(uuvtest::input_of(plant.state(), t), dt);
-    EXPECT_TRUE(o.ok);
+    EXPECT_TRUE(o.status == fw::StepStatus::kOk);
     plant.actuate_physical(o.u1, o.u2);
     TrackRow r{};
     r.t = t;

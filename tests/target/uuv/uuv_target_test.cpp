@@ -70,7 +70,7 @@ TEST(UuvTarget, FloatControllerMatchesHostFloat) {
     const uuv_target::Case& c = uuv_target::kCasesTable[i];
     fw::uuv::RobustTracking<float> ctl;
     const auto o = ctl.step(input_of(c), 1e-3f);
-    ASSERT_TRUE(o.ok);
+    ASSERT_TRUE(o.status == fw::StepStatus::kOk);
     const std::int32_t thrust = fw::to_lsb<float>(o.u1, hal::units::kThrustPerLsb);
     EXPECT_NEAR(thrust, c.thrust_dN, tol(c.thrust_dN, kRel, 2.0));
     worst_cmd = worst_cmd > rel_err(thrust, c.thrust_dN) ? worst_cmd : rel_err(thrust, c.thrust_dN);

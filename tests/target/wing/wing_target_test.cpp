@@ -28,7 +28,7 @@ TEST(WingTarget, FloatStepMatchesHostDoubleReference) {
     const std::uint32_t dt_ticks = board::systick_elapsed(t0, board::systick_raw());
     if (dt_ticks > max_ticks) max_ticks = dt_ticks;
     sum_ticks += dt_ticks;
-    ASSERT_TRUE(o.ok);
+    ASSERT_TRUE(o.status == fw::StepStatus::kOk);
     if ((k + 1) % wing_ref::kEvery == 0) {
       EXPECT_NEAR(static_cast<double>(o.beta_d), kRef[n][0], 2e-3 * scale);
       EXPECT_NEAR(static_cast<double>(o.flap_cmd), kRef[n][1], 2e-3 * scale + 1e-4);

@@ -46,19 +46,19 @@ void wing_failed_step_commits_nothing(S huge) {
   AB a, twin;
   const S dt = S(1e-3);
   for (int k = 0; k < 300; ++k) {
-    ASSERT_TRUE(a.step(wing_input<S>(k), dt).ok);
-    ASSERT_TRUE(twin.step(wing_input<S>(k), dt).ok);
+    ASSERT_TRUE(a.step(wing_input<S>(k), dt).status == fw::StepStatus::kOk);
+    ASSERT_TRUE(twin.step(wing_input<S>(k), dt).status == fw::StepStatus::kOk);
   }
   const typename AB::State before = a.state();
   typename AB::Input bad = wing_input<S>(300);
   bad.y = huge;  // finite, but the filters and regressors overflow
-  EXPECT_FALSE(a.step(bad, dt).ok);
+  EXPECT_FALSE(a.step(bad, dt).status == fw::StepStatus::kOk);
   EXPECT_TRUE(same_state<S>(a.state(), before)) << "a failed step changed the state";
   for (int k = 301; k < 600; ++k) {
     const auto oa = a.step(wing_input<S>(k), dt);
     const auto ot = twin.step(wing_input<S>(k), dt);
-    ASSERT_TRUE(oa.ok) << "no recovery at period " << k;
-    ASSERT_TRUE(ot.ok);
+    ASSERT_TRUE(oa.status == fw::StepStatus::kOk) << "no recovery at period " << k;
+    ASSERT_TRUE(ot.status == fw::StepStatus::kOk);
   }
   // The twin saw period 300; a skipped it: their states differ by that one update only.
   const double d0 = (a.theta_bar0() - twin.theta_bar0()).norm();
@@ -77,14 +77,14 @@ TEST(WingRecovery, RecoverClearsANonFiniteEstimate) {
   fw::wing::FlutterController<double> c;
   typename fw::wing::FlutterController<double>::Input in;
   in.y = 0.02;
-  ASSERT_TRUE(c.step(in, 1e-3).ok);
+  ASSERT_TRUE(c.step(in, 1e-3).status == fw::StepStatus::kOk);
   auto s = c.state();
   s.ab.thb0[3] = std::numeric_limits<double>::quiet_NaN();
   c.set_state(s);
-  EXPECT_FALSE(c.step(in, 1e-3).ok);
+  EXPECT_FALSE(c.step(in, 1e-3).status == fw::StepStatus::kOk);
   c.recover();
   const auto o = c.step(in, 1e-3);
-  EXPECT_TRUE(o.ok);
+  EXPECT_TRUE(o.status == fw::StepStatus::kOk);
   EXPECT_TRUE(std::isfinite(o.flap_cmd));
   EXPECT_TRUE(c.backstepping().theta_bar0().allFinite());
 }
@@ -128,9 +128,11 @@ std::vector<std::int32_t> cmd_of(const hal::ThrustCommand& c) {
 
 /// Drives node A through the loop and twin B by hand over `n` periods; `bad(k)` says in which
 /// period A's measurement makes its step fail. B skips that period and gets on_recover before
-/// the next. Returns the number of periods after the failure whose commands differ.
+/// the next. Returns the number of periods after the failure whose commands differ. The
+/// failed period's LoopReport must carry `why` (the node's fw::StepStatus).
 template <class Node, class SetInputs, class CmdOf>
-int run_twins(Node& a, Node& b, int n, int k_fail, SetInputs set_inputs, CmdOf cmd_a, bool* a_safe_at_fail) {
+int run_twins(Node& a, Node& b, int n, int k_fail, SetInputs set_inputs, CmdOf cmd_a, bool* a_safe_at_fail,
+              fw::StepStatus why) {
   fw::timing::NullClock clk;
   fw::app::ControlLoop<Node> loop(a, clk);
   int differ = 0;
@@ -141,6 +143,8 @@ int run_twins(Node& a, Node& b, int n, int k_fail, SetInputs set_inputs, CmdOf c
     EXPECT_EQ(b.read(mb), hal::Status::kOk);
     if (k == k_fail) {
       *a_safe_at_fail = rep.safe && rep.reason == fw::app::SafeReason::kStepFailed;
+      EXPECT_EQ(rep.step_status, why) << fw::to_string(rep.step_status);
+      EXPECT_EQ(a.step_status(), why);
       continue;  // B skips the period
     }
     if (k == k_fail + 1) b.on_recover(mb);
@@ -148,6 +152,7 @@ int run_twins(Node& a, Node& b, int n, int k_fail, SetInputs set_inputs, CmdOf c
     EXPECT_TRUE(b.step(mb, cb));
     if (k > k_fail) {
       EXPECT_FALSE(rep.safe) << "period " << k;
+      EXPECT_EQ(rep.step_status, fw::StepStatus::kOk);
       if (!(cmd_a() == cmd_of(cb))) ++differ;
     }
   }
@@ -169,7 +174,7 @@ void robot_twins(fw::app::RobotMode mode, double q1_0, double q2_0, double w1, d
   };
   auto cmd_a = [&] { return std::vector<std::int32_t>{ad1.torque, ad2.torque}; };
   bool safe_at_fail = false;
-  EXPECT_EQ(run_twins(a, b, 600, 300, set, cmd_a, &safe_at_fail), 0);
+  EXPECT_EQ(run_twins(a, b, 600, 300, set, cmd_a, &safe_at_fail, fw::StepStatus::kSingularJacobian), 0);
   EXPECT_TRUE(safe_at_fail);
   EXPECT_EQ(a.internals().status, fw::robot::Status::kOk);
   EXPECT_NE(ad1.torque, 0);
@@ -220,7 +225,7 @@ TEST(NodeRecovery, Wing) {
   };
   auto cmd_a = [&] { return std::vector<std::int32_t>{fa.cmd}; };
   bool safe_at_fail = false;
-  EXPECT_EQ(run_twins(a, b, 600, 300, set, cmd_a, &safe_at_fail), 0);
+  EXPECT_EQ(run_twins(a, b, 600, 300, set, cmd_a, &safe_at_fail, fw::StepStatus::kImplausible), 0);
   EXPECT_TRUE(safe_at_fail);
   EXPECT_NE(fa.cmd, 0);
 }
@@ -260,7 +265,7 @@ TEST(NodeRecovery, Uuv) {
   };
   auto cmd_a = [&] { return cmd_of(ta.c); };
   bool safe_at_fail = false;
-  EXPECT_EQ(run_twins(a, b, 600, 300, set, cmd_a, &safe_at_fail), 0);
+  EXPECT_EQ(run_twins(a, b, 600, 300, set, cmd_a, &safe_at_fail, fw::StepStatus::kBadAttitude), 0);
   EXPECT_TRUE(safe_at_fail);
   EXPECT_NE(ta.c.thrust_dN, 0);
 }

@@ -96,7 +96,7 @@ TEST(FixedStepCost, Wing) {
     if (insn > c.max) c.max = insn;
     c.sum += insn;
 #endif
-    if (!o.ok) ++c.not_ok;
+    if (o.status != fw::StepStatus::kOk) ++c.not_ok;
     ++c.n;
   }
   print("wing", c);
@@ -131,7 +131,7 @@ TEST(FixedStepCost, Uuv) {
     if (insn > c.max) c.max = insn;
     c.sum += insn;
 #endif
-    if (!o.ok) ++c.not_ok;
+    if (o.status != fw::StepStatus::kOk) ++c.not_ok;
     ++c.n;
   }
   print("uuv", c);

@@ -225,7 +225,7 @@ Result replay_double_on_fixed_inputs() {
     hal::ThrustCommand cmd{};
     if (!node.step(m, cmd)) ++r.failed_steps;
     const Ctl::Output o = ctl.step(in, kConfig.period_s);
-    if (!o.ok) ++r.failed_steps;
+    if (o.status != fw::StepStatus::kOk) ++r.failed_steps;
     const std::int32_t du1 = absdiff(cmd.thrust_dN, fw::to_lsb<double>(o.u1, hal::units::kThrustPerLsb));
     if (du1 > r.max_du1) r.max_du1 = du1;
     for (int i = 0; i < 3; ++i) {

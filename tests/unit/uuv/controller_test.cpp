@@ -53,10 +53,10 @@ TEST(UuvController, NonFiniteInputGivesSafeOutput) {
       default: in.q = fw::Quat<double>::from(0, 0, 0, 0); break;  // degenerate attitude
     }
     const Ctl::Output o = ctl.step(in, 1e-3);
-    EXPECT_FALSE(o.ok) << which;
+    EXPECT_EQ(o.status, which == 5 ? fw::StepStatus::kBadAttitude : fw::StepStatus::kBadInput) << which;
     EXPECT_EQ(o.u1, 0.0);
     EXPECT_EQ(o.u2.norm(), 0.0);
-    EXPECT_EQ(ctl.state().rejected, 1U);
+    EXPECT_EQ(ctl.state().steps, 0U);
   }
 }
 
@@ -68,7 +68,7 @@ TEST(UuvController, SaturatesToLimitsAndFlags) {
   Ctl::Input in = sample_input();
   in.p += V3(1.0, -2.0, 0.5);  // large error
   const Ctl::Output o = ctl.step(in, 1e-3);
-  ASSERT_TRUE(o.ok);
+  ASSERT_TRUE(o.status == fw::StepStatus::kOk);
   EXPECT_LE(std::fabs(o.u1), 50.0);
   EXPECT_LE(o.u2.cwiseAbs().maxCoeff(), 10.0);
   EXPECT_TRUE(o.sat_u1);
@@ -79,7 +79,7 @@ TEST(UuvController, SaturatesToLimitsAndFlags) {
 TEST(UuvController, LyapunovFunction_4_34) {
   Ctl ctl;
   const Ctl::Output o = ctl.step(sample_input(), 1e-3);
-  ASSERT_TRUE(o.ok);
+  ASSERT_TRUE(o.status == fw::StepStatus::kOk);
   const Ctl::Params& p = ctl.params();
   const double jz = p.j[0] * o.z(0) * o.z(0) + p.j[1] * o.z(1) * o.z(1) + p.j[2] * o.z(2) * o.z(2);
   EXPECT_NEAR(o.V, 0.5 * (o.r.squaredNorm() + jz + o.ep.squaredNorm()), 1e-9 * o.V);
@@ -102,7 +102,7 @@ TEST(UuvController, FloatMatchesDouble) {
   fi.ref = fw::uuv::SoftStartSine<float>{}.at(20.0f);
   const auto od = cd.step(in, 1e-3);
   const auto of = cf.step(fi, 1e-3f);
-  ASSERT_TRUE(od.ok && of.ok);
+  ASSERT_TRUE(od.status == fw::StepStatus::kOk && of.status == fw::StepStatus::kOk);
   EXPECT_NEAR(of.u1, od.u1, 1e-3 * (1.0 + std::fabs(od.u1)));
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(of.ubar1(i), od.ubar1(i), 1e-3 * (1.0 + od.ubar1.norm()));
@@ -123,6 +123,6 @@ TEST(UuvController, StepDoesNotAllocate) {
   const Ctl::Output o = ctl.step(in, 1e-3);
   const auto of = cf.step(fi, 1e-3f);
   Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_TRUE(o.ok);
-  EXPECT_TRUE(of.ok);
+  EXPECT_TRUE(o.status == fw::StepStatus::kOk);
+  EXPECT_TRUE(of.status == fw::StepStatus::kOk);
 }

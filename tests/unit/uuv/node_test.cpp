@@ -31,7 +31,7 @@ TEST(UuvNode, StepsAndGoesSafeOnStaleSensor) {
   auto rep = loop.run_once(0);
   EXPECT_FALSE(rep.safe);
   const auto& o = node.last_output();
-  ASSERT_TRUE(o.ok);
+  ASSERT_TRUE(o.status == fw::StepStatus::kOk);
   EXPECT_EQ(thr.msg().cmd.thrust_dN, static_cast<std::int32_t>(std::lround(o.u1 * 10.0)));
   EXPECT_EQ(thr.msg().cmd.torque_cNm[2], static_cast<std::int32_t>(std::lround(o.u2(2) * 100.0)));
   EXPECT_NE(thr.msg().cmd.thrust_dN, 0);

@@ -48,7 +48,7 @@ Dev compare_run(const sim::uuv::TrackConfig& cfg, const Ctl::Params& p, const Ct
     const Ctl::Input in = uuvtest::input_of(rows[k].x, rows[k].t);
     const Ctl::Output a = ref.step_reference(in);
     const Ctl::Output b = sc.step_scaled(in);
-    if (a.ok != b.ok || a.sat_u1 != b.sat_u1 || a.sat_u2 != b.sat_u2) {
+    if (a.status != b.status || a.sat_u1 != b.sat_u1 || a.sat_u2 != b.sat_u2) {
       note(d, 1e300, "ok/sat flags", static_cast<long>(k));
       continue;
     }
@@ -168,7 +168,7 @@ TEST(UuvScaledLaw, FixedPointRobustGainFollowsTheLawBelowItsCap) {
     fi.ref = fw::uuv::SoftStartSine<F>{}.at(F(rows[k].t));
     const auto a = dbl.step(in, dt);
     const auto b = fix.step(fi, F(dt));
-    ASSERT_TRUE(a.ok && b.ok) << "period " << k;
+    ASSERT_TRUE(a.status == fw::StepStatus::kOk && b.status == fw::StepStatus::kOk) << "period " << k;
     ++n;
     g2_dbl_max = std::max(g2_dbl_max, a.g2);
     g2_fix_max = std::max(g2_fix_max, static_cast<double>(b.g2));

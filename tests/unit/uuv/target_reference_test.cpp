@@ -52,7 +52,7 @@ NodeOut<float> run_float_controller(const hal::NavState& nav, unsigned period) {
   in.ref.pd3 = rd.pd3.cast<float>();
   NodeOut<float> r;
   r.out = ctl.step(in, 1e-3f);
-  r.ok = r.out.ok;
+  r.ok = r.out.status == fw::StepStatus::kOk;
   r.cmd.thrust_dN = fw::to_lsb<float>(r.out.u1, hal::units::kThrustPerLsb);
   for (int i = 0; i < 3; ++i) r.cmd.torque_cNm[i] = fw::to_lsb<float>(r.out.u2(i), hal::units::kBodyTorquePerLsb);
   return r;

@@ -130,8 +130,8 @@ TEST(WingController, StepDoesNotAllocate) {
   Eigen::internal::set_is_malloc_allowed(false);
   bool ok = true;
   for (int k = 0; k < 200; ++k) {
-    ok = ok && cd.step(input_at<double>(k), 1e-3).ok;
-    ok = ok && cf.step(input_at<float>(k), 1e-3f).ok;
+    ok = ok && cd.step(input_at<double>(k), 1e-3).status == fw::StepStatus::kOk;
+    ok = ok && cf.step(input_at<float>(k), 1e-3f).status == fw::StepStatus::kOk;
   }
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_TRUE(ok);
@@ -145,7 +145,7 @@ TEST(WingController, FloatTracksDouble) {
   for (int k = 0; k < 3000; ++k) {
     const auto od = cd.step(input_at<double>(k), 1e-3);
     const auto of = cf.step(input_at<float>(k), 1e-3f);
-    ASSERT_TRUE(od.ok && of.ok);
+    ASSERT_TRUE(od.status == fw::StepStatus::kOk && of.status == fw::StepStatus::kOk);
     worst = std::max(worst, std::fabs(od.beta_d - static_cast<double>(of.beta_d)));
     scale = std::max(scale, std::fabs(od.beta_d));
   }
@@ -157,7 +157,7 @@ TEST(WingController, NonFiniteInputIsRejected) {
   FlutterController<double> c(params20());
   auto in = input_at<double>(0);
   in.y = std::nan("");
-  EXPECT_FALSE(c.step(in, 1e-3).ok);
+  EXPECT_FALSE(c.step(in, 1e-3).status == fw::StepStatus::kOk);
 }
 
 TEST(WingController, LyapunovPSolvesLyapunovEquation) {

@@ -61,7 +61,7 @@ Agreement run_equivalence(const std::string& scenario) {
     bi.adapt = on && !(ctl.params().freeze_on_saturation && ctl.state().saturated);
     const auto o = ctl.step(in, c.dt);
     const auto r = ref.step(bi, c.dt);
-    if (!o.ab.ok || !r.ok) {
+    if (o.ab.status != fw::StepStatus::kOk || !r.ok) {
       a.ok = false;
       break;
     }

@@ -16,6 +16,7 @@
 //    state and latches it, in good periods too, until the counter is back at 0. Runs longer
 //    than N - 1 are handled by the consecutive rule and add nothing beyond their first N - 1;
 //  - a step that produces a non-finite or failed output -> safe this period (kStepFailed);
+//    LoopReport::step_status says why, for a node that reports it (step_status());
 //  - a read+step that exceeds the step budget -> safe command this period (kOverrun);
 //  - a failed actuator write -> safe (kActuatorFault); the safe command is written after it,
 //    so every actuator that still accepts commands gets it;
@@ -34,10 +35,14 @@
 //   Command safe_command() const;
 //   hal::Status write(const Command&);           // all actuators
 //   void on_recover(const Measurement&);
+//   optional: fw::StepStatus step_status() const;  // why the last step() returned false
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
+#include <utility>
 
+#include "fw/core/step_status.hpp"
 #include "fw/timing/clock.hpp"
 #include "fw/timing/stats.hpp"
 #include "hal/devices.hpp"
@@ -97,7 +102,17 @@ struct LoopReport {
   std::uint32_t hold_age = 0;   ///< periods since that good period (held periods only)
   std::uint32_t fault_level = 0;  ///< intermittent-fault counter after this period
   bool latched = false;         ///< safe because the counter tripped (until it is back at 0)
+  /// kStepFailed: why the node's step was refused (the node's step_status(); kNonFinite for
+  /// a node without one). kOk in every other period.
+  StepStatus step_status = StepStatus::kOk;
 };
+
+namespace detail {
+template <class Node, class = void>
+struct HasStepStatus : std::false_type {};
+template <class Node>
+struct HasStepStatus<Node, std::void_t<decltype(std::declval<const Node&>().step_status())>> : std::true_type {};
+}  // namespace detail
 
 template <class Node>
 class ControlLoop {
@@ -143,6 +158,11 @@ class ControlLoop {
           stepped = true;
         } else {
           reason = SafeReason::kStepFailed;
+          if constexpr (detail::HasStepStatus<Node>::value) {
+            rep.step_status = node_.step_status();
+          } else {
+            rep.step_status = StepStatus::kNonFinite;
+          }
         }
       }
     } else {

@@ -112,7 +112,7 @@ class RobotNode {
       tau = o.tau;
     }
     in_.tau_cmd = tau;
-    if (in_.status != robot::Status::kOk) {
+    if (in_.status != StepStatus::kOk) {
       in_.tau_out.setZero();
       return false;
     }
@@ -140,6 +140,8 @@ class RobotNode {
   void on_recover(const Measurement& m) { restart_filters(to_rad(m)); }
 
   const Internals& internals() const { return in_; }
+  /// Why the last step() was refused (kOk: it was not); read by ControlLoop into LoopReport.
+  StepStatus step_status() const { return in_.status; }
   const Vfc& vfc() const { return vfc_; }
   const Nf& nf() const { return nf_; }
   const Config& config() const { return cfg_; }

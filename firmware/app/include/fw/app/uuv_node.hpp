@@ -4,7 +4,8 @@
 //           node counts read() calls, so the reference time t = k dt stays on the loop's
 //           period grid even when a period is skipped.
 //  step():  integers -> S, p_d(t) and derivatives (4.47), controller step (saturated to the
-//           actuator limits in Params), S -> integers (rounded). false on a refused input.
+//           actuator limits in Params), S -> integers (rounded). false on a refused step
+//           (the controller's fw::StepStatus: last_output().status, step_status()).
 //  safe_command(): thrust and torques off.
 #pragma once
 
@@ -13,6 +14,7 @@
 #include "fw/control/uuv/robust_tracking.hpp"
 #include "fw/control/uuv/trajectory.hpp"
 #include "fw/core/lsb.hpp"
+#include "fw/core/step_status.hpp"
 #include "hal/devices.hpp"
 #include "hal/status.hpp"
 #include "hal/units.hpp"
@@ -61,7 +63,7 @@ class UuvNode {
                          fw::from_lsb<S>(m.nav.q[3], hal::units::kQuatPerLsb));
     in.ref = traj_.at(time_of_period_(static_cast<std::int32_t>(m.period)));  // S(k) * dt for float/double
     out_ = ctl_.step(in, dt_);
-    if (!out_.ok) return false;
+    if (out_.status != StepStatus::kOk) return false;
     cmd.thrust_dN = fw::to_lsb<S>(out_.u1, hal::units::kThrustPerLsb);
     for (int i = 0; i < 3; ++i) cmd.torque_cNm[i] = fw::to_lsb<S>(out_.u2(i), hal::units::kBodyTorquePerLsb);
     return true;
@@ -73,6 +75,8 @@ class UuvNode {
 
   const Controller& controller() const { return ctl_; }
   const Output& last_output() const { return out_; }
+  /// Why the last step() was refused (kOk: it was not); read by ControlLoop into LoopReport.
+  StepStatus step_status() const { return out_.status; }
   S dt() const { return dt_; }
 
  private:

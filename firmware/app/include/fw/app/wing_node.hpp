@@ -3,7 +3,8 @@
 //  - read(): pitch (hal::PitchSensor, µrad) and the servo's measured flap angle/rate
 //    (hal::FlapActuator::read); the worst status of the two (ok < stale < invalid < no data < fault).
 //  - step(): range checks (|alpha| <= pitch_plausible (1 rad), |beta| <= flap_plausible (0.5 rad), |beta'| <= 50 rad/s: outside
-//    is a failed step -> safe this period), controller step, travel limit, µrad rounding.
+//    is a refused step, kImplausible -> safe this period), controller step (its
+//    fw::StepStatus, step_status()), travel limit, µrad rounding.
 //  - on_recover(): FlutterController::recover(): the K-filters restart (their stored history
 //    is stale after an outage), the update law restarts with an Euler step, the actuator
 //    extension restarts from the measured flap angle; the parameter estimates are kept
@@ -17,6 +18,7 @@
 #include "fw/control/wing/flutter_controller.hpp"
 #include "fw/core/lsb.hpp"
 #include "fw/core/saturation.hpp"
+#include "fw/core/step_status.hpp"
 #include "hal/devices.hpp"
 #include "hal/status.hpp"
 #include "hal/units.hpp"
@@ -52,16 +54,19 @@ class WingNode {
     const S y = fw::from_lsb<S>(m.pitch.value, hal::units::kPitchPerLsb);
     const S beta = fw::from_lsb<S>(m.flap.value.angle_urad, hal::units::kFlapAnglePerLsb);
     const S beta_dot = fw::from_lsb<S>(m.flap.value.rate_10urad_s, hal::units::kFlapRatePerLsb);
-    if (!(fw::abs(y) <= S(ctl_.params().pitch_plausible)) || !(fw::abs(beta) <= S(ctl_.params().flap_plausible)) || !(fw::abs(beta_dot) <= S(50))) return false;
+    if (!(fw::abs(y) <= ctl_.pitch_plausible()) || !(fw::abs(beta) <= ctl_.flap_plausible()) || !(fw::abs(beta_dot) <= S(50))) {
+      status_ = StepStatus::kImplausible;
+      return false;
+    }
     typename Controller::Input in;
     in.y = y;
     in.beta = beta;
     in.beta_dot = beta_dot;
     in.control_on = control_on_;
     last_ = ctl_.step(in, dt_);
-    if (!last_.ok) return false;
-    const S limit = S(ctl_.params().travel);
-    const S u = saturate(last_.flap_cmd, limit);
+    status_ = last_.status;
+    if (status_ != StepStatus::kOk) return false;
+    const S u = saturate(last_.flap_cmd, ctl_.travel());
     cmd.flap_urad = fw::to_lsb<S>(u, hal::units::kFlapAnglePerLsb);  // round(u / 1 µrad)
     return true;
   }
@@ -76,6 +81,8 @@ class WingNode {
   bool control_enabled() const { return control_on_; }
   const Controller& controller() const { return ctl_; }
   const typename Controller::Output& last_output() const { return last_; }
+  /// Why the last step() was refused (kOk: it was not); read by ControlLoop into LoopReport.
+  StepStatus step_status() const { return status_; }
 
  private:
   hal::PitchSensor& pitch_;
@@ -84,6 +91,7 @@ class WingNode {
   S dt_;
   bool control_on_ = true;
   typename Controller::Output last_{};
+  StepStatus status_ = StepStatus::kOk;
 };
 
 }  // namespace fw::app

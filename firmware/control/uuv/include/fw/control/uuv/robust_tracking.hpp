@@ -42,7 +42,9 @@
 //    max(eps1, rho1^2/(4 g1_max)): the ball widens, the sampled loop stays stable.
 //  * Commands are saturated to the actuator limits in Params (the plant's limits); the
 //    flags are reported. u_bar1_dot uses the applied u1.
-//  * Any non-finite input or result -> ok = false and thrust/torques zero (the safe output).
+//  * A refused step returns the safe output (thrust/torques zero) with a fw::StepStatus that
+//    says why: kBadInput (a non-finite input, dt <= 0), kBadAttitude (q not normalisable),
+//    kNonFinite (a non-finite result); the state (prefilters, step count) is left as it was.
 #pragma once
 
 #include <cstdint>
@@ -53,6 +55,7 @@
 #include "fw/core/eigen.hpp"
 #include "fw/core/quaternion.hpp"
 #include "fw/core/saturation.hpp"
+#include "fw/core/step_status.hpp"
 
 namespace fw::uuv {
 
@@ -107,7 +110,7 @@ class RobustTracking {
   };
 
   struct Output {
-    bool ok = false;
+    StepStatus status = StepStatus::kBadInput;  ///< kOk: the commands are valid
     S u1 = S(0);                   ///< applied thrust, N (after saturation)
     Vec3<S> u2 = Vec3<S>::Zero();  ///< applied torques, N m (after saturation)
     S u1_raw = S(0);               ///< before saturation
@@ -127,8 +130,7 @@ class RobustTracking {
   };
 
   struct State {
-    std::uint32_t steps = 0;
-    std::uint32_t rejected = 0;  ///< inputs refused (non-finite)
+    std::uint32_t steps = 0;     ///< steps that returned kOk
     bool filt_init = false;      ///< the prefilters (tau_v, tau_w, tau_p) hold a value
     S vf[3] = {S(0), S(0), S(0)};  ///< kFilt v_f (plain arrays: State stays trivially copyable)
     S wf[3] = {S(0), S(0), S(0)};  ///< kFilt w_f
@@ -246,14 +248,20 @@ class RobustTracking {
   const State& state() const { return st_; }
   void reset() { st_ = State{}; }
 
-  /// One control step (pure: a function of the state and the input; dt is not needed by
-  /// this static law and kept for the common controller signature).
+  /// One control step. The static law does not need dt; the prefilters (tau_v, tau_w,
+  /// tau_p > 0) integrate with it. dt <= 0 is refused (kBadInput), as by the other cores.
+  /// A refused step leaves the prefilter state as it was.
   Output step(const Input& in, S dt) {
+    if (!(dt > S(0))) return Output{};  // kBadInput
     if ((p_.tau_v > S(0) || p_.tau_w > S(0) || p_.tau_p > S(0)) && input_finite(in)) {
+      const State before = st_;
       Input f = in;
       prefilter(f, dt);
-      if constexpr (kScaledByDefault) return step_scaled(f);
-      else return step_reference(f);
+      Output o;
+      if constexpr (kScaledByDefault) o = step_scaled(f);
+      else o = step_reference(f);
+      if (o.status != StepStatus::kOk) st_ = before;
+      return o;
     }
     if constexpr (kScaledByDefault) {
       return step_scaled(in);
@@ -320,20 +328,28 @@ class RobustTracking {
     return ((P.rho2_ud * k) * fac) * (rho1_v / P.delta1);
   }
 
-  /// Entry check shared by both formulations: finite inputs, then a normalisable attitude q
-  /// (normalised in place). A failed check counts as rejected; the caller returns the safe output.
-  bool accept(const Input& in, Quat<S>& q) {
-    if (input_finite(in) && q.normalize()) return true;
-    ++st_.rejected;
-    return false;
+  /// Entry check shared by both formulations: finite inputs (else kBadInput), then a
+  /// normalisable attitude q (normalised in place; else kBadAttitude). On a refusal the
+  /// caller returns the safe output with this status.
+  static StepStatus accept(const Input& in, Quat<S>& q) {
+    if (!input_finite(in)) return StepStatus::kBadInput;
+    if (!q.normalize()) return StepStatus::kBadAttitude;
+    return StepStatus::kOk;
+  }
+
+  static Output refused(StepStatus s) {
+    Output o;  // zero commands: the safe output
+    o.status = s;
+    return o;
   }
 
   /// The law as written in the thesis's physical units (the reference formulation; THE
   /// implementation for double and float).
   Output step_reference(const Input& in) {
-    Output o;  // ok = false, zero commands: the safe output
+    Output o;
     Quat<S> q = in.q;
-    if (!accept(in, q)) return o;
+    const StepStatus entry = accept(in, q);
+    if (entry != StepStatus::kOk) return refused(entry);
     const Params& P = p_;
     const Vec3<S> drift = v_dot_drift_model(P, in.v, in.w);
     const RateTerms rt = ubar1_with_rate(P, q, in.p, in.v, in.w, drift, in.ref);
@@ -391,10 +407,9 @@ class RobustTracking {
     o.V = S(0.5) * (o.r.squaredNorm() + jz + o.ep.squaredNorm());
 
     if (!(fw::isfinite(o.u1_raw) && all_finite(o.u2_raw) && all_finite(o.ubar1_dot) && fw::isfinite(o.V))) {
-      ++st_.rejected;
-      return Output{};
+      return refused(StepStatus::kNonFinite);
     }
-    o.ok = true;
+    o.status = StepStatus::kOk;
     ++st_.steps;
     return o;
   }
@@ -510,9 +525,10 @@ class RobustTracking {
   /// One step of the scaled formulation; inputs and outputs in the physical units of
   /// Input/Output (converted once at the boundary).
   Output step_scaled(const Input& in) {
-    Output o;  // the safe output
+    Output o;
     Quat<S> q = in.q;
-    if (!accept(in, q)) return o;
+    const StepStatus entry = accept(in, q);
+    if (entry != StepStatus::kOk) return refused(entry);
     const Params& P = p_;
     const S sig = S(Scale::kSig);
     const S isig = S(1.0 / Scale::kSig);
@@ -676,10 +692,7 @@ class RobustTracking {
     if constexpr (std::is_floating_point_v<S>) {
       finite_out = finite_out && all_finite(u2_t) && all_finite(ubd_k) && fw::isfinite(v_t) && fw::isfinite(rho2_s);
     }
-    if (!finite_out) {
-      ++st_.rejected;
-      return Output{};
-    }
+    if (!finite_out) return refused(StepStatus::kNonFinite);
     // Diagnostics back in physical units (clipped to the scalar's range in fixed point:
     // u2_raw, rho2 and V of the thesis run's start-up exceed a Q18.13 format).
     o.u2_raw = report(u2_t, S(Scale::kTau));
@@ -687,7 +700,7 @@ class RobustTracking {
     o.rho2 = report(rho2_s, S(Scale::kRho));
     o.g2 = report(g2_t, S(Scale::kTau));
     o.V = report(v_t, S(64.0 * Scale::kTau)) + v_small;
-    o.ok = true;
+    o.status = StepStatus::kOk;
     ++st_.steps;
     return o;
   }

@@ -42,6 +42,7 @@
 #include "fw/control/wing/scaled_gain.hpp"
 #include "fw/core/eigen.hpp"
 #include "fw/core/saturation.hpp"
+#include "fw/core/step_status.hpp"
 
 namespace fw::wing {
 
@@ -91,7 +92,7 @@ struct BacksteppingParams {
   double gamma1 = 0.003;   ///< normalised adaptation gain of theta0hat (3.30)
   double gamma2 = 0.003;   ///< normalised adaptation gain of theta1hat (3.41)
   double yd = 0.0;         ///< pitch set point [rad] (regulation: constant)
-  double dt = 1e-3;        ///< control period the filters are discretised for [s]
+  double dt = 1e-3;        ///< control period the filters are discretised for [s]; step() refuses any other
   double initial_fraction = 0.5;  ///< theta_hat(0) = fraction * nominal (0 = thesis 3.51)
   /// Projection bound on each normalised estimate |theta_bar_i| (= this many times the nominal
   /// magnitude). Not in the thesis: a standard robustness addition against drift while the
@@ -170,7 +171,7 @@ class AdaptiveBackstepping {
   struct Output {
     S u_beta = S(0);     ///< designed u_beta (3.39)
     S e1 = S(0), e2 = S(0), a2d = S(0), da2d_dy = S(0), a2d_dot_m = S(0);
-    bool ok = false;
+    StepStatus status = StepStatus::kBadInput;  ///< kOk: the outputs are valid and the state advanced
   };
 
   using Truth = LyapunovTruth;
@@ -222,6 +223,8 @@ class AdaptiveBackstepping {
     normalised_ = p.law == UpdateLaw::kNormalisedGradient;
     nu_ = S(p.nu);
     dt_s_ = S(p.dt);
+    yd_ = S(p.yd);
+    gate_e2_ = p.adapt_e2_max > 0.0;
     adapt_e2_ = S(p.adapt_e2_max);
     P_ = lyapunov_p(kfilter_a0(fd.k));
     reset();
@@ -259,13 +262,19 @@ class AdaptiveBackstepping {
   }
 
   /// One control period: filters to y_k, control law (3.39), update laws (3.30), (3.41).
-  /// Commits the new state only if it and the output are finite: a failed step (ok = false)
-  /// leaves the state as it was, so the next period continues from the last good one.
+  /// dt must be the configured period Params::dt (the filters are discretised for it):
+  /// another dt is refused (kBadPeriod). Commits the new state only if it and the output are
+  /// finite: a refused step (status != kOk) leaves the state as it was, so the next period
+  /// continues from the last good one.
   Output step(const Input& in, S dt) {
     Output o;
-    if (!fw::isfinite(in.y) || !fw::isfinite(in.u_beta) || !(dt > S(0))) return o;
+    if (!fw::isfinite(in.y) || !fw::isfinite(in.u_beta) || !(dt > S(0))) return o;  // kBadInput
+    if (!(dt == dt_s_)) {
+      o.status = StepStatus::kBadPeriod;
+      return o;
+    }
     const State before = s_;
-    const S yd = S(p_.yd);
+    const S yd = yd_;
     filters_.step(s_.filt, in.y, in.u_beta);
     const Bank F = Filters::bank(s_.filt);
     const V19 th0 = vmap(s_.thb0) * inv_scale_;  // normalised estimates, O(1)
@@ -288,7 +297,7 @@ class AdaptiveBackstepping {
     const S v22 = nb_ * r1(Filters::kV2);
     const S e2 = v22 - a2d;
 
-    const bool adapt = in.adapt && (!(p_.adapt_e2_max > 0.0) || fw::abs(e2) < adapt_e2_);
+    const bool adapt = in.adapt && (!gate_e2_ || fw::abs(e2) < adapt_e2_);
     // update law (3.30), normalised: thb0' = sign(b2) gamma1 e1 w1b. Stored as the trapezoid
     // half-step increment kThetaScale thb0' dt/2 (the scaled derivative itself reaches ~1e5)
     V19 we1;
@@ -328,11 +337,6 @@ class AdaptiveBackstepping {
         inc1(i) = g2h_.apply(S(w2b(i) * e2));
       }
       if (normalised_) inc1 *= normaliser(w2b);
-      if (!(dt == dt_s_)) {  // a period other than the configured one: rescale the increments
-        const S ratio = dt / dt_s_;
-        inc0 *= ratio;
-        inc1 *= ratio;
-      }
       integrate(s_.thb0, s_.thb0_dot, inc0, s_.adapt_primed, lo0_, hi0_);
       integrate(s_.thb1, s_.thb1_dot, inc1, s_.adapt_primed, lo1_, hi1_);
       s_.adapt_primed = true;
@@ -346,9 +350,15 @@ class AdaptiveBackstepping {
     o.a2d = a2d;
     o.da2d_dy = gy;
     o.a2d_dot_m = a2d_dot_m;
-    o.ok = fw::isfinite(u) && all_finite(vmap(s_.thb0)) && all_finite(vmap(s_.thb1)) &&
-           all_finite(vmap(s_.thb0_dot)) && all_finite(vmap(s_.thb1_dot)) && all_finite(Filters::bank(s_.filt));
-    if (!o.ok) s_ = before;  // commit nothing of a failed step
+    const bool finite = fw::isfinite(u) && all_finite(vmap(s_.thb0)) && all_finite(vmap(s_.thb1)) &&
+                        all_finite(vmap(s_.thb0_dot)) && all_finite(vmap(s_.thb1_dot)) && all_finite(Filters::bank(s_.filt));
+    if (!finite) {
+      s_ = before;  // commit nothing of a refused step
+      Output refused;
+      refused.status = StepStatus::kNonFinite;
+      return refused;
+    }
+    o.status = StepStatus::kOk;
     return o;
   }
 
@@ -458,7 +468,8 @@ class AdaptiveBackstepping {
   Vec<double, kNumTheta1> sigma1_d_;
   S nb_ = S(0), nb_p2_ = S(0), sig11_ = S(0), b2abs_ = S(0), p_s_ = S(0);
   S sign_b2_ = S(1), cd1_ = S(0), c22_ = S(0), d22_ = S(0), k2_over_p2_ = S(0);
-  S inv_scale_ = S(1), bound_ = S(0), dt_s_ = S(0), adapt_e2_ = S(0);
+  S inv_scale_ = S(1), bound_ = S(0), dt_s_ = S(0), adapt_e2_ = S(0), yd_ = S(0);
+  bool gate_e2_ = true;  ///< Params::adapt_e2_max > 0
   S lo0_[kNumTheta0] = {}, hi0_[kNumTheta0] = {}, lo1_[kNumTheta1] = {}, hi1_[kNumTheta1] = {};
   bool normalised_ = false;
   S nu_ = S(1);

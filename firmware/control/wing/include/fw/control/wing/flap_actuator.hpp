@@ -104,6 +104,7 @@ class FlapActuatorControl {
     ku_p2_ = ScaledGain<S>::make(p.ku / p.p2);
     mu_p2_ = ScaledGain<S>::make(mu * p.U * p.U / p.p2);
     lam_ = S(p.lambda);
+    travel_ = S(p.travel);
   }
 
   void reset(S beta) {
@@ -114,7 +115,7 @@ class FlapActuatorControl {
   /// One period: beta_d designed, measured flap angle/rate, e2 of (3.21).
   Output step(S beta_d, S beta, S beta_dot, S e2) {
     Output o;
-    const S bd = saturate(beta_d, S(p_.travel));
+    const S bd = saturate(beta_d, travel_);
     if (p_.mode == ActuatorMode::kNone) {
       o.u = bd;
       o.beta_c = bd;
@@ -155,7 +156,7 @@ class FlapActuatorControl {
   State s_{};
   Mat2<S> phi_;
   Vec2<S> gam_;
-  S wf2_p2_ = S(0), lam_ = S(0);
+  S wf2_p2_ = S(0), lam_ = S(0), travel_ = S(0);
   ScaledGain<S> phi01_{}, gam0_{}, wzf_p2_{}, p1_p2_{}, lam_p2_{}, ku_p2_{}, mu_p2_{};
 };
 

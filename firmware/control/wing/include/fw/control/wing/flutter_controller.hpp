@@ -10,6 +10,7 @@
 #include "fw/control/wing/adaptive_backstepping.hpp"
 #include "fw/control/wing/flap_actuator.hpp"
 #include "fw/core/saturation.hpp"
+#include "fw/core/step_status.hpp"
 
 namespace fw::wing {
 
@@ -53,7 +54,7 @@ class FlutterController {
     S beta_d = S(0);    ///< designed flap angle u_beta / U^2 (3.39)
     typename Backstepping::Output ab{};
     typename Actuator::Output act{};
-    bool ok = false;
+    StepStatus status = StepStatus::kBadInput;  ///< kOk: flap_cmd is valid and the state advanced
   };
 
   FlutterController() { configure(Params{}); }
@@ -68,6 +69,9 @@ class FlutterController {
     act_.configure(p.act);
     u2_ = S(p.ab.U * p.ab.U);
     inv_u2_ = ScaledGain<S>::make(1.0 / (p.ab.U * p.ab.U));
+    travel_ = S(p.travel);
+    flap_plausible_ = S(p.flap_plausible);
+    pitch_plausible_ = S(p.pitch_plausible);
     was_on_ = false;
   }
 
@@ -87,11 +91,14 @@ class FlutterController {
     saturated_ = false;
   }
 
-  /// A failed step (ok = false) commits no non-finite state: the backstepping commits only a
-  /// finite step, and the actuator extension is restored if its output is not finite.
+  /// A refused step (status != kOk) commits nothing: the backstepping commits only a finite
+  /// step (its status is passed on), and if the actuator extension's output is not finite
+  /// (kNonFinite) the backstepping, the actuator extension and the flags are restored.
+  /// dt: the configured period Params::ab.dt (the backstepping refuses another, kBadPeriod).
   Output step(const Input& in, S dt) {
     Output o;
-    if (!fw::isfinite(in.beta) || !fw::isfinite(in.beta_dot)) return o;
+    if (!fw::isfinite(in.beta) || !fw::isfinite(in.beta_dot)) return o;  // kBadInput
+    const typename Backstepping::State ab_before = ab_.state();
     const typename Actuator::State act_before = act_.state();
     const bool was_on_before = was_on_, saturated_before = saturated_;
     typename Backstepping::Input bi;
@@ -99,26 +106,38 @@ class FlutterController {
     bi.u_beta = u2_ * in.beta;
     bi.adapt = in.control_on && !(p_.freeze_on_saturation && saturated_);
     o.ab = ab_.step(bi, dt);
-    if (!o.ab.ok) return o;
+    if (o.ab.status != StepStatus::kOk) {
+      o.status = o.ab.status;
+      return o;
+    }
     if (in.control_on) {
       if (!was_on_) act_.reset(in.beta);
       o.beta_d = inv_u2_.apply(o.ab.u_beta);
       o.act = act_.step(o.beta_d, in.beta, in.beta_dot, o.ab.e2);
-      o.flap_cmd = saturate(o.act.u, S(p_.travel));
-      saturated_ = !(fw::abs(o.act.u) < S(p_.travel)) || !(fw::abs(o.beta_d) < S(p_.travel));
+      o.flap_cmd = saturate(o.act.u, travel_);
+      saturated_ = !(fw::abs(o.act.u) < travel_) || !(fw::abs(o.beta_d) < travel_);
     } else {
       o.flap_cmd = S(0);
       saturated_ = false;
     }
     was_on_ = in.control_on;
-    o.ok = fw::isfinite(o.act.u);
-    if (!o.ok) {
+    if (!fw::isfinite(o.act.u)) {
+      ab_.set_state(ab_before);
       act_.set_state(act_before);
       was_on_ = was_on_before;
       saturated_ = saturated_before;
+      o.status = StepStatus::kNonFinite;
+      return o;
     }
+    o.status = StepStatus::kOk;
     return o;
   }
+
+  /// Plausibility limits of the node's measurements and the flap travel, in S (converted
+  /// once in configure()).
+  S travel() const { return travel_; }
+  S flap_plausible() const { return flap_plausible_; }
+  S pitch_plausible() const { return pitch_plausible_; }
 
   State state() const { return State{ab_.state(), act_.state(), was_on_, saturated_}; }
   void set_state(const State& s) {
@@ -138,6 +157,7 @@ class FlutterController {
   Actuator act_{};
   S u2_ = S(0);
   ScaledGain<S> inv_u2_{};
+  S travel_ = S(0), flap_plausible_ = S(0), pitch_plausible_ = S(0);
   bool was_on_ = false;
   bool saturated_ = false;
 };
