@@ -257,11 +257,15 @@ class RobustTracking {
       const State before = st_;
       Input f = in;
       prefilter(f, dt);
-      Output o;
-      if constexpr (kScaledByDefault) o = step_scaled(f);
-      else o = step_reference(f);
-      if (o.status != StepStatus::kOk) st_ = before;
-      return o;
+      if constexpr (kScaledByDefault) {
+        Output o = step_scaled(f);
+        if (o.status != StepStatus::kOk) st_ = before;
+        return o;
+      } else {
+        Output o = step_reference(f);
+        if (o.status != StepStatus::kOk) st_ = before;
+        return o;
+      }
     }
     if constexpr (kScaledByDefault) {
       return step_scaled(in);
@@ -337,19 +341,14 @@ class RobustTracking {
     return StepStatus::kOk;
   }
 
-  static Output refused(StepStatus s) {
-    Output o;  // zero commands: the safe output
-    o.status = s;
-    return o;
-  }
 
   /// The law as written in the thesis's physical units (the reference formulation; THE
   /// implementation for double and float).
   Output step_reference(const Input& in) {
-    Output o;
+    Output o;  // zero commands: the safe output
     Quat<S> q = in.q;
-    const StepStatus entry = accept(in, q);
-    if (entry != StepStatus::kOk) return refused(entry);
+    o.status = accept(in, q);
+    if (o.status != StepStatus::kOk) return o;
     const Params& P = p_;
     const Vec3<S> drift = v_dot_drift_model(P, in.v, in.w);
     const RateTerms rt = ubar1_with_rate(P, q, in.p, in.v, in.w, drift, in.ref);
@@ -407,7 +406,9 @@ class RobustTracking {
     o.V = S(0.5) * (o.r.squaredNorm() + jz + o.ep.squaredNorm());
 
     if (!(fw::isfinite(o.u1_raw) && all_finite(o.u2_raw) && all_finite(o.ubar1_dot) && fw::isfinite(o.V))) {
-      return refused(StepStatus::kNonFinite);
+      o = Output{};
+      o.status = StepStatus::kNonFinite;
+      return o;
     }
     o.status = StepStatus::kOk;
     ++st_.steps;
@@ -525,10 +526,10 @@ class RobustTracking {
   /// One step of the scaled formulation; inputs and outputs in the physical units of
   /// Input/Output (converted once at the boundary).
   Output step_scaled(const Input& in) {
-    Output o;
+    Output o;  // zero commands: the safe output
     Quat<S> q = in.q;
-    const StepStatus entry = accept(in, q);
-    if (entry != StepStatus::kOk) return refused(entry);
+    o.status = accept(in, q);
+    if (o.status != StepStatus::kOk) return o;
     const Params& P = p_;
     const S sig = S(Scale::kSig);
     const S isig = S(1.0 / Scale::kSig);
@@ -692,7 +693,11 @@ class RobustTracking {
     if constexpr (std::is_floating_point_v<S>) {
       finite_out = finite_out && all_finite(u2_t) && all_finite(ubd_k) && fw::isfinite(v_t) && fw::isfinite(rho2_s);
     }
-    if (!finite_out) return refused(StepStatus::kNonFinite);
+    if (!finite_out) {
+      o = Output{};
+      o.status = StepStatus::kNonFinite;
+      return o;
+    }
     // Diagnostics back in physical units (clipped to the scalar's range in fixed point:
     // u2_raw, rho2 and V of the thesis run's start-up exceed a Q18.13 format).
     o.u2_raw = report(u2_t, S(Scale::kTau));

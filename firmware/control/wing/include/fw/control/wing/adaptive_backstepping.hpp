@@ -267,13 +267,21 @@ class AdaptiveBackstepping {
   /// finite: a refused step (status != kOk) leaves the state as it was, so the next period
   /// continues from the last good one.
   Output step(const Input& in, S dt) {
+    const State before = s_;
+    return step(in, dt, before);
+  }
+
+  /// step() for a caller that holds a copy of the current state (`before`, equal to state()):
+  /// a refused step rolls back to it, and the caller can undo an accepted step with
+  /// set_state(before) -- FlutterController does when its actuator extension fails. One
+  /// copy of the state per step either way.
+  Output step(const Input& in, S dt, const State& before) {
     Output o;
     if (!fw::isfinite(in.y) || !fw::isfinite(in.u_beta) || !(dt > S(0))) return o;  // kBadInput
     if (!(dt == dt_s_)) {
       o.status = StepStatus::kBadPeriod;
       return o;
     }
-    const State before = s_;
     const S yd = yd_;
     filters_.step(s_.filt, in.y, in.u_beta);
     const Bank F = Filters::bank(s_.filt);
@@ -354,9 +362,9 @@ class AdaptiveBackstepping {
                         all_finite(vmap(s_.thb0_dot)) && all_finite(vmap(s_.thb1_dot)) && all_finite(Filters::bank(s_.filt));
     if (!finite) {
       s_ = before;  // commit nothing of a refused step
-      Output refused;
-      refused.status = StepStatus::kNonFinite;
-      return refused;
+      o = Output{};
+      o.status = StepStatus::kNonFinite;
+      return o;
     }
     o.status = StepStatus::kOk;
     return o;

@@ -98,14 +98,14 @@ class FlutterController {
   Output step(const Input& in, S dt) {
     Output o;
     if (!fw::isfinite(in.beta) || !fw::isfinite(in.beta_dot)) return o;  // kBadInput
-    const typename Backstepping::State ab_before = ab_.state();
+    const typename Backstepping::State ab_before = ab_.state();  // the backstepping's rollback copy too
     const typename Actuator::State act_before = act_.state();
     const bool was_on_before = was_on_, saturated_before = saturated_;
     typename Backstepping::Input bi;
     bi.y = in.y;
     bi.u_beta = u2_ * in.beta;
     bi.adapt = in.control_on && !(p_.freeze_on_saturation && saturated_);
-    o.ab = ab_.step(bi, dt);
+    o.ab = ab_.step(bi, dt, ab_before);
     if (o.ab.status != StepStatus::kOk) {
       o.status = o.ab.status;
       return o;
