@@ -10,6 +10,10 @@
 
 namespace hal {
 
+/// The robot node's loop period: 1 kHz, the thesis's sampling rate on the WAM (CAN cycle time
+/// of the ROBOT_SYNC, ROBOT_ENC and ROBOT_TORQUE frames).
+inline constexpr std::uint32_t kRobotPeriodUs = 1000;
+
 struct RobotSensorMsg {
   std::int32_t encoder_counts[2] = {0, 0};  ///< joints 1, 2 (WAM joints 1, 4); kEncoderCountsPerRev per rev, 0 = q 0
   Status encoder_status[2] = {Status::kNoData, Status::kNoData};

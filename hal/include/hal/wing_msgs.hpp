@@ -7,6 +7,10 @@
 
 namespace hal {
 
+/// The wing node's loop period: 1 kHz (CAN cycle time of the WING_SYNC, WING_PITCH, WING_FLAP
+/// and WING_FLAP_CMD frames; the K-filters are discretised for it).
+inline constexpr std::uint32_t kWingPeriodUs = 1000;
+
 struct WingSensorMsg {
   std::int32_t pitch_urad = 0;           ///< pitch alpha, µrad (sensor resolution modelled in the plant)
   std::int32_t flap_angle_urad = 0;      ///< measured flap angle beta, µrad

@@ -83,8 +83,8 @@ template fw::app::RobotNodeConfig<fw::RobotFixed> cast_config<fw::RobotFixed>(co
 
 ScenarioConfig vfc_config() {
   ScenarioConfig c;
-  c.name = "robot-vfc";
-  c.mode = fw::app::RobotMode::kVelocityField;
+  c.name = fw::app::robot_config::kVfc.name;
+  c.mode = fw::app::robot_config::kVfc.mode;
   c.node.mode = c.mode;
   c.duration_s = 30.0;
   // (2.53): WAM joints [0 90 90 60 90 20 0] deg; joints 1 and 4 are driven. Joint 4 maps to
@@ -105,8 +105,8 @@ ScenarioConfig vfc_adapt_config() {
 
 ScenarioConfig nf_config() {
   ScenarioConfig c;
-  c.name = "robot-nf";
-  c.mode = fw::app::RobotMode::kNavigation;
+  c.name = fw::app::robot_config::kNf.name;
+  c.mode = fw::app::robot_config::kNf.mode;
   c.node.mode = c.mode;
   c.duration_s = 20.0;
   // (2.56): WAM joints [58.84 90 90 140.72 11.5 84.5 0] deg; joint 4 taken as -140.72 deg

@@ -7,6 +7,8 @@ fw_add_dual_test(robot_math_test
 if(NOT FW_TARGET)
   fw_add_host_test(robot_controller_test SOURCES controller_test.cpp LIBS fw_control_robot)
   fw_add_host_test(robot_node_test SOURCES node_test.cpp LIBS fw_app_robot fw_timing)
+  fw_add_host_test(robot_config_test SOURCES robot_config_test.cpp
+    LIBS fw_app_robot fw_app_wing fw_app_uuv sim_plant_robot sim_scen_robot)
 endif()
 
 if(NOT FW_TARGET)

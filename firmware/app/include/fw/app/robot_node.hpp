@@ -9,6 +9,7 @@
 
 #include <cstdint>
 
+#include "fw/app/robot_config.hpp"
 #include "fw/control/robot/adaptive_navigation.hpp"
 #include "fw/control/robot/adaptive_velocity_field.hpp"
 #include "fw/control/robot/status.hpp"
@@ -23,17 +24,16 @@
 
 namespace fw::app {
 
-enum class RobotMode : std::uint8_t { kVelocityField = 0, kNavigation = 1 };
-
+/// The node's configuration; the defaults are the firmware's (fw/app/robot_config.hpp).
 template <typename S>
 struct RobotNodeConfig {
   RobotMode mode = RobotMode::kVelocityField;
   typename robot::AdaptiveVelocityField<S>::Params vfc{};
   typename robot::AdaptiveNavigation<S>::Params nf{};
-  double dt_s = 1e-3;                          ///< control period (1 kHz, thesis)
-  double velocity_wn_rad_s = 2.0 * 3.14159265358979323846 * 40.0;  ///< filter corner (project choice, 40 Hz)
-  double velocity_zeta = 0.9;                  ///< vfc.cpp
-  S tau_max[2] = {S(40), S(20)};               ///< firmware torque limits [N·m] (= plant motor limits)
+  double dt_s = robot_config::kDt;                           ///< control period [s]
+  double velocity_wn_rad_s = robot_config::kVelocityWnRadS;  ///< velocity filter corner
+  double velocity_zeta = robot_config::kVelocityZeta;        ///< velocity filter damping
+  S tau_max[2] = {S(robot_config::kTauMaxNm[0]), S(robot_config::kTauMaxNm[1])};  ///< torque limits [N·m]
 };
 
 template <typename S>

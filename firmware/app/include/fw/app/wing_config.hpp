@@ -15,12 +15,13 @@
 #include <cstdint>
 
 #include "fw/control/wing/flutter_controller.hpp"
+#include "hal/wing_msgs.hpp"
 
 namespace fw::app::wing_config {
 
-/// Loop period: 1 kHz, the cycle of the WING_* frames in hal/can/protocol.hpp.
-inline constexpr std::uint32_t kPeriodUs = 1000U;
-inline constexpr double kDt = 1e-3;  ///< [s], = kPeriodUs (the filters are discretised for it)
+/// Loop period: 1 kHz (hal::kWingPeriodUs, the cycle of the WING_* frames).
+inline constexpr std::uint32_t kPeriodUs = hal::kWingPeriodUs;
+inline constexpr double kDt = static_cast<double>(kPeriodUs) * 1e-6;  ///< [s] (the filters are discretised for it)
 
 /// The flap servo the actuator extension (3.48) is designed for: wn = 100 rad/s, zeta = 0.7
 /// (the plant's servo, sim::wing::PlantConfig servo_wn / servo_zeta).

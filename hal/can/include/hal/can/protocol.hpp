@@ -22,7 +22,9 @@
 #include <cstdint>
 
 #include "hal/can/signal.hpp"
+#include "hal/robot_msgs.hpp"
 #include "hal/uuv_msgs.hpp"
+#include "hal/wing_msgs.hpp"
 
 namespace hal::can {
 
@@ -177,18 +179,18 @@ inline constexpr SignalDef kFixTorqueSignals[] = {
                  HAL_CAN_N(kTimingSignals), 4, "loop time (read..write) max/mean/p99, overruns; every 100 ms"}
 
 inline constexpr MessageDef kMessages[] = {
-    HAL_CAN_COMMON(Node::kRobot, "ROBOT", "ROBOT_NODE", "ROBOT_PLANT", 1000),
-    MessageDef{make_id(Node::kRobot, kMsgSensor0), "ROBOT_ENC", 8, 1000, "ROBOT_PLANT", "ROBOT_NODE",
+    HAL_CAN_COMMON(Node::kRobot, "ROBOT", "ROBOT_NODE", "ROBOT_PLANT", hal::kRobotPeriodUs),
+    MessageDef{make_id(Node::kRobot, kMsgSensor0), "ROBOT_ENC", 8, hal::kRobotPeriodUs, "ROBOT_PLANT", "ROBOT_NODE",
                kRobotEncSignals, HAL_CAN_N(kRobotEncSignals), 4, "joint encoders, counts (4096/rev)"},
-    MessageDef{make_id(Node::kRobot, kMsgCommand0), "ROBOT_TORQUE", 7, 1000, "ROBOT_NODE", "ROBOT_PLANT",
+    MessageDef{make_id(Node::kRobot, kMsgCommand0), "ROBOT_TORQUE", 7, hal::kRobotPeriodUs, "ROBOT_NODE", "ROBOT_PLANT",
                kRobotTorqueSignals, HAL_CAN_N(kRobotTorqueSignals), 2, "joint torque commands, mN.m"},
 
-    HAL_CAN_COMMON(Node::kWing, "WING", "WING_NODE", "WING_PLANT", 1000),
-    MessageDef{make_id(Node::kWing, kMsgSensor0), "WING_PITCH", 5, 1000, "WING_PLANT", "WING_NODE",
+    HAL_CAN_COMMON(Node::kWing, "WING", "WING_NODE", "WING_PLANT", hal::kWingPeriodUs),
+    MessageDef{make_id(Node::kWing, kMsgSensor0), "WING_PITCH", 5, hal::kWingPeriodUs, "WING_PLANT", "WING_NODE",
                kWingPitchSignals, HAL_CAN_N(kWingPitchSignals), 2, "pitch angle, urad"},
-    MessageDef{make_id(Node::kWing, kMsgSensor0 + 1), "WING_FLAP", 8, 1000, "WING_PLANT", "WING_NODE",
+    MessageDef{make_id(Node::kWing, kMsgSensor0 + 1), "WING_FLAP", 8, hal::kWingPeriodUs, "WING_PLANT", "WING_NODE",
                kWingFlapSignals, HAL_CAN_N(kWingFlapSignals), 3, "flap servo angle (urad) and rate (10 urad/s)"},
-    MessageDef{make_id(Node::kWing, kMsgCommand0), "WING_FLAP_CMD", 4, 1000, "WING_NODE", "WING_PLANT",
+    MessageDef{make_id(Node::kWing, kMsgCommand0), "WING_FLAP_CMD", 4, hal::kWingPeriodUs, "WING_NODE", "WING_PLANT",
                kWingFlapCmdSignals, HAL_CAN_N(kWingFlapCmdSignals), 1, "flap angle command, urad"},
 
     HAL_CAN_COMMON(Node::kUuv, "UUV", "UUV_NODE", "UUV_PLANT", hal::kUuvPeriodUs),

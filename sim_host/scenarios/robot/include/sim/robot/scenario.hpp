@@ -7,6 +7,7 @@
 #include <map>
 #include <string>
 
+#include "fw/app/robot_config.hpp"
 #include "fw/app/robot_node.hpp"
 #include "sim/robot/plant.hpp"
 
@@ -16,7 +17,7 @@ struct ScenarioConfig {
   std::string name = "robot-vfc";
   fw::app::RobotMode mode = fw::app::RobotMode::kVelocityField;
   double duration_s = 30.0;
-  double dt_s = 1e-3;
+  double dt_s = fw::app::robot_config::kDt;              ///< loop period = plant step (firmware configuration)
   PlantParams plant{};
   std::array<double, 2> q0{0.0, -1.0471975511965976};  ///< rad
   fw::app::RobotNodeConfig<double> node{};             ///< controller params (cast to the run's scalar)
