@@ -125,7 +125,11 @@ std::vector<std::string> Definition::node_columns() {
           "tz_cmd", "ub1", "ub2", "ub3", "ubd1", "ubd2", "ubd3", "sat_u1", "sat_u2", "safe", "safe_reason"};
 }
 
-void Definition::write_json(const Config& c, const std::string& path) { write_scenario_json(c, path); }
+void Definition::write_json(const Config& c, const std::string& scalar, const std::string& path) {
+  TrackConfig named = c;
+  named.scalar = scalar;  // the scalar the run's controller has
+  write_scenario_json(named, path);
+}
 
 // ---- plant adapter ----
 Definition::Plant::Plant(const Config& c)

@@ -60,10 +60,6 @@ struct Definition {
   static std::vector<std::string> plant_columns();
   static std::vector<std::string> node_columns();
   static std::vector<std::string> derived_columns() { return {"V2", "xtilde_norm"}; }
-  template <typename S>
-  static void write_config_json(const Config& c, const std::string& path) {
-    write_json(c, std::is_same_v<S, double> ? "double" : std::is_same_v<S, float> ? "float" : "fixed", path);
-  }
   static void write_json(const Config& c, const std::string& scalar, const std::string& path);
 
   class Plant {

@@ -17,6 +17,7 @@
 
 #include "fw/control/robot/adaptive_navigation.hpp"
 #include "fw/control/robot/adaptive_velocity_field.hpp"
+#include "fw/core/fixed_formats.hpp"
 #include "sim/robot/plant.hpp"
 #include "sim/robot/scenario.hpp"
 
@@ -177,6 +178,22 @@ TEST(RobotPlant, DynamicsMatchFirmwareModel) {
   pl.actuate(cmd);
   EXPECT_EQ(pl.tau()[0], pl.params().tau_max1);
   EXPECT_EQ(pl.tau()[1], -pl.params().tau_max2);
+}
+
+// scenario.json names the controller scalar the run used, for each of the three.
+TEST(RobotScenario, ScenarioJsonNamesTheScalarOfTheRun) {
+  const std::string base = (std::filesystem::temp_directory_path() / "robot_scenario_scalar").string();
+  std::filesystem::remove_all(base);
+  auto cfg = sim::robot::vfc_config();
+  cfg.duration_s = 0.01;
+  sim::robot::run_scenario<double>(cfg, base + "/double");
+  sim::robot::run_scenario<float>(cfg, base + "/float");
+  sim::robot::run_scenario<fw::RobotFixed>(cfg, base + "/fixed");
+  for (const char* scalar : {"double", "float", "fixed"}) {
+    std::ifstream j(base + "/" + scalar + "/scenario.json");
+    const std::string js((std::istreambuf_iterator<char>(j)), std::istreambuf_iterator<char>());
+    EXPECT_NE(js.find(std::string("\"scalar\": \"") + scalar + "\""), std::string::npos) << scalar << ": " << js.substr(0, 80);
+  }
 }
 
 // The scenario writes trace.csv (header + one row per period, true state and applied input)

@@ -26,7 +26,8 @@
 //     std::vector<double> operator()(const Getter&) const; };
 //   class Metrics { explicit Metrics(const Config&, ...); void add(const Getter&) (or bool: false ends
 //     the run after this row); Result finish() const; };
-//   template <typename S> static void write_config_json(const Config&, const std::string& path);
+//   static void write_json(const Config&, const std::string& scalar, const std::string& path);  scenario.json
+//                                                   (scalar: scalar_name<S>() of the run)
 //   using Fixed;                                    the node's fixed-point scalar
 //
 // Transports: run_inproc() (one process; the frames go through an in-memory port, sim/can/
@@ -121,6 +122,15 @@ inline Getter row_getter(const std::vector<std::string>& cols, const std::vector
   };
 }
 
+/// The name of a controller scalar in scenario.json and on the command line: "double",
+/// "float", or "fixed" for a definition's fixed-point type.
+template <typename S>
+const char* scalar_name() {
+  if (std::is_same_v<S, double>) return "double";
+  if (std::is_same_v<S, float>) return "float";
+  return "fixed";
+}
+
 // ---- in-process ------------------------------------------------------------------------
 /// The scenario in one process, lockstep: per period k the plant's sensor frames and SYNC k
 /// go through the in-memory port to the node (NodeBus::wait, bus_period), its command frames
@@ -143,7 +153,7 @@ auto run_inproc(const typename Def::Config& c, const std::string& out_dir, Metri
   TraceWriter tr;
   if (write) {
     std::filesystem::create_directories(out_dir);
-    Def::template write_config_json<S>(c, out_dir + "/scenario.json");
+    Def::write_json(c, scalar_name<S>(), out_dir + "/scenario.json");
     tr.open(out_dir + "/trace.csv", cols);
   }
   typename Def::Metrics metrics(c, std::forward<MetricsArgs>(margs)...);

@@ -59,10 +59,6 @@ struct Definition {
     Config c_;
     fw::robot::Theta<double> theta_;  ///< the plant's true θ
   };
-  template <typename S>
-  static void write_config_json(const Config& c, const std::string& path) {
-    write_json(c, std::is_same_v<S, float> ? "float" : "double", path);
-  }
   static void write_json(const Config& c, const std::string& scalar, const std::string& path);
 
   class Plant {

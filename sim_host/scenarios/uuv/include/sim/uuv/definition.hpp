@@ -53,11 +53,7 @@ struct Definition {
   static std::vector<std::string> plant_columns();
   static std::vector<std::string> node_columns();
   static std::vector<std::string> derived_columns() { return {}; }
-  template <typename S>
-  static void write_config_json(const Config& c, const std::string& path) {
-    write_json(c, path);
-  }
-  static void write_json(const Config& c, const std::string& path);
+  static void write_json(const Config& c, const std::string& scalar, const std::string& path);
 
   class Plant {
    public:
