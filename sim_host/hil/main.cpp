@@ -172,6 +172,10 @@ int main(int argc, char** argv) {
       o.bus = "auto";  // real SocketCAN by default (native vcan, else the VM)
       o.out_dir = "out/" + s->name;
       if (!parse_options(a, 2, o)) return 2;
+      if (s->check) {
+        const std::string why = s->check(o);
+        if (!why.empty()) throw sim::cli::BadArgument(why);
+      }
       const auto r = sim::hil::run_one(*s, o);
       return r.ok ? 0 : 1;
     }
@@ -200,6 +204,10 @@ int main(int argc, char** argv) {
         else rest.push_back(k);
       }
       if (!parse_options(rest, 1, d.run)) return 2;
+      for (const auto& s : reg.scenarios()) {  // the demo passes its scenario options to every run
+        const std::string why = s.check ? s.check(d.run) : std::string();
+        if (!why.empty()) throw sim::cli::BadArgument(s.name + ": " + why);
+      }
       return sim::hil::run_demo(reg, d);
     }
     if (a[0] == "analyze" && a.size() >= 2) {

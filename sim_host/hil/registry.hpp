@@ -32,6 +32,9 @@ struct RunResult {
 };
 
 using RunFn = std::function<RunResult(const RunOptions&)>;
+/// The scenario's configuration from the options, without running it: "" when it is valid,
+/// else the one line that says why not (a bad --key=value).
+using CheckFn = std::function<std::string(const RunOptions&)>;
 using AnalyzeFn = std::function<int(const std::vector<std::string>& args)>;
 
 struct Scenario {
@@ -41,6 +44,7 @@ struct Scenario {
   RunFn run;
   std::string length;     ///< simulated time of its runs, e.g. "30 s" or "2 x 30 s" (hil list)
   bool over_can = false;  ///< it also runs over SocketCAN (a can_hil scenario)
+  CheckFn check;          ///< hil run / demo refuse bad scenario options with it (exit 2) before running
 };
 
 class Registry {

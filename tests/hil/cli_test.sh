@@ -45,6 +45,31 @@ for exe in "$HIL" "$CAN"; do
   refused "$name --node-kill with --plant-kill" "$exe" run robot-vfc --bus $N --out "$W/o" --node-kill 5 --plant-kill 5
   refused "$name --node-restart under pil" "$exe" run robot-vfc --bus pil --out "$W/o" --node-restart 5:1
 done
+# Scenario options (--key=value): a value the scenario cannot run with is refused before
+# anything runs, by both front ends (the scenario's own configuration parser).
+for exe in "$HIL" "$CAN"; do
+  name=$(basename "$exe")
+  refused "$name robot --velocity_hz=nan" "$exe" run robot-vfc --bus $N --out "$W/o" --velocity_hz=nan
+  refused "$name robot --velocity_hz=-40" "$exe" run robot-vfc --bus $N --out "$W/o" --velocity_hz=-40
+  refused "$name robot --velocity_hz=600 (above Nyquist)" "$exe" run robot-vfc --bus $N --out "$W/o" --velocity_hz=600
+  refused "$name robot --theta0=1,2,3,4,inf" "$exe" run robot-vfc --bus $N --out "$W/o" --theta0=1,2,3,4,inf
+  refused "$name robot --payload=-5" "$exe" run robot-vfc --bus $N --out "$W/o" --payload=-5
+  refused "$name robot --q0=1" "$exe" run robot-nf --bus $N --out "$W/o" --q0=1
+  refused "$name robot --bogus=1" "$exe" run robot-vfc --bus $N --out "$W/o" --bogus=1
+  refused "$name wing --gamma=1x" "$exe" run wing-u20 --bus $N --out "$W/o" --gamma=1x
+  refused "$name wing --gamma=nan" "$exe" run wing-u20 --bus $N --out "$W/o" --gamma=nan
+  refused "$name wing --rate-hz=0" "$exe" run wing-u20 --bus $N --out "$W/o" --rate-hz=0
+  refused "$name wing --actuator=bogus" "$exe" run wing-u20 --bus $N --out "$W/o" --actuator=bogus
+  refused "$name wing --law=bogus" "$exe" run wing-u15-lco --bus $N --out "$W/o" --law=bogus
+  refused "$name wing --bogus=1" "$exe" run wing-u20 --bus $N --out "$W/o" --bogus=1
+  refused "$name uuv --mu=nan" "$exe" run uuv-track --bus $N --out "$W/o" --mu=nan
+  refused "$name uuv --rate=-400" "$exe" run uuv-track --bus $N --out "$W/o" --rate=-400
+  refused "$name uuv --nav=gps" "$exe" run uuv-practical --bus $N --out "$W/o" --nav=gps
+  refused "$name uuv --substeps=0" "$exe" run uuv-track --bus $N --out "$W/o" --substeps=0
+done
+refused "hil wing side-by-side --gamma=nan" "$HIL" run wing-u20-zero-box --bus inproc --out "$W/o" --gamma=nan
+refused "hil uuv-sweep --mu=-1" "$HIL" run uuv-sweep --bus inproc --out "$W/o" --mu=-1
+refused "hil demo --velocity_hz=nan" "$HIL" demo --bus inproc --out "$W/o" --velocity_hz=nan
 refused "hil --node-kill with --bus inproc" "$HIL" run robot-vfc --bus inproc --out "$W/o" --node-kill 5
 refused "hil --if (can_hil's internal option)" "$HIL" run robot-vfc --bus inproc --out "$W/o" --if vcan0
 refused "hil --unknown" "$HIL" run robot-vfc --bus $N --out "$W/o" --unknown

@@ -61,7 +61,14 @@ int main(int argc, char** argv) {
       return 0;
     }
     const sim::can::CanArgs args = sim::can::CanArgs::parse(a, 1);
-    if (cmd == "run") {  // run() itself reports a scenario without a CAN backend (summary_can.txt)
+    // Bad scenario options (--key=value) are refused before any VM or process starts.
+    auto check = [&](const std::string& name) {
+      const sim::can::CanScenario* sc = sim::can::find_can_scenario(name);
+      const std::string why = sc != nullptr && sc->check ? sc->check(args) : std::string();
+      if (!why.empty()) throw sim::cli::BadArgument(name + ": " + why);
+    };
+    if (cmd == "run") {
+      check(args.scenario);  // run() itself reports a scenario without a CAN backend (summary_can.txt)
       const sim::can::KvFile kv = sim::can::run(args, self_exe());
       std::printf("[%s] %s over %s: %s\n", kv.ok ? "PASS" : "FAIL", args.scenario.c_str(), args.bus.c_str(),
                   kv.headline.c_str());
@@ -74,6 +81,7 @@ int main(int argc, char** argv) {
         if (q > p) names.push_back(args.scenario.substr(p, q - p));
         p = q + 1;
       }
+      for (const std::string& n : names) check(n);
       sim::process::install_stop_handlers();  // a stop signal ends the VM through its own traps
       const auto kvs = sim::can::run_batch(args, names, self_exe());
       bool all = !kvs.empty();

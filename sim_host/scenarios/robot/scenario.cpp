@@ -11,6 +11,7 @@
 #include "fw/control/robot/navigation_function.hpp"
 #include "fw/control/robot/velocity_field.hpp"
 #include "sim/can/scenario.hpp"
+#include "sim/cli.hpp"
 #include "sim/json.hpp"
 
 namespace sim::robot {
@@ -145,19 +146,16 @@ const std::vector<ScenarioEntry>& scenario_table() {
 
 namespace {
 
-/// "a,b,c" -> {a, b, c}; empty if any field is not a number.
-std::vector<double> parse_list(const std::string& v) {
+/// "a,b,c" -> {a, b, c}, n numbers, each finite and in [lo, hi] (sim::cli::BadArgument otherwise).
+std::vector<double> parse_list(const std::string& what, const std::string& v, std::size_t n, double lo, double hi) {
   std::vector<double> out;
   std::size_t pos = 0;
   while (pos <= v.size()) {
     const std::size_t c = std::min(v.find(',', pos), v.size());
-    const std::string f = v.substr(pos, c - pos);
-    char* end = nullptr;
-    const double d = std::strtod(f.c_str(), &end);
-    if (f.empty() || end != f.c_str() + f.size()) return {};
-    out.push_back(d);
+    out.push_back(sim::cli::parse_in(what, v.substr(pos, c - pos), lo, hi));
     pos = c + 1;
   }
+  if (out.size() != n) throw sim::cli::BadArgument(what + " '" + v + "': expected " + std::to_string(n) + " comma-separated numbers");
   return out;
 }
 
@@ -183,35 +181,45 @@ bool Definition::config(const std::string& name, double duration_s, const std::v
   // norm-squared term), rho=F (its weight), q0=D1,D2 (start, degrees), payload=KG (tip mass
   // of the plant), compare_frozen=1 (also run frozen into DIR/frozen).
   const bool vfc_mode = cfg.mode == fw::app::RobotMode::kVelocityField;
-  for (const std::string& o : extra) {
-    const auto eq = o.find('=');
-    const std::string k = o.substr(0, eq), v = o.substr(eq + 1);
-    const std::vector<double> nums = parse_list(v);
-    if (k == "velocity_hz" && nums.size() == 1) {
-      cfg.node.velocity_wn_rad_s = 2.0 * kPi * nums[0];
-    } else if (k == "goal" && nums.size() == 2) {
-      cfg.node.nf.world.goal1 = nums[0];
-      cfg.node.nf.world.goal2 = nums[1];
-    } else if (k == "adapt" && (v == "on" || v == "off")) {
-      cfg.node.vfc.adapt = cfg.node.nf.adapt = v == "on";
-    } else if (k == "theta0" && nums.size() == 5) {
-      for (int i = 0; i < 5; ++i) (vfc_mode ? cfg.node.vfc.theta0 : cfg.node.nf.theta0)[i] = nums[static_cast<std::size_t>(i)];
-    } else if (k == "gradient" && (v == "qq" || v == "xx")) {
-      cfg.node.vfc.gradient = v == "xx" ? fw::robot::GradientTerm::kTaskHalfNorm : fw::robot::GradientTerm::kJointQuadratic;
-    } else if (k == "rho" && nums.size() == 1) {
-      cfg.node.vfc.rho = nums[0];
-    } else if (k == "q0" && nums.size() == 2) {
-      cfg.q0 = {nums[0] * kPi / 180.0, nums[1] * kPi / 180.0};
-    } else if (k == "payload" && nums.size() == 1) {
-      cfg.plant.payload_kg = nums[0];
-    } else if (k == "compare_frozen" && nums.size() == 1) {
-      cfg.compare_frozen = nums[0] != 0.0;
-    } else {
-      err = "bad robot option --" + o +
-            " (velocity_hz=F, goal=X,Y, adapt=on|off, theta0=a,b,c,d,e, gradient=qq|xx, rho=F, q0=D1,D2, "
-            "payload=KG, compare_frozen=0|1)";
-      return false;
+  constexpr double kBig = 1e6;
+  try {
+    for (const std::string& o : extra) {
+      const auto eq = o.find('=');
+      const std::string k = o.substr(0, eq), v = eq == std::string::npos ? "" : o.substr(eq + 1);
+      const std::string what = "--" + k;
+      if (k == "velocity_hz") {
+        // below the Nyquist frequency of the loop (the bilinear prewarp needs wn dt < pi)
+        cfg.node.velocity_wn_rad_s = 2.0 * kPi * sim::cli::parse_in(what, v, 0.0, 0.5 / cfg.dt_s * 0.999, true);
+      } else if (k == "goal") {
+        const std::vector<double> g = parse_list(what, v, 2, -10.0, 10.0);
+        cfg.node.nf.world.goal1 = g[0];
+        cfg.node.nf.world.goal2 = g[1];
+      } else if (k == "adapt") {
+        cfg.node.vfc.adapt = cfg.node.nf.adapt = sim::cli::one_of(what, v, {"on", "off"}) == "on";
+      } else if (k == "theta0") {
+        const std::vector<double> t = parse_list(what, v, 5, -kBig, kBig);
+        for (int i = 0; i < 5; ++i) (vfc_mode ? cfg.node.vfc.theta0 : cfg.node.nf.theta0)[i] = t[static_cast<std::size_t>(i)];
+      } else if (k == "gradient") {
+        cfg.node.vfc.gradient = sim::cli::one_of(what, v, {"qq", "xx"}) == "xx" ? fw::robot::GradientTerm::kTaskHalfNorm
+                                                                             : fw::robot::GradientTerm::kJointQuadratic;
+      } else if (k == "rho") {
+        cfg.node.vfc.rho = sim::cli::parse_in(what, v, 0.0, kBig);
+      } else if (k == "q0") {
+        const std::vector<double> q = parse_list(what, v, 2, -360.0, 360.0);
+        cfg.q0 = {q[0] * kPi / 180.0, q[1] * kPi / 180.0};
+      } else if (k == "payload") {
+        cfg.plant.payload_kg = sim::cli::parse_in(what, v, 0.0, 100.0);
+      } else if (k == "compare_frozen") {
+        cfg.compare_frozen = sim::cli::parse_flag(what, v);
+      } else {
+        throw sim::cli::BadArgument("unknown robot option --" + o +
+                                    " (velocity_hz=F, goal=X,Y, adapt=on|off, theta0=a,b,c,d,e, gradient=qq|xx, rho=F, "
+                                    "q0=D1,D2, payload=KG, compare_frozen=0|1)");
+      }
     }
+  } catch (const sim::cli::BadArgument& bad) {
+    err = bad.what();
+    return false;
   }
   if (cfg.metrics_window_s > cfg.duration_s) cfg.metrics_window_s = cfg.duration_s;
   cfg.node.mode = cfg.mode;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "sim/can/scenario.hpp"
+#include "sim/cli.hpp"
 #include "sim/json.hpp"
 #include "sim/uuv/definition.hpp"
 
@@ -56,8 +57,6 @@ void write_scenario_json(const TrackConfig& c, const std::string& path) {
   j.save(path);
 }
 
-double num(const std::string& key, const std::string& v);
-
 }  // namespace
 
 const std::vector<ScenarioEntry>& scenario_table() {
@@ -97,7 +96,12 @@ bool Definition::config(const std::string& name, double duration_s, const std::v
     return false;
   }
   c = e->config();
-  apply_options(c, extra);
+  try {
+    apply_options(c, extra);
+  } catch (const sim::cli::BadArgument& ex) {
+    err = ex.what();
+    return false;
+  }
   if (duration_s > 0.0) c.duration_s = duration_s;
   return true;
 }
@@ -315,21 +319,6 @@ TrackSummary Definition::Metrics::finish() const {
   return s;
 }
 
-namespace {
-
-double num(const std::string& key, const std::string& v) {
-  try {
-    std::size_t pos = 0;
-    const double d = std::stod(v, &pos);
-    if (pos != v.size()) throw std::invalid_argument(v);
-    return d;
-  } catch (const std::exception&) {
-    throw std::runtime_error("uuv: bad value for --" + key + ": '" + v + "'");
-  }
-}
-
-}  // namespace
-
 TrackSummary run_track(const TrackConfig& cfg, const std::string& out_dir, std::vector<TrackRow>* rows) {
   if (cfg.scalar == "double") return sim::can::run_inproc<Definition, double>(cfg, out_dir, rows);
   if (cfg.scalar == "float") return sim::can::run_inproc<Definition, float>(cfg, out_dir, rows);
@@ -338,59 +327,68 @@ TrackSummary run_track(const TrackConfig& cfg, const std::string& out_dir, std::
 }
 
 void apply_options(TrackConfig& c, const std::vector<std::string>& kvs) {
+  namespace cli = sim::cli;
+  constexpr double kBig = 1e12;
   for (const auto& kv : kvs) {
     const auto eq = kv.find('=');
     const std::string k = kv.substr(0, eq);
     const std::string v = eq == std::string::npos ? "" : kv.substr(eq + 1);
-    if (k == "rate") c.rate_hz = num(k, v);
-    else if (k == "mu") c.mu = num(k, v);
-    else if (k == "kr") c.kr = num(k, v);
-    else if (k == "kz") c.kz = num(k, v);
-    else if (k == "delta1") c.delta1 = num(k, v);
-    else if (k == "eps1") c.eps1 = num(k, v);
-    else if (k == "eps") c.eps = num(k, v);
-    else if (k == "rho2ud") c.rho2_ud = num(k, v);
-    else if (k == "tauv") c.tau_v = num(k, v);
-    else if (k == "tauw") c.tau_w = num(k, v);
-    else if (k == "taup") c.tau_p = num(k, v);
-    else if (k == "sigp") c.plant.sigma_p = num(k, v);
-    else if (k == "sigv") c.plant.sigma_v = num(k, v);
-    else if (k == "sigw") c.plant.sigma_w = num(k, v);
-    else if (k == "sigq") c.plant.sigma_q = num(k, v);
+    const std::string what = "--" + k;
+    auto nonneg = [&] { return cli::parse_in(what, v, 0.0, kBig); };
+    auto positive = [&] { return cli::parse_in(what, v, 0.0, kBig, true); };
+    auto any = [&] { return cli::parse_in(what, v, -kBig, kBig); };
+    if (k == "rate") c.rate_hz = cli::parse_in(what, v, 0.0, 1e5, true);
+    else if (k == "mu") c.mu = nonneg();
+    else if (k == "kr") c.kr = nonneg();
+    else if (k == "kz") c.kz = nonneg();
+    else if (k == "delta1") c.delta1 = nonneg();
+    else if (k == "eps1") c.eps1 = nonneg();
+    else if (k == "eps") c.eps = nonneg();
+    else if (k == "rho2ud") c.rho2_ud = nonneg();
+    else if (k == "tauv") c.tau_v = nonneg();
+    else if (k == "tauw") c.tau_w = nonneg();
+    else if (k == "taup") c.tau_p = nonneg();
+    else if (k == "sigp") c.plant.sigma_p = nonneg();
+    else if (k == "sigv") c.plant.sigma_v = nonneg();
+    else if (k == "sigw") c.plant.sigma_w = nonneg();
+    else if (k == "sigq") c.plant.sigma_q = nonneg();
     else if (k == "g1rule") c.g1_max = -1.0;
-    else if (k == "fixhz") c.plant.fix_rate_hz = num(k, v);
-    else if (k == "duration") c.duration_s = num(k, v);
+    else if (k == "fixhz") c.plant.fix_rate_hz = cli::parse_in(what, v, 0.0, 1e3);
+    else if (k == "duration") c.duration_s = cli::parse_duration(v);
     else if (k == "nav") {
-      if (v == "dvl") set_dvl_ins_noise(c.plant);
-      else if (v == "fix") set_position_fixes(c.plant, 2.0);
-      else if (v != "clean") throw std::runtime_error("uuv: --nav=clean|dvl|fix");
+      const std::string& n = cli::one_of(what, v, {"clean", "dvl", "fix"});
+      if (n == "dvl") set_dvl_ins_noise(c.plant);
+      else if (n == "fix") set_position_fixes(c.plant, 2.0);
     }
-    else if (k == "eps2") c.eps2 = num(k, v);
-    else if (k == "guess") c.guess = num(k, v);
-    else if (k == "p0x") c.p0[0] = num(k, v);
-    else if (k == "p0y") c.p0[1] = num(k, v);
-    else if (k == "p0z") c.p0[2] = num(k, v);
-    else if (k == "g1max") c.g1_max = num(k, v);
-    else if (k == "g2max") c.g2_max = num(k, v);
-    else if (k == "ball") c.ball_m = num(k, v);
-    else if (k == "settle") c.settle_s = num(k, v);
-    else if (k == "u1max") c.plant.u1_max = num(k, v);
+    else if (k == "eps2") c.eps2 = nonneg();
+    else if (k == "guess") c.guess = any();
+    else if (k == "p0x") c.p0[0] = cli::parse_in(what, v, -80.0, 80.0);  // inside the navigation range (83.9 m)
+    else if (k == "p0y") c.p0[1] = cli::parse_in(what, v, -80.0, 80.0);
+    else if (k == "p0z") c.p0[2] = cli::parse_in(what, v, -80.0, 80.0);
+    else if (k == "g1max") c.g1_max = any();
+    else if (k == "g2max") c.g2_max = any();
+    else if (k == "ball") c.ball_m = positive();
+    else if (k == "settle") c.settle_s = nonneg();
+    else if (k == "u1max") c.plant.u1_max = positive();
     else if (k == "u2max") {
-      for (double& u : c.plant.u2_max) u = num(k, v);
-    } else if (k == "substeps") c.plant.substeps = static_cast<int>(num(k, v));
+      const double u = positive();
+      for (double& x : c.plant.u2_max) x = u;
+    } else if (k == "substeps") c.plant.substeps = static_cast<int>(cli::parse_integer(what, v, 1, 1000));
     else if (k == "rho1scale") {
-      for (double& r : c.rho1_c) r *= num(k, v);
+      const double f = nonneg();
+      for (double& r : c.rho1_c) r *= f;
     } else if (k == "rho2scale") {
-      for (double& r : c.rho2_c) r *= num(k, v);
+      const double f = nonneg();
+      for (double& r : c.rho2_c) r *= f;
     } else if (k == "noise") {
-      if (num(k, v) != 0.0) {
+      if (cli::parse_flag(what, v)) {
         c.plant.sigma_p = 1e-4;
         c.plant.sigma_v = 1e-4;
         c.plant.sigma_w = 1e-4;
         c.plant.sigma_q = 1e-6;
       }
-    } else if (k == "seed") c.plant.seed = static_cast<std::uint32_t>(num(k, v));
-    else throw std::runtime_error("uuv: unknown option --" + kv);
+    } else if (k == "seed") c.plant.seed = static_cast<std::uint32_t>(cli::parse_integer(what, v, 0, 4294967295LL));
+    else throw cli::BadArgument("unknown uuv option --" + kv + " (docs/uuv.md)");
   }
 }
 

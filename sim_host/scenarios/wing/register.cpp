@@ -135,7 +135,13 @@ void register_scenarios(hil::Registry& reg) {
     }
     char len[32];
     std::snprintf(len, sizeof len, "%s%.0f s", e.single_run ? "" : "2 x ", len_s);
-    reg.add({name, "wing", e.description, fn, len, e.single_run});
+    // The options of a side-by-side run are those of its base scenario.
+    const std::string base = e.single_run ? name : name.rfind("wing-u15", 0) == 0 ? "wing-u15-lco" : "wing-u20";
+    reg.add({name, "wing", e.description, fn, len, e.single_run, [base](const hil::RunOptions& o) {
+               ScenarioConfig checked;
+               std::string err;
+               return Definition::config(base, o.duration_s, o.extra, checked, err) ? std::string() : err;
+             }});
   }
   reg.add_analysis("wing", [](const std::vector<std::string>& a) { return analyze(a); });
 }

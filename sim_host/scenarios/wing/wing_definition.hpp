@@ -33,7 +33,8 @@ struct ScenarioEntry {
 };
 const std::vector<ScenarioEntry>& scenario_table();
 
-/// Command-line options (docs/wing.md) applied to a config; unknown ones are reported on stderr.
+/// Command-line options (docs/wing.md) applied to a config; an unknown option or a bad value
+/// throws sim::cli::BadArgument (one line).
 void apply_options(ScenarioConfig& c, double duration_s, const std::vector<std::string>& extra);
 
 struct Definition {

@@ -8,6 +8,7 @@
 
 #include "fw/app/wing_config.hpp"
 #include "sim/can/scenario.hpp"
+#include "sim/cli.hpp"
 #include "sim/json.hpp"
 #include "wing_definition.hpp"
 
@@ -117,64 +118,54 @@ const std::vector<ScenarioEntry>& scenario_table() {
 }
 
 void apply_options(ScenarioConfig& c, double duration_s, const std::vector<std::string>& extra) {
+  namespace cli = sim::cli;
+  constexpr double kBig = 1e9;
   if (duration_s > 0) c.duration = duration_s;
   for (const auto& kv : extra) {
     const auto eq = kv.find('=');
-    const std::string k = kv.substr(0, eq), v = kv.substr(eq + 1);
-    if (k == "init-fraction") c.ctl.ab.initial_fraction = std::stod(v);
-    else if (k == "rate-hz") {
-      set_loop_rate(c, std::stod(v));
-    } else if (k == "ideal") {
-      if (v != "0") apply_ideal_actuator(c);
+    const std::string k = kv.substr(0, eq), v = eq == std::string::npos ? "" : kv.substr(eq + 1);
+    const std::string what = "--" + k;
+    auto nonneg = [&] { return cli::parse_in(what, v, 0.0, kBig); };
+    auto positive = [&] { return cli::parse_in(what, v, 0.0, kBig, true); };
+    auto any = [&] { return cli::parse_in(what, v, -kBig, kBig); };
+    if (k == "init-fraction") c.ctl.ab.initial_fraction = cli::parse_in(what, v, 0.0, 10.0);
+    else if (k == "rate-hz") set_loop_rate(c, cli::parse_in(what, v, 0.0, 1e6, true));
+    else if (k == "ideal") {
+      if (cli::parse_flag(what, v)) apply_ideal_actuator(c);
     } else if (k == "law") {
-      c.ctl.ab.law = v == "normalised" ? fw::wing::UpdateLaw::kNormalisedGradient : fw::wing::UpdateLaw::kThesisGradient;
-    } else if (k == "nu") {
-      c.ctl.ab.nu = std::stod(v);
-    } else if (k == "theta-min") {
-      c.ctl.ab.theta_bar_min = std::stod(v);
-    } else if (k == "theta-max") {
-      c.ctl.ab.theta_bar_max = std::stod(v);
-    } else if (k == "gamma1") {
-      c.ctl.ab.gamma1 = std::stod(v);
-    } else if (k == "gamma2") {
-      c.ctl.ab.gamma2 = std::stod(v);
-    }
+      c.ctl.ab.law = cli::one_of(what, v, {"thesis", "normalised"}) == "normalised" ? fw::wing::UpdateLaw::kNormalisedGradient
+                                                                                   : fw::wing::UpdateLaw::kThesisGradient;
+    } else if (k == "nu") c.ctl.ab.nu = nonneg();
+    else if (k == "theta-min") c.ctl.ab.theta_bar_min = nonneg();
+    else if (k == "theta-max") c.ctl.ab.theta_bar_max = positive();
+    else if (k == "gamma1") c.ctl.ab.gamma1 = nonneg();
+    else if (k == "gamma2") c.ctl.ab.gamma2 = nonneg();
     else if (k == "actuator") {
-      c.ctl.act.mode = v == "cascade" ? fw::wing::ActuatorMode::kCascade
-                       : v == "none"  ? fw::wing::ActuatorMode::kNone
+      const std::string& m = cli::one_of(what, v, {"interconnected", "cascade", "none"});
+      c.ctl.act.mode = m == "cascade" ? fw::wing::ActuatorMode::kCascade
+                       : m == "none"  ? fw::wing::ActuatorMode::kNone
                                       : fw::wing::ActuatorMode::kInterconnected;
     } else if (k == "gamma") {
-      c.ctl.ab.gamma1 = std::stod(v);
-      c.ctl.ab.gamma2 = std::stod(v);
-    } else if (k == "servo") {
-      c.plant.servo = v != "0";
-    } else if (k == "freeze") {
-      c.ctl.freeze_on_saturation = v != "0";
-    } else if (k == "servo-wn") {
-      c.plant.servo_wn = std::stod(v);
+      c.ctl.ab.gamma1 = c.ctl.ab.gamma2 = nonneg();
+    } else if (k == "servo") c.plant.servo = cli::parse_flag(what, v);
+    else if (k == "freeze") c.ctl.freeze_on_saturation = cli::parse_flag(what, v);
+    else if (k == "servo-wn") {
+      c.plant.servo_wn = positive();
       c.ctl.act.p1 = c.plant.p1();
       c.ctl.act.p2 = c.plant.p2();
-    } else if (k == "freeze-e2") {
-      c.ctl.ab.adapt_e2_max = std::stod(v);
-    } else if (k == "ku") {
-      c.ctl.act.ku = std::stod(v);
-    } else if (k == "lambda") {
-      c.ctl.act.lambda = std::stod(v);
-    } else if (k == "d22") {
-      c.ctl.ab.d22 = std::stod(v);
-    } else if (k == "c22") {
-      c.ctl.ab.c22 = std::stod(v);
-    } else if (k == "c11") {
-      c.ctl.ab.c11 = std::stod(v);
-    } else if (k == "lambda-e2") {
-      c.ctl.act.lambda_e2 = std::stod(v);
-    } else if (k == "wf") {
-      c.ctl.act.wf = std::stod(v);
-    } else if (k == "filter-pole") {
-      c.ctl.ab.filter_pole = std::stod(v);
-    } else {
-      std::fprintf(stderr, "wing: unknown option --%s (see docs/wing.md)\n", kv.c_str());
+    } else if (k == "freeze-e2") c.ctl.ab.adapt_e2_max = nonneg();
+    else if (k == "ku") c.ctl.act.ku = any();
+    else if (k == "lambda") c.ctl.act.lambda = any();
+    else if (k == "d22") c.ctl.ab.d22 = any();
+    else if (k == "c22") c.ctl.ab.c22 = any();
+    else if (k == "c11") c.ctl.ab.c11 = any();
+    else if (k == "lambda-e2") c.ctl.act.lambda_e2 = any();
+    else if (k == "wf") c.ctl.act.wf = positive();
+    else if (k == "filter-pole") {
+      c.ctl.ab.filter_pole = any();
+      if (!(c.ctl.ab.filter_pole < 0.0)) throw cli::BadArgument(what + " '" + v + "': expected a negative pole [1/s]");
     }
+    else throw cli::BadArgument("unknown wing option --" + kv + " (docs/wing.md)");
   }
 }
 
@@ -185,7 +176,12 @@ bool Definition::config(const std::string& name, double duration_s, const std::v
     return false;
   }
   c = make_config(name);
-  apply_options(c, duration_s, extra);
+  try {
+    apply_options(c, duration_s, extra);
+  } catch (const sim::cli::BadArgument& e) {
+    err = e.what();
+    return false;
+  }
   return true;
 }
 

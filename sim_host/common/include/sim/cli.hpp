@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <initializer_list>
 #include <stdexcept>
@@ -40,6 +41,24 @@ inline long long parse_integer(const std::string& what, const std::string& v, lo
     throw BadArgument(what + " '" + v + "': expected a whole number in [" + std::to_string(lo) + ", " +
                                 std::to_string(hi) + "]");
   return n;
+}
+
+/// A finite number in [lo, hi] (open at lo when lo_open), the whole string.
+inline double parse_in(const std::string& what, const std::string& v, double lo, double hi, bool lo_open = false) {
+  const double d = parse_number(what, v);
+  if ((lo_open ? !(d > lo) : !(d >= lo)) || !(d <= hi)) {
+    char b[96];
+    std::snprintf(b, sizeof b, "expected a number in %s%g, %g]", lo_open ? "(" : "[", lo, hi);
+    throw BadArgument(what + " '" + v + "': " + b);
+  }
+  return d;
+}
+
+/// "0" or "1".
+inline bool parse_flag(const std::string& what, const std::string& v) {
+  if (v == "0") return false;
+  if (v == "1") return true;
+  throw BadArgument(what + " '" + v + "': expected 0|1");
 }
 
 /// Longest simulated run a runner accepts (one day): the period counters are 32-bit and the

@@ -235,6 +235,9 @@ struct CanScenario {
   using Deriver = std::function<std::vector<double>(const Getter&)>;
   std::vector<std::string> derived;
   std::function<Deriver(const CanArgs&)> make_deriver;
+  /// The scenario's configuration from the options, without running: "" when valid, else the
+  /// one line that says why not; can_hil run/batch refuse with it (exit 2) before starting.
+  std::function<std::string(const CanArgs&)> check;
 };
 
 std::vector<CanScenario>& can_scenarios();

@@ -285,6 +285,11 @@ CanScenario can_scenario(const std::string& name, const std::string& system) {
     if (!can_config<Def>(name, a, c)) return 2;
     return with_scalar<Def>(a.scalar, [&](auto tag) { return node_main<Def, decltype(tag)>(c, a); });
   };
+  s.check = [name](const CanArgs& a) {
+    typename Def::Config c;
+    std::string err;
+    return Def::config(name, a.duration, a.extra, c, err) ? std::string() : err;
+  };
   s.derived = Def::derived_columns();
   s.make_deriver = [name](const CanArgs& a) -> CanScenario::Deriver {
     typename Def::Config c;

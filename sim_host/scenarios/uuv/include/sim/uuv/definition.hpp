@@ -40,7 +40,8 @@ struct Definition {
   static constexpr bool kStopWhenNotFinite = true;
 
   /// The named scenario's config with --duration (< 0: its own) and the --key=value options
-  /// (apply_options; a bad option throws std::runtime_error, as apply_options does).
+  /// (apply_options); false with the one-line reason in err for an unknown scenario, an
+  /// unknown option or a bad value.
   static bool config(const std::string& name, double duration_s, const std::vector<std::string>& extra, Config& c,
                      std::string& err);
   static std::vector<std::uint8_t> command_msgs() { return {hal::can::kMsgCommand0, hal::can::kMsgCommand0 + 1}; }

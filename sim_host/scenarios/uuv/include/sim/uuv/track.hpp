@@ -195,7 +195,9 @@ inline typename fw::uuv::RobustTracking<S>::Params controller_params(const Track
 TrackSummary run_track(const TrackConfig& cfg, const std::string& out_dir, std::vector<TrackRow>* rows = nullptr);
 
 /// Apply `key=value` options (rate, mu, kr, kz, delta1, eps1, eps2, guess, ball, settle,
-/// u1max, u2max, substeps, noise (0/1: the noisy navigation model of docs/uuv.md)).
+/// u1max, u2max, substeps, noise (0/1: the noisy navigation model of docs/uuv.md), ...; docs/uuv.md).
+/// An unknown option or a value outside its range (non-finite, negative gain, rate <= 0, ...)
+/// throws sim::cli::BadArgument with one line.
 void apply_options(TrackConfig& cfg, const std::vector<std::string>& kv);
 
 }  // namespace sim::uuv
