@@ -30,11 +30,11 @@ using Node = fw::app::UuvNode<S>;
 // 400 Hz: STATUS every 4 periods, TIMING every 40.
 constexpr fw::image::ImageConfig kImage = fw::image::image_config(hal::can::Node::kUuv, "uuv-track", uc::kPeriodUs);
 
-// Static storage, constructed in this order before main (one translation unit). The reference
-// time of period k is k * kDt in double (a fixed-point dt is quantised; UuvNode's period_s).
+// Static storage, constructed in this order before main (one translation unit). The node's one
+// period is kDt (UuvNode's period_s: the controller's Params::dt and the reference time k kDt).
 fw::image::Link g_link(kImage);  // SysTick, UART0, the SLCAN port, the NodeBus
 fw::app::UuvCanDevices g_dev(g_link.bus);
-Node g_node(g_dev.nav, g_dev.thrusters, uc::track_params<S>(), S(uc::kDt), fw::uuv::SoftStartSine<S>{}, uc::kDt);
+Node g_node(g_dev.nav, g_dev.thrusters, uc::track_params<S>(), uc::kDt);
 fw::app::ControlLoop<Node> g_loop(g_node, g_link.clock, fw::image::loop_config(kImage, g_link.pil), &g_link.bus);
 
 }  // namespace

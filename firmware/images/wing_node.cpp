@@ -43,7 +43,7 @@ constexpr fw::image::ImageConfig kImage = fw::image::image_config(hal::can::Node
 // Static storage, constructed in this order before main (one translation unit).
 fw::image::Link g_link(kImage);  // SysTick, UART0, the SLCAN port, the NodeBus
 fw::app::WingCanDevices g_dev(g_link.bus);
-Node g_node(g_dev.pitch, g_dev.flap, wc::flutter_params(kScenario), S(wc::kDt));
+Node g_node(g_dev.pitch, g_dev.flap, wc::flutter_params(kScenario));
 fw::app::ControlLoop<Node> g_loop(g_node, g_link.clock, fw::image::loop_config(kImage, g_link.pil), &g_link.bus);
 const std::uint32_t g_control_on = wc::control_on_period(kScenario);
 

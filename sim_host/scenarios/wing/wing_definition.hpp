@@ -89,7 +89,7 @@ struct Definition {
     // The controller's Params are double-valued for every S; copied whole, so every field of
     // the scenario's controller configuration reaches the node.
     Node(hal::can::NodeBus& bus, const Config& c)
-        : dev(bus), node(dev.pitch, dev.flap, c.ctl, S(c.dt)), c_(c), of_(fw::wing::derive_output_feedback(c.plant.wing, c.U)) {}
+        : dev(bus), node(dev.pitch, dev.flap, c.ctl), c_(c), of_(fw::wing::derive_output_feedback(c.plant.wing, c.U)) {}
     fw::app::WingCanDevices dev;
     Type node;
     /// The scenario's switch-on, on the node's period grid.

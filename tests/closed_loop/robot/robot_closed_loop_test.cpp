@@ -94,7 +94,9 @@ LyapunovRun lyapunov_run(const sim::robot::ScenarioConfig& cfg, const typename C
   pp.tau_max1 = pp.tau_max2 = 1e9;
   sim::robot::Plant plant(pp);
   plant.reset(cfg.q0);
-  Ctrl c(p);
+  typename Ctrl::Params pc = p;
+  pc.dt = dt;
+  Ctrl c(pc);
   const auto ta = plant.theta();
   fw::robot::Theta<double> th;
   for (int i = 0; i < 5; ++i) th(i) = ta[static_cast<std::size_t>(i)];
@@ -103,7 +105,7 @@ LyapunovRun lyapunov_run(const sim::robot::ScenarioConfig& cfg, const typename C
   const long n = std::lround(t_end / dt);
   for (long k = 0; k <= n; ++k) {
     const D2 q(plant.q()[0], plant.q()[1]), qd(plant.qd()[0], plant.qd()[1]);
-    const auto o = c.step({q, qd}, dt);
+    const auto o = c.step({q, qd});
     EXPECT_EQ(o.status, fw::robot::Status::kOk);
     const double v = c.lyapunov(q, qd, th);  // θ̂ after this period's update (the one applied)
     if (k == 0) r.v0 = v;

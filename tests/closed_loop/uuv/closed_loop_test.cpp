@@ -32,7 +32,7 @@ VdotCount vdot_negative(const TrackConfig& c, const std::vector<TrackRow>& rows)
   Ctl::Params P = uuvtest::params_of(c);
   auto lyap = [&](const PlantState& x, double t) {
     Ctl ctl(P);
-    return ctl.step(uuvtest::input_of(x, t), 1e-3).V;
+    return ctl.step(uuvtest::input_of(x, t)).V;
   };
   int outside = 0, decreasing = 0;
   const double h = 1e-6;
@@ -147,7 +147,7 @@ VdotCount true_state_vdot(double guess) {
   const double dt = 1.0 / c.rate_hz;
   for (int k = 0; k < 3000; ++k) {
     const double t = k * dt;
-    const Ctl::Output o = ctl.step(uuvtest::input_of(plant.state(), t), dt);
+    const Ctl::Output o = ctl.step(uuvtest::input_of(plant.state(), t));
     EXPECT_TRUE(o.status == fw::StepStatus::kOk);
     plant.actuate_physical(o.u1, o.u2);
     TrackRow r{};

@@ -31,18 +31,20 @@ template <class Ctrl, typename S>
 Result run(const double q0[2], int steps) {
   using D2 = fw::Vec2<double>;
   const fw::robot::Theta<double> th = theta_true();
-  Ctrl c;
+  const double dt = 1e-3;
+  typename Ctrl::Params p;
+  p.dt = S(dt);
+  Ctrl c(p);
   D2 q(q0[0], q0[1]);
   D2 qd = D2::Zero();
   Result r{};
-  const double dt = 1e-3;
   const int sub = 10;
   const double h = dt / sub;
   for (int k = 0; k < steps; ++k) {
     typename Ctrl::Input in;
     in.q = q.cast<S>();
     in.qd = qd.cast<S>();
-    const typename Ctrl::Output o = c.step(in, S(dt));
+    const typename Ctrl::Output o = c.step(in);
     if (o.status != fw::robot::Status::kOk) ++r.failures;
     const D2 tau = o.tau.template cast<double>();
     r.tau[0] = tau(0);

@@ -69,7 +69,7 @@ TEST(UuvTarget, FloatControllerMatchesHostFloat) {
   for (int i = 0; i < uuv_target::kCases; ++i) {
     const uuv_target::Case& c = uuv_target::kCasesTable[i];
     fw::uuv::RobustTracking<float> ctl;
-    const auto o = ctl.step(input_of(c), 1e-3f);
+    const auto o = ctl.step(input_of(c));
     ASSERT_TRUE(o.status == fw::StepStatus::kOk);
     const std::int32_t thrust = fw::to_lsb<float>(o.u1, hal::units::kThrustPerLsb);
     EXPECT_NEAR(thrust, c.thrust_dN, tol(c.thrust_dN, kRel, 2.0));
@@ -97,8 +97,7 @@ TEST(UuvTarget, FloatControllerMatchesHostFloat) {
 TEST(UuvTarget, FloatNodeOnTarget) {
   FixedNav nav;
   NullThrusters thr;
-  fw::app::UuvNode<float> node(nav, thr, fw::app::UuvNode<float>::Params{}, 1e-3f, fw::uuv::SoftStartSine<float>{},
-                               1e-3);
+  fw::app::UuvNode<float> node(nav, thr, fw::app::UuvNode<float>::Params{}, 1e-3);
   double worst_u1 = 0.0, worst_u2 = 0.0;
   for (int i = 0; i < uuv_target::kCases; ++i) {
     const uuv_target::Case& c = uuv_target::kCasesTable[i];
@@ -136,7 +135,7 @@ TEST(UuvTarget, FloatNodeOnTarget) {
 TEST(UuvTarget, SafeCommandIsZero) {
   FixedNav nav;
   NullThrusters thr;
-  fw::app::UuvNode<float> node(nav, thr, fw::app::UuvNode<float>::Params{}, 1e-3f);
+  fw::app::UuvNode<float> node(nav, thr, fw::app::UuvNode<float>::Params{}, 1e-3);
   const hal::ThrustCommand s = node.safe_command();
   EXPECT_EQ(s.thrust_dN, 0);
   EXPECT_EQ(s.torque_cNm[0], 0);

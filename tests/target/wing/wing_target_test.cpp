@@ -24,7 +24,7 @@ TEST(WingTarget, FloatStepMatchesHostDoubleReference) {
   for (int k = 0; k < wing_ref::kSteps; ++k) {
     const auto in = wing_ref::input_at<float>(k);
     const std::uint32_t t0 = board::systick_raw();
-    const auto o = c.step(in, 1e-3f);
+    const auto o = c.step(in);
     const std::uint32_t dt_ticks = board::systick_elapsed(t0, board::systick_raw());
     if (dt_ticks > max_ticks) max_ticks = dt_ticks;
     sum_ticks += dt_ticks;

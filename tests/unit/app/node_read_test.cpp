@@ -43,7 +43,7 @@ hal::Status wing_read(hal::Status pitch, hal::Status flap) {
   Flap f;
   p.status = pitch;
   f.status = flap;
-  Node n(p, f, Node::Controller::Params{}, 1e-3);
+  Node n(p, f, Node::Controller::Params{});
   Node::Measurement m;
   return n.read(m);
 }
@@ -65,7 +65,7 @@ TEST(NodeRead, WingReportsTheWorstOfPitchAndFlap) {
 TEST(NodeRead, WingFlapFaultBesideAStalePitchIsSafeAtOnce) {
   Pitch p;
   Flap f;
-  Node n(p, f, Node::Controller::Params{}, 1e-3);
+  Node n(p, f, Node::Controller::Params{});
   fw::timing::NullClock clk;
   fw::app::ControlLoop<Node> loop(n, clk);
   for (std::uint32_t k = 0; k < 10; ++k) ASSERT_FALSE(loop.run_once(k).safe) << k;

@@ -44,19 +44,18 @@ template <typename S>
 void wing_failed_step_commits_nothing(S huge) {
   using AB = fw::wing::AdaptiveBackstepping<S>;
   AB a, twin;
-  const S dt = S(1e-3);
   for (int k = 0; k < 300; ++k) {
-    ASSERT_TRUE(a.step(wing_input<S>(k), dt).status == fw::StepStatus::kOk);
-    ASSERT_TRUE(twin.step(wing_input<S>(k), dt).status == fw::StepStatus::kOk);
+    ASSERT_TRUE(a.step(wing_input<S>(k)).status == fw::StepStatus::kOk);
+    ASSERT_TRUE(twin.step(wing_input<S>(k)).status == fw::StepStatus::kOk);
   }
   const typename AB::State before = a.state();
   typename AB::Input bad = wing_input<S>(300);
   bad.y = huge;  // finite, but the filters and regressors overflow
-  EXPECT_FALSE(a.step(bad, dt).status == fw::StepStatus::kOk);
+  EXPECT_FALSE(a.step(bad).status == fw::StepStatus::kOk);
   EXPECT_TRUE(same_state<S>(a.state(), before)) << "a failed step changed the state";
   for (int k = 301; k < 600; ++k) {
-    const auto oa = a.step(wing_input<S>(k), dt);
-    const auto ot = twin.step(wing_input<S>(k), dt);
+    const auto oa = a.step(wing_input<S>(k));
+    const auto ot = twin.step(wing_input<S>(k));
     ASSERT_TRUE(oa.status == fw::StepStatus::kOk) << "no recovery at period " << k;
     ASSERT_TRUE(ot.status == fw::StepStatus::kOk);
   }
@@ -77,13 +76,13 @@ TEST(WingRecovery, RecoverClearsANonFiniteEstimate) {
   fw::wing::FlutterController<double> c;
   typename fw::wing::FlutterController<double>::Input in;
   in.y = 0.02;
-  ASSERT_TRUE(c.step(in, 1e-3).status == fw::StepStatus::kOk);
+  ASSERT_TRUE(c.step(in).status == fw::StepStatus::kOk);
   auto s = c.state();
   s.ab.thb0[3] = std::numeric_limits<double>::quiet_NaN();
   c.set_state(s);
-  EXPECT_FALSE(c.step(in, 1e-3).status == fw::StepStatus::kOk);
+  EXPECT_FALSE(c.step(in).status == fw::StepStatus::kOk);
   c.recover();
-  const auto o = c.step(in, 1e-3);
+  const auto o = c.step(in);
   EXPECT_TRUE(o.status == fw::StepStatus::kOk);
   EXPECT_TRUE(std::isfinite(o.flap_cmd));
   EXPECT_TRUE(c.backstepping().theta_bar0().allFinite());
@@ -216,7 +215,7 @@ TEST(NodeRecovery, Wing) {
   FakePitch pa, pb;
   FakeFlap fa, fb;
   using Node = fw::app::WingNode<double>;
-  Node a(pa, fa, Node::Controller::Params{}, 1e-3), b(pb, fb, Node::Controller::Params{}, 1e-3);
+  Node a(pa, fa, Node::Controller::Params{}), b(pb, fb, Node::Controller::Params{});
   auto set = [&](int k, bool fail) {
     const std::int32_t y = static_cast<std::int32_t>(std::lround(1e5 * std::sin(2.0 * kPi * 5.0 * k * 1e-3)));
     pa.urad = pb.urad = y;

@@ -1,11 +1,11 @@
 // The step contract shared by the three controller cores (fw/core/step_status.hpp):
-//  - the same kind of refusal gives the same fw::StepStatus in every core (a non-finite
-//    input -> kBadInput, dt <= 0 -> kBadInput, a finite input whose result overflows ->
-//    kNonFinite), and a refused step returns zero commands;
+//  - the control period is a configuration parameter, Params::dt (the wing's Params::ab.dt),
+//    set once at construction; step(const Input&) takes no period;
+//  - the same kind of refusal gives the same fw::StepStatus in every core (a configured dt
+//    that is not > 0 or not finite -> kBadPeriod, a non-finite input -> kBadInput, a finite
+//    input whose result overflows -> kNonFinite), and a refused step returns zero commands;
 //  - a refused step leaves the core's state byte for byte as it was, and the next good step
-//    is exactly the step of a twin that never saw the refused input;
-//  - the wing, whose filters are discretised for the configured period, refuses another dt
-//    (kBadPeriod) instead of running with it.
+//    is exactly the step of a twin that never saw the refused input.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,6 +20,7 @@
 #include "fw/control/uuv/trajectory.hpp"
 #include "fw/control/wing/adaptive_backstepping.hpp"
 #include "fw/control/wing/flutter_controller.hpp"
+#include "fw/core/fixed_formats.hpp"
 #include "fw/core/step_status.hpp"
 
 namespace {
@@ -110,24 +111,66 @@ bool zero_commands(const Uuv::Output& o) { return o.u1 == 0.0 && o.u2.isZero(0.0
 /// the state byte-identical and return zero commands; every later output must equal the
 /// twin's.
 template <class Core, class Good, class Bad, class Equal>
-void refusal_commits_nothing(Core a, Core twin, Good good, Bad bad, StepStatus why, Equal equal, double dt = kDt) {
+void refusal_commits_nothing(Core a, Core twin, Good good, Bad bad, StepStatus why, Equal equal) {
   int k = 0;
   for (; k < 50; ++k) {
-    ASSERT_EQ(a.step(good(k), kDt).status, StepStatus::kOk) << k;
-    ASSERT_EQ(twin.step(good(k), kDt).status, StepStatus::kOk) << k;
+    ASSERT_EQ(a.step(good(k)).status, StepStatus::kOk) << k;
+    ASSERT_EQ(twin.step(good(k)).status, StepStatus::kOk) << k;
   }
   const auto before = a.state();
-  const auto o = a.step(bad(k), dt);
+  const auto o = a.step(bad(k));
   EXPECT_EQ(o.status, why) << fw::to_string(o.status);
   EXPECT_TRUE(zero_commands(o));
   EXPECT_TRUE(same_state(before, a.state())) << "a refused step changed the state: " << fw::to_string(why);
   for (int j = 0; j < 50; ++j, ++k) {
-    const auto oa = a.step(good(k), kDt);
-    const auto ot = twin.step(good(k), kDt);
+    const auto oa = a.step(good(k));
+    const auto ot = twin.step(good(k));
     ASSERT_EQ(oa.status, StepStatus::kOk) << "no recovery at " << k;
     ASSERT_TRUE(equal(oa, ot)) << "differs from the twin at " << k;
   }
 }
+
+/// A core configured with a period that is not > 0 or not finite (`bad`: `good` with only the
+/// period changed). Fresh, it refuses its first step with kBadPeriod, zero commands, and keeps
+/// the state a correctly configured core starts from. Mid-run: `a` (good) runs 50 periods, the
+/// bad core is given a's state and refuses three periods (kBadPeriod, zero commands, state
+/// unchanged); a correctly configured twin given the bad core's state then steps exactly as
+/// `a` does, period for period.
+template <class Core, class In, class Equal>
+void bad_period_commits_nothing(const typename Core::Params& good, const typename Core::Params& bad, In input,
+                                Equal equal) {
+  {
+    Core fresh(bad);
+    const auto o = fresh.step(input(0));
+    EXPECT_EQ(o.status, StepStatus::kBadPeriod) << fw::to_string(o.status);
+    EXPECT_TRUE(zero_commands(o));
+    EXPECT_TRUE(same_state(fresh.state(), Core(good).state())) << "a refused first step changed the state";
+  }
+  Core a(good);
+  int k = 0;
+  for (; k < 50; ++k) ASSERT_EQ(a.step(input(k)).status, StepStatus::kOk) << k;
+  Core b(bad);
+  b.set_state(a.state());
+  const auto before = b.state();
+  for (int j = 0; j < 3; ++j) {
+    const auto o = b.step(input(k + j));
+    EXPECT_EQ(o.status, StepStatus::kBadPeriod) << fw::to_string(o.status);
+    EXPECT_TRUE(zero_commands(o));
+    EXPECT_TRUE(same_state(before, b.state())) << "a refused step changed the state";
+  }
+  Core twin(good);
+  twin.set_state(b.state());
+  for (int j = 0; j < 50; ++j, ++k) {
+    const auto oa = a.step(input(k));
+    const auto ot = twin.step(input(k));
+    ASSERT_EQ(oa.status, StepStatus::kOk) << k;
+    ASSERT_EQ(ot.status, StepStatus::kOk) << k;
+    ASSERT_TRUE(equal(oa, ot)) << "differs from the correctly configured core at " << k;
+  }
+}
+
+/// The periods every core refuses: zero, negative, NaN, infinite.
+constexpr double kBadPeriods[] = {0.0, -1e-3, kNaN, std::numeric_limits<double>::infinity()};
 
 bool eq(const Vfc::Output& a, const Vfc::Output& b) { return a.tau == b.tau && a.theta_hat == b.theta_hat; }
 bool eq(const Nf::Output& a, const Nf::Output& b) { return a.tau == b.tau && a.theta_hat == b.theta_hat; }
@@ -199,14 +242,65 @@ TEST(StepContract, NonFiniteInputIsBadInputInEveryCore) {
   refusal_commits_nothing(Wing{}, Wing{}, wing_input, wb, StepStatus::kBadInput, vg);
 }
 
-TEST(StepContract, NonPositivePeriodIsBadInputInEveryCore) {
+TEST(StepContract, ConfiguredPeriodNotPositiveOrNotFiniteIsBadPeriodInEveryCore) {
   auto vg = [](const auto& a, const auto& b) { return eq(a, b); };
-  for (const double dt : {0.0, -1e-3, kNaN}) {
-    refusal_commits_nothing(Vfc{}, Vfc{}, vfc_input, vfc_input, StepStatus::kBadInput, vg, dt);
-    refusal_commits_nothing(Nf{}, Nf{}, nf_input, nf_input, StepStatus::kBadInput, vg, dt);
-    refusal_commits_nothing(Wing{}, Wing{}, wing_input, wing_input, StepStatus::kBadInput, vg, dt);
-    refusal_commits_nothing(Uuv{}, Uuv{}, uuv_input, uuv_input, StepStatus::kBadInput, vg, dt);
-    refusal_commits_nothing(Uuv{uuv_filtered()}, Uuv{uuv_filtered()}, uuv_input, uuv_input, StepStatus::kBadInput, vg, dt);
+  for (const double dt : kBadPeriods) {
+    SCOPED_TRACE(dt);
+    {
+      Vfc::Params bad;
+      bad.dt = dt;
+      bad_period_commits_nothing<Vfc>(Vfc::Params{}, bad, vfc_input, vg);
+    }
+    {
+      Nf::Params bad;
+      bad.dt = dt;
+      bad_period_commits_nothing<Nf>(Nf::Params{}, bad, nf_input, vg);
+    }
+    {
+      Wing::Params bad;
+      bad.ab.dt = dt;
+      bad_period_commits_nothing<Wing>(Wing::Params{}, bad, wing_input, vg);
+    }
+    {
+      Uuv::Params bad;
+      bad.dt = dt;
+      bad_period_commits_nothing<Uuv>(Uuv::Params{}, bad, uuv_input, vg);
+      Uuv::Params bad_filtered = uuv_filtered();
+      bad_filtered.dt = dt;
+      bad_period_commits_nothing<Uuv>(uuv_filtered(), bad_filtered, uuv_input, vg);
+    }
+  }
+}
+
+// The period is checked in the core's scalar: a positive period below the resolution of a
+// fixed-point format is 0 there, and refused as such.
+TEST(StepContract, PeriodBelowTheFixedPointResolutionIsBadPeriod) {
+  constexpr double kTiny = 1e-9;  // far below half an LSB of every format (fw/core/fixed_formats.hpp)
+  {
+    using S = fw::RobotFixed;
+    fw::robot::AdaptiveVelocityField<S>::Params p;
+    p.dt = S(kTiny);
+    ASSERT_EQ(static_cast<double>(p.dt), 0.0);
+    fw::robot::AdaptiveVelocityField<S> c(p);
+    fw::robot::AdaptiveVelocityField<S>::Input in;
+    in.q << S(0.1), S(1.0);
+    EXPECT_EQ(c.step(in).status, StepStatus::kBadPeriod);
+  }
+  {
+    using S = fw::WingFixed;
+    fw::wing::FlutterParams p;
+    p.ab.dt = kTiny;
+    fw::wing::FlutterController<S> c(p);
+    EXPECT_EQ(c.step(fw::wing::FlutterController<S>::Input{}).status, StepStatus::kBadPeriod);
+  }
+  {
+    using S = fw::UuvFixed;
+    fw::uuv::RobustTracking<S>::Params p;
+    p.dt = S(kTiny);
+    fw::uuv::RobustTracking<S> c(p);
+    fw::uuv::RobustTracking<S>::Input in;
+    in.q = fw::Quat<S>::from(S(1), S(0), S(0), S(0));
+    EXPECT_EQ(c.step(in).status, StepStatus::kBadPeriod);
   }
 }
 
@@ -243,8 +337,6 @@ TEST(StepContract, SystemSpecificReasons) {
   };
   refusal_commits_nothing(Uuv{}, Uuv{}, uuv_input, zero_q, StepStatus::kBadAttitude, vg);
   refusal_commits_nothing(Uuv{uuv_filtered()}, Uuv{uuv_filtered()}, uuv_input, zero_q, StepStatus::kBadAttitude, vg);
-  // wing: a period other than the configured one (the filters are discretised for it)
-  refusal_commits_nothing(Wing{}, Wing{}, wing_input, wing_input, StepStatus::kBadPeriod, vg, 2e-3);
 }
 
 // The UUV prefilters start on the first accepted sample: a refused first step must not start
@@ -253,7 +345,7 @@ TEST(StepContract, UuvRefusedFirstStepLeavesThePrefiltersUnstarted) {
   Uuv c{uuv_filtered()};
   Uuv::Input in = uuv_input(0);
   in.q = fw::Quat<double>::from(0, 0, 0, 0);
-  EXPECT_EQ(c.step(in, kDt).status, StepStatus::kBadAttitude);
+  EXPECT_EQ(c.step(in).status, StepStatus::kBadAttitude);
   EXPECT_TRUE(same_state(c.state(), Uuv::State{}));
 }
 
@@ -261,19 +353,19 @@ TEST(StepContract, UuvRefusedFirstStepLeavesThePrefiltersUnstarted) {
 // not leave the backstepping advanced: the whole step is refused and nothing is committed.
 TEST(StepContract, WingActuatorFailureCommitsNoBacksteppingState) {
   Wing c;
-  for (int k = 0; k < 20; ++k) ASSERT_EQ(c.step(wing_input(k), kDt).status, StepStatus::kOk);
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(c.step(wing_input(k)).status, StepStatus::kOk);
   Wing::State s = c.state();
   s.act.bc = kNaN;
   c.set_state(s);
   const Wing::State before = c.state();
-  const Wing::Output o = c.step(wing_input(20), kDt);
+  const Wing::Output o = c.step(wing_input(20));
   EXPECT_EQ(o.status, StepStatus::kNonFinite);
   EXPECT_EQ(o.flap_cmd, 0.0);
   EXPECT_TRUE(same_state(before.ab, c.state().ab)) << "the backstepping advanced on a refused step";
   EXPECT_TRUE(same_state(before, c.state()));
   // recover() (WingNode::on_recover) restarts the actuator extension from the measured flap
   c.recover();
-  EXPECT_EQ(c.step(wing_input(21), kDt).status, StepStatus::kOk);
+  EXPECT_EQ(c.step(wing_input(21)).status, StepStatus::kOk);
 }
 
 TEST(StepContract, EveryStatusHasItsOwnName) {

@@ -89,7 +89,7 @@ TEST(FixedStepCost, Wing) {
 #ifdef FWTEST_TARGET
     const std::uint32_t a = board::systick_raw();
 #endif
-    const auto o = g_wing.step(in, S(0.001));
+    const auto o = g_wing.step(in);
 #ifdef FWTEST_TARGET
     const std::uint32_t d = board::systick_elapsed(a, board::systick_raw());
     const std::uint32_t insn = (d > g_overhead ? d - g_overhead : 0U) * board::kInsnPerSysTick;
@@ -124,7 +124,7 @@ TEST(FixedStepCost, Uuv) {
 #ifdef FWTEST_TARGET
     const std::uint32_t a = board::systick_raw();
 #endif
-    const auto o = g_uuv.step(in, S(0.001));
+    const auto o = g_uuv.step(in);
 #ifdef FWTEST_TARGET
     const std::uint32_t d = board::systick_elapsed(a, board::systick_raw());
     const std::uint32_t insn = (d > g_overhead ? d - g_overhead : 0U) * board::kInsnPerSysTick;

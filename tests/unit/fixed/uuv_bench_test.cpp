@@ -119,7 +119,7 @@ Result replay() {
   typename Node::Params params;
   params.g1_max = S(kConfig.g1_max);
   params.g2_max = S(kConfig.g2_max);
-  auto* node = new (storage) Node(nav, thr, params, S(kConfig.period_s), fw::uuv::SoftStartSine<S>{}, kConfig.period_s);
+  auto* node = new (storage) Node(nav, thr, params, kConfig.period_s);
   Result r;
   r.node_bytes = static_cast<std::uint32_t>(sizeof(Node));
 #ifdef FWTEST_TARGET
@@ -189,10 +189,11 @@ Result replay_double_on_fixed_inputs() {
   typename fw::app::UuvNode<F>::Params pf;
   pf.g1_max = F(kConfig.g1_max);
   pf.g2_max = F(kConfig.g2_max);
-  fw::app::UuvNode<F> node(nav, thr, pf, F(kConfig.period_s), fw::uuv::SoftStartSine<F>{}, kConfig.period_s);
+  fw::app::UuvNode<F> node(nav, thr, pf, kConfig.period_s);
   Ctl::Params pd;
   pd.g1_max = kConfig.g1_max;
   pd.g2_max = kConfig.g2_max;
+  pd.dt = kConfig.period_s;
   Ctl ctl(pd);
   const fw::LsbScale<F> time_of_period(kConfig.period_s);
   const fw::uuv::SoftStartSine<F> traj;
@@ -224,7 +225,7 @@ Result replay_double_on_fixed_inputs() {
     m.period = static_cast<std::uint32_t>(e.period);
     hal::ThrustCommand cmd{};
     if (!node.step(m, cmd)) ++r.failed_steps;
-    const Ctl::Output o = ctl.step(in, kConfig.period_s);
+    const Ctl::Output o = ctl.step(in);
     if (o.status != fw::StepStatus::kOk) ++r.failed_steps;
     const std::int32_t du1 = absdiff(cmd.thrust_dN, fw::to_lsb<double>(o.u1, hal::units::kThrustPerLsb));
     if (du1 > r.max_du1) r.max_du1 = du1;

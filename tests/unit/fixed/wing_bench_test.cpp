@@ -115,7 +115,7 @@ Result replay(const Rec (&rec)[N], double U, std::size_t compare_from) {
   Flap flap;
   using Node = fw::app::WingNode<S>;
   alignas(Node) static unsigned char storage[sizeof(Node)];
-  auto* node = new (storage) Node(pitch, flap, params(U), S(1e-3));  // placement: no heap
+  auto* node = new (storage) Node(pitch, flap, params(U));  // placement: no heap
   Result r;
   r.node_bytes = static_cast<std::uint32_t>(sizeof(Node));
   fw::fixed_reset_saturation_count();

@@ -42,7 +42,7 @@ struct Rig {
   Pitch pitch;
   Flap flap;
   fw::app::WingNode<S> node;
-  explicit Rig(const fw::wing::FlutterParams& p, double dt) : node(pitch, flap, p, S(dt)) {}
+  explicit Rig(const fw::wing::FlutterParams& p) : node(pitch, flap, p) {}
   bool step(const hal::WingSensorMsg& m, bool on, std::int32_t& cmd_urad) {
     typename fw::app::WingNode<S>::Measurement meas;
     meas.pitch.value = m.pitch_urad;
@@ -73,9 +73,9 @@ Dev replay(const std::string& scenario, bool verbose, std::string* table = nullp
            long table_n = 0) {
   const sim::wing::ScenarioConfig c = sim::wing::make_config(scenario);
   sim::wing::WingPlant plant(c.plant);
-  Rig<double> rd(c.ctl, c.dt);
-  Rig<float> rf(c.ctl, c.dt);
-  Rig<fw::WingFixed> rx(c.ctl, c.dt);
+  Rig<double> rd(c.ctl);
+  Rig<float> rf(c.ctl);
+  Rig<fw::WingFixed> rx(c.ctl);
   fw::fixed_reset_saturation_count();
   const long n = std::lround(c.duration / c.dt);
   Dev d;

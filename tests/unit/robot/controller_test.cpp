@@ -56,7 +56,7 @@ TEST(AdaptiveVfc, LawMatchesEquations) {
     D2 tau = y * th;
     tau(0) -= (p.k1 + gn) * eta(0);
     tau(1) -= (p.k2 + gn) * eta(1);
-    const Vfc::Output o = c.step({q, qd}, dt);
+    const Vfc::Output o = c.step({q, qd});
     ASSERT_EQ(o.status, Status::kOk);
     EXPECT_LT((o.tau - tau).cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_LT((o.theta_hat - th).cwiseAbs().maxCoeff(), 1e-14);
@@ -78,7 +78,7 @@ TEST(AdaptiveNf, LawMatchesEquations) {
   for (int i = 0; i < 5; ++i) rate(i) *= p.gamma[i];
   th += rate * 1e-3;
   const D2 tau = t.j.transpose() * (-p.k * t.eta - ys * th);
-  const Nf::Output o = c.step({q, qd}, 1e-3);
+  const Nf::Output o = c.step({q, qd});
   ASSERT_EQ(o.status, Status::kOk);
   EXPECT_LT((o.tau - tau).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((o.theta_hat - th).cwiseAbs().maxCoeff(), 1e-15);
@@ -118,8 +118,8 @@ void run_without_malloc() {
   Eigen::internal::set_is_malloc_allowed(false);
   S sum = S(0);
   for (int k = 0; k < 100; ++k) {
-    sum += v.step(vi, S(0.001)).tau.sum();
-    sum += n.step(ni, S(0.001)).tau.sum();
+    sum += v.step(vi).tau.sum();
+    sum += n.step(ni).tau.sum();
     sum += v.lyapunov(vi.q, vi.qd, robot_test::theta_true().cast<S>());
   }
   Eigen::internal::set_is_malloc_allowed(true);
@@ -136,30 +136,38 @@ TEST(RobotControllers, SingularJacobianIsAStatus) {
   Nf n;
   const fw::robot::Theta<double> v0 = v.theta_hat(), n0 = n.theta_hat();
   const D2 q(0.2, 0.0), qd(0.1, 0.1);
-  const Vfc::Output vo = v.step({q, qd}, 1e-3);
+  const Vfc::Output vo = v.step({q, qd});
   EXPECT_EQ(vo.status, Status::kSingularJacobian);
   EXPECT_EQ(vo.tau.cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((v.theta_hat() - v0).cwiseAbs().maxCoeff(), 0.0);
-  const Nf::Output no = n.step({q, qd}, 1e-3);
+  const Nf::Output no = n.step({q, qd});
   EXPECT_EQ(no.status, Status::kSingularJacobian);
   EXPECT_EQ(no.tau.cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((n.theta_hat() - n0).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_TRUE(fw::all_finite(no.tau) && fw::all_finite(vo.tau));
 }
 
-// NaN / Inf input and dt <= 0 -> kBadInput; NF outside the free space -> kOutsideFreeSpace;
-// VFC at the contour centre -> kFieldSingular. Zero torque every time.
+// NaN / Inf input -> kBadInput; a configured Params::dt <= 0 -> kBadPeriod; NF outside the
+// free space -> kOutsideFreeSpace; VFC at the contour centre -> kFieldSingular. Zero torque
+// every time.
 TEST(RobotControllers, BadInputsAreStatuses) {
   Vfc v;
   Nf n;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(v.step({D2(nan, 0.1), D2(0, 0)}, 1e-3).status, Status::kBadInput);
-  EXPECT_EQ(v.step({D2(0.1, 1.0), D2(inf, 0)}, 1e-3).status, Status::kBadInput);
-  EXPECT_EQ(v.step({D2(0.1, 1.0), D2(0, 0)}, 0.0).status, Status::kBadInput);
-  EXPECT_EQ(n.step({D2(0.1, nan), D2(0, 0)}, 1e-3).status, Status::kBadInput);
+  EXPECT_EQ(v.step({D2(nan, 0.1), D2(0, 0)}).status, Status::kBadInput);
+  EXPECT_EQ(v.step({D2(0.1, 1.0), D2(inf, 0)}).status, Status::kBadInput);
+  {
+    Vfc::Params p0;
+    p0.dt = 0.0;
+    Vfc v0(p0);
+    const Vfc::Output o0 = v0.step({D2(0.1, 1.0), D2(0, 0)});
+    EXPECT_EQ(o0.status, Status::kBadPeriod);
+    EXPECT_EQ(o0.tau.cwiseAbs().maxCoeff(), 0.0);
+  }
+  EXPECT_EQ(n.step({D2(0.1, nan), D2(0, 0)}).status, Status::kBadInput);
   // q = (0, 30°): x = (0.810, 0.146) is outside the workspace disc (0.5064, 0.0275), r0 = 0.28.
-  const Nf::Output o = n.step({D2(0.0, 30 * kDeg), D2(0, 0)}, 1e-3);
+  const Nf::Output o = n.step({D2(0.0, 30 * kDeg), D2(0, 0)});
   EXPECT_EQ(o.status, Status::kOutsideFreeSpace);
   EXPECT_EQ(o.tau.cwiseAbs().maxCoeff(), 0.0);
   // Inverse kinematics of the contour centre (elbow q2 > 0).
@@ -168,7 +176,7 @@ TEST(RobotControllers, BadInputsAreStatuses) {
   const double r2 = f.xc1 * f.xc1 + f.xc2 * f.xc2;
   const double q2 = std::acos((r2 - g.l1 * g.l1 - g.l2 * g.l2) / (2 * g.l1 * g.l2));
   const double q1 = std::atan2(f.xc2, f.xc1) - std::atan2(g.l2 * std::sin(q2), g.l1 + g.l2 * std::cos(q2));
-  const Vfc::Output vo = v.step({D2(q1, q2), D2(0, 0)}, 1e-3);
+  const Vfc::Output vo = v.step({D2(q1, q2), D2(0, 0)});
   EXPECT_EQ(vo.status, Status::kFieldSingular);
   EXPECT_EQ(vo.tau.cwiseAbs().maxCoeff(), 0.0);
 }
@@ -207,10 +215,10 @@ TEST(RobotControllers, FrozenAdaptationKeepsInitialEstimates) {
   const D2 q(0.1, -1.0), qd(0.3, -0.4);
   const D2 qn(58.84 * kDeg, -140.72 * kDeg), qdn(0.2, 0.1);
   for (int k = 0; k < 50; ++k) {
-    const Vfc::Output o = frozen.step({q, qd}, 1e-3);
-    const Vfc::Output a = adaptive.step({q, qd}, 1e-3);
-    const Nf::Output on = nfrozen.step({qn, qdn}, 1e-3);
-    const Nf::Output an = nadaptive.step({qn, qdn}, 1e-3);
+    const Vfc::Output o = frozen.step({q, qd});
+    const Vfc::Output a = adaptive.step({q, qd});
+    const Nf::Output on = nfrozen.step({qn, qdn});
+    const Nf::Output an = nadaptive.step({qn, qdn});
     ASSERT_EQ(o.status, Status::kOk);
     ASSERT_EQ(on.status, Status::kOk);
     for (int i = 0; i < 5; ++i) {
@@ -234,7 +242,7 @@ TEST(RobotControllers, FrozenAdaptationKeepsInitialEstimates) {
   const double gn = pv.rho * 4.0 * q.squaredNorm();
   tau(0) -= (pv.k1 + gn) * eta(0);
   tau(1) -= (pv.k2 + gn) * eta(1);
-  const Vfc::Output o = frozen.step({q, qd}, 1e-3);
+  const Vfc::Output o = frozen.step({q, qd});
   EXPECT_NEAR(o.tau(0), tau(0), 1e-12 * (1.0 + std::fabs(tau(0))));
   EXPECT_NEAR(o.tau(1), tau(1), 1e-12 * (1.0 + std::fabs(tau(1))));
 }

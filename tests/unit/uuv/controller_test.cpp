@@ -52,7 +52,7 @@ TEST(UuvController, NonFiniteInputGivesSafeOutput) {
       case 4: in.ref.pd3(0) = bad; break;
       default: in.q = fw::Quat<double>::from(0, 0, 0, 0); break;  // degenerate attitude
     }
-    const Ctl::Output o = ctl.step(in, 1e-3);
+    const Ctl::Output o = ctl.step(in);
     EXPECT_EQ(o.status, which == 5 ? fw::StepStatus::kBadAttitude : fw::StepStatus::kBadInput) << which;
     EXPECT_EQ(o.u1, 0.0);
     EXPECT_EQ(o.u2.norm(), 0.0);
@@ -67,7 +67,7 @@ TEST(UuvController, SaturatesToLimitsAndFlags) {
   Ctl ctl(p);
   Ctl::Input in = sample_input();
   in.p += V3(1.0, -2.0, 0.5);  // large error
-  const Ctl::Output o = ctl.step(in, 1e-3);
+  const Ctl::Output o = ctl.step(in);
   ASSERT_TRUE(o.status == fw::StepStatus::kOk);
   EXPECT_LE(std::fabs(o.u1), 50.0);
   EXPECT_LE(o.u2.cwiseAbs().maxCoeff(), 10.0);
@@ -78,7 +78,7 @@ TEST(UuvController, SaturatesToLimitsAndFlags) {
 
 TEST(UuvController, LyapunovFunction_4_34) {
   Ctl ctl;
-  const Ctl::Output o = ctl.step(sample_input(), 1e-3);
+  const Ctl::Output o = ctl.step(sample_input());
   ASSERT_TRUE(o.status == fw::StepStatus::kOk);
   const Ctl::Params& p = ctl.params();
   const double jz = p.j[0] * o.z(0) * o.z(0) + p.j[1] * o.z(1) * o.z(1) + p.j[2] * o.z(2) * o.z(2);
@@ -100,8 +100,8 @@ TEST(UuvController, FloatMatchesDouble) {
   fi.q = fw::Quat<float>::from(static_cast<float>(in.q.w), static_cast<float>(in.q.v(0)), static_cast<float>(in.q.v(1)),
                                static_cast<float>(in.q.v(2)));
   fi.ref = fw::uuv::SoftStartSine<float>{}.at(20.0f);
-  const auto od = cd.step(in, 1e-3);
-  const auto of = cf.step(fi, 1e-3f);
+  const auto od = cd.step(in);
+  const auto of = cf.step(fi);
   ASSERT_TRUE(od.status == fw::StepStatus::kOk && of.status == fw::StepStatus::kOk);
   EXPECT_NEAR(of.u1, od.u1, 1e-3 * (1.0 + std::fabs(od.u1)));
   for (int i = 0; i < 3; ++i) {
@@ -120,8 +120,8 @@ TEST(UuvController, StepDoesNotAllocate) {
   fi.w = in.w.cast<float>();
   fi.ref = fw::uuv::SoftStartSine<float>{}.at(3.0f);
   Eigen::internal::set_is_malloc_allowed(false);
-  const Ctl::Output o = ctl.step(in, 1e-3);
-  const auto of = cf.step(fi, 1e-3f);
+  const Ctl::Output o = ctl.step(in);
+  const auto of = cf.step(fi);
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_TRUE(o.status == fw::StepStatus::kOk);
   EXPECT_TRUE(of.status == fw::StepStatus::kOk);

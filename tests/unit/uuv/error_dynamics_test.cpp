@@ -85,7 +85,7 @@ TEST(UuvErrorDynamics, ClosedLoop_4_23_4_31) {
       P.u1_max = 1e12;
       for (double& u : P.u2_max) u = 1e12;
       Ctl ctl(P);
-      const Ctl::Output o = ctl.step(uuvtest::input_of(row.x, row.t), 1e-3);
+      const Ctl::Output o = ctl.step(uuvtest::input_of(row.x, row.t));
       ASSERT_TRUE(o.status == fw::StepStatus::kOk);
       Flow f{cfg.plant, P, row.t, row.x, o.u1, o.u2};
       const auto tp = f.at(h), tm = f.at(-h);

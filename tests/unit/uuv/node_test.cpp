@@ -62,7 +62,7 @@ TEST(UuvNode, FloatNodeMatchesDoubleNode) {
   sim::uuv::InprocNav nd, nf;
   sim::uuv::InprocThrusters td, tf;
   fw::app::UuvNode<double> a(nd, td, fw::app::UuvNode<double>::Params{}, 1e-3);
-  fw::app::UuvNode<float> b(nf, tf, fw::app::UuvNode<float>::Params{}, 1e-3f);
+  fw::app::UuvNode<float> b(nf, tf, fw::app::UuvNode<float>::Params{}, 1e-3);
   const hal::UuvSensorMsg m = sample_msg();
   nd.set(m);
   nf.set(m);

@@ -166,8 +166,8 @@ TEST(UuvScaledLaw, FixedPointRobustGainFollowsTheLawBelowItsCap) {
     }
     fi.q.w = F(in.q.w);
     fi.ref = fw::uuv::SoftStartSine<F>{}.at(F(rows[k].t));
-    const auto a = dbl.step(in, dt);
-    const auto b = fix.step(fi, F(dt));
+    const auto a = dbl.step(in);
+    const auto b = fix.step(fi);
     ASSERT_TRUE(a.status == fw::StepStatus::kOk && b.status == fw::StepStatus::kOk) << "period " << k;
     ++n;
     g2_dbl_max = std::max(g2_dbl_max, a.g2);

@@ -51,7 +51,7 @@ NodeOut<float> run_float_controller(const hal::NavState& nav, unsigned period) {
   in.ref.pd2 = rd.pd2.cast<float>();
   in.ref.pd3 = rd.pd3.cast<float>();
   NodeOut<float> r;
-  r.out = ctl.step(in, 1e-3f);
+  r.out = ctl.step(in);
   r.ok = r.out.status == fw::StepStatus::kOk;
   r.cmd.thrust_dN = fw::to_lsb<float>(r.out.u1, hal::units::kThrustPerLsb);
   for (int i = 0; i < 3; ++i) r.cmd.torque_cNm[i] = fw::to_lsb<float>(r.out.u2(i), hal::units::kBodyTorquePerLsb);
@@ -62,7 +62,7 @@ template <typename S>
 NodeOut<S> run_node(const hal::NavState& nav, unsigned period) {
   sim::uuv::InprocNav n;
   sim::uuv::InprocThrusters t;
-  fw::app::UuvNode<S> node(n, t, typename fw::app::UuvNode<S>::Params{}, S(1e-3), fw::uuv::SoftStartSine<S>{}, 1e-3);
+  fw::app::UuvNode<S> node(n, t, typename fw::app::UuvNode<S>::Params{}, 1e-3);
   typename fw::app::UuvNode<S>::Measurement m;
   m.nav = nav;
   m.period = period;

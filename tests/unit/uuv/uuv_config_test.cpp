@@ -47,6 +47,7 @@ void expect_same_params(const typename fw::uuv::RobustTracking<S>::Params& a,
   UUV_CFG_EQ(g1_max);
   UUV_CFG_EQ(g2_max);
   UUV_CFG_EQ(u1_max);
+  UUV_CFG_EQ(dt);
 #undef UUV_CFG_EQ
 }
 

@@ -16,6 +16,7 @@ using Ctl = fw::uuv::RobustTracking<double>;
 /// Controller parameters matching a TrackConfig (as the scenario builds them).
 inline Ctl::Params params_of(const sim::uuv::TrackConfig& c) {
   Ctl::Params p;
+  p.dt = 1.0 / c.rate_hz;
   p.kr = c.kr;
   p.kz = c.kz;
   p.mu = c.mu;

@@ -130,8 +130,8 @@ TEST(WingController, StepDoesNotAllocate) {
   Eigen::internal::set_is_malloc_allowed(false);
   bool ok = true;
   for (int k = 0; k < 200; ++k) {
-    ok = ok && cd.step(input_at<double>(k), 1e-3).status == fw::StepStatus::kOk;
-    ok = ok && cf.step(input_at<float>(k), 1e-3f).status == fw::StepStatus::kOk;
+    ok = ok && cd.step(input_at<double>(k)).status == fw::StepStatus::kOk;
+    ok = ok && cf.step(input_at<float>(k)).status == fw::StepStatus::kOk;
   }
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_TRUE(ok);
@@ -143,8 +143,8 @@ TEST(WingController, FloatTracksDouble) {
   FlutterController<float> cf(params20());
   double worst = 0.0, scale = 0.0;
   for (int k = 0; k < 3000; ++k) {
-    const auto od = cd.step(input_at<double>(k), 1e-3);
-    const auto of = cf.step(input_at<float>(k), 1e-3f);
+    const auto od = cd.step(input_at<double>(k));
+    const auto of = cf.step(input_at<float>(k));
     ASSERT_TRUE(od.status == fw::StepStatus::kOk && of.status == fw::StepStatus::kOk);
     worst = std::max(worst, std::fabs(od.beta_d - static_cast<double>(of.beta_d)));
     scale = std::max(scale, std::fabs(od.beta_d));
@@ -157,7 +157,7 @@ TEST(WingController, NonFiniteInputIsRejected) {
   FlutterController<double> c(params20());
   auto in = input_at<double>(0);
   in.y = std::nan("");
-  EXPECT_FALSE(c.step(in, 1e-3).status == fw::StepStatus::kOk);
+  EXPECT_FALSE(c.step(in).status == fw::StepStatus::kOk);
 }
 
 TEST(WingController, LyapunovPSolvesLyapunovEquation) {
@@ -198,7 +198,7 @@ TEST(WingNode, SafeStateIsFlapNeutral) {
   FakeFlap flap;
   ZeroClock clock;
   using Node = fw::app::WingNode<float>;
-  Node node(pitch, flap, params20(), 1e-3f);
+  Node node(pitch, flap, params20());
   fw::app::ControlLoop<Node> loop(node, clock);
   pitch.s.status = hal::Status::kOk;
   pitch.s.value = 100000;  // 0.1 rad

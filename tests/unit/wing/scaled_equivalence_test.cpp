@@ -59,8 +59,8 @@ Agreement run_equivalence(const std::string& scenario) {
     bi.y = in.y;
     bi.u_beta = U2 * in.beta;
     bi.adapt = on && !(ctl.params().freeze_on_saturation && ctl.state().saturated);
-    const auto o = ctl.step(in, c.dt);
-    const auto r = ref.step(bi, c.dt);
+    const auto o = ctl.step(in);
+    const auto r = ref.step(bi);
     if (o.ab.status != fw::StepStatus::kOk || !r.ok) {
       a.ok = false;
       break;
@@ -155,8 +155,8 @@ TEST(WingScaledFormulation, DetectsADifferentController) {
     bi.y = in.y;
     bi.u_beta = c.U * c.U * in.beta;
     bi.adapt = !ctl.state().saturated;
-    const auto o = ctl.step(in, 1e-3);
-    const auto r = ref.step(bi, 1e-3);
+    const auto o = ctl.step(in);
+    const auto r = ref.step(bi);
     du = std::max(du, std::fabs(o.ab.u_beta - r.u_beta) / std::max(1.0, std::fabs(r.u_beta)));
   }
   EXPECT_GT(du, 1e-6);

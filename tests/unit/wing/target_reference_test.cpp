@@ -17,7 +17,7 @@ TEST(WingTargetReference, CommittedReferenceMatchesHostDouble) {
         "// FlutterController<double>, wing_ref::input_at, beta_d and flap_cmd every kEvery steps\n";
   char buf[128];
   for (int k = 0; k < wing_ref::kSteps; ++k) {
-    const auto o = c.step(wing_ref::input_at<double>(k), 1e-3);
+    const auto o = c.step(wing_ref::input_at<double>(k));
     ASSERT_TRUE(o.status == fw::StepStatus::kOk);
     if ((k + 1) % wing_ref::kEvery == 0) {
       std::snprintf(buf, sizeof buf, "{%.17g, %.17g},\n", o.beta_d, o.flap_cmd);

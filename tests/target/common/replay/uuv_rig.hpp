@@ -65,7 +65,7 @@ struct UuvTrackRig {
     using Devices = fw::app::UuvCanDevices;
     Rig(fw::timing::Clock& clock, const Config& cfg)
         : side_(hal::can::Node::kUuv, 1000U),
-          node_(side_.dev.nav, side_.dev.thrusters, cast_uuv_params<S>(cfg), S(1e-3), fw::uuv::SoftStartSine<S>{}, 1e-3),
+          node_(side_.dev.nav, side_.dev.thrusters, cast_uuv_params<S>(cfg), 1e-3),
           loop_(node_, clock, fw::app::LoopConfig{}, &side_.bus) {}
     void receive(const std::int32_t* w, std::uint32_t k) { (void)side_.receive(w, kSensFrames, k); }
     fw::app::LoopReport run(std::uint32_t k) { return loop_.run_once(k); }

@@ -48,7 +48,7 @@ struct WingRig {
     using Node = fw::app::WingNode<S>;
     Rig(fw::timing::Clock& clock, const Config& cfg)
         : side_(hal::can::Node::kWing, 1000U),
-          node_(side_.dev.pitch, side_.dev.flap, cfg, S(cfg.ab.dt)),
+          node_(side_.dev.pitch, side_.dev.flap, cfg),
           loop_(node_, clock, fw::app::LoopConfig{}, &side_.bus) {}
     void receive(const std::int32_t* w, std::uint32_t k) {
       (void)side_.receive(w, kSensFrames, k);

@@ -25,11 +25,14 @@ namespace fw::app {
 
 enum class RobotMode : std::uint8_t { kVelocityField = 0, kNavigation = 1 };
 
+/// The node's one control period is dt_s: the node sets the controllers' Params::dt (vfc.dt,
+/// nf.dt) to S(dt_s) and configures the velocity filters for it; config() returns the
+/// configuration with those set.
 template <typename S>
 struct RobotNodeConfig {
   RobotMode mode = RobotMode::kVelocityField;
-  typename robot::AdaptiveVelocityField<S>::Params vfc{};
-  typename robot::AdaptiveNavigation<S>::Params nf{};
+  typename robot::AdaptiveVelocityField<S>::Params vfc{};  ///< dt: set from dt_s by the node
+  typename robot::AdaptiveNavigation<S>::Params nf{};      ///< dt: set from dt_s by the node
   double dt_s = 1e-3;                          ///< control period (1 kHz, thesis)
   double velocity_wn_rad_s = 2.0 * 3.14159265358979323846 * 40.0;  ///< filter corner (project choice, 40 Hz)
   double velocity_zeta = 0.9;                  ///< vfc.cpp
@@ -64,9 +67,15 @@ class RobotNode {
 
   RobotNode(hal::Encoder& enc1, hal::Encoder& enc2, hal::MotorDac& dac1, hal::MotorDac& dac2,
             const Config& cfg = Config{})
-      : enc_{&enc1, &enc2}, dac_{&dac1, &dac2}, cfg_(cfg), vfc_(cfg.vfc), nf_(cfg.nf) {
-    for (auto& f : vel_) f.configure(cfg.velocity_wn_rad_s, cfg.velocity_zeta, cfg.dt_s);
-    dt_ = S(cfg.dt_s);
+      : enc_{&enc1, &enc2}, dac_{&dac1, &dac2}, cfg_(with_period(cfg)), vfc_(cfg_.vfc), nf_(cfg_.nf) {
+    for (auto& f : vel_) f.configure(cfg_.velocity_wn_rad_s, cfg_.velocity_zeta, cfg_.dt_s);
+  }
+
+  /// cfg with the controllers' period Params::dt set from the node's period dt_s.
+  static Config with_period(Config cfg) {
+    cfg.vfc.dt = S(cfg.dt_s);
+    cfg.nf.dt = S(cfg.dt_s);
+    return cfg;
   }
 
   hal::Status read(Measurement& m) {
@@ -92,7 +101,7 @@ class RobotNode {
       typename Vfc::Input in;
       in.q = q;
       in.qd = qd;
-      const typename Vfc::Output o = vfc_.step(in, dt_);
+      const typename Vfc::Output o = vfc_.step(in);
       in_.status = o.status;
       in_.eta = o.eta;
       in_.x = o.x;
@@ -103,7 +112,7 @@ class RobotNode {
       typename Nf::Input in;
       in.q = q;
       in.qd = qd;
-      const typename Nf::Output o = nf_.step(in, dt_);
+      const typename Nf::Output o = nf_.step(in);
       in_.status = o.status;
       in_.eta = o.eta;
       in_.x = o.x;
@@ -172,7 +181,6 @@ class RobotNode {
   Vfc vfc_;
   Nf nf_;
   BackwardDifferenceFilter<S> vel_[2];
-  S dt_ = S(0.001);
   bool filters_ready_ = false;
   Internals in_{};
 };

@@ -33,10 +33,12 @@ inline constexpr std::uint32_t kStepBudgetNs = kPeriodUs * 1000U / 2U;
 inline constexpr double kG1Max = 0.0;     ///< [1/s]
 inline constexpr double kG2Max = 1000.0;  ///< [N m s]
 
-/// The controller parameters of uuv-track in scalar S.
+/// The controller parameters of uuv-track in scalar S, the control period kDt included
+/// (fw::app::UuvNode sets Params::dt from the same kDt, its period_s).
 template <typename S>
 inline typename fw::uuv::RobustTracking<S>::Params track_params() {
   typename fw::uuv::RobustTracking<S>::Params p;
+  p.dt = S(kDt);
   p.g1_max = S(kG1Max);
   p.g2_max = S(kG2Max);
   return p;

@@ -34,13 +34,19 @@ class UuvNode {
   };
   using Command = hal::ThrustCommand;
 
-  /// period_s: the period in seconds for the reference time t = k period_s; < 0 takes
-  /// static_cast<double>(dt) (exact for double/float; a fixed-point dt is quantised, e.g.
-  /// 0.001 s in Q19.12 is 2.3 % short, so the fixed-point build passes the period).
-  UuvNode(hal::NavSensor& nav, hal::Thrusters& thrusters, const Params& params, S dt,
-          const fw::uuv::SoftStartSine<S>& traj = fw::uuv::SoftStartSine<S>{}, double period_s = -1.0)
-      : nav_(nav), thr_(thrusters), ctl_(params), dt_(dt), traj_(traj),
-        time_of_period_(period_s > 0.0 ? period_s : static_cast<double>(dt)) {}
+  /// period_s: the node's one control period [s]. The controller's Params::dt is set to
+  /// S(period_s) (replacing whatever params.dt holds), and the reference time is t = k period_s, formed
+  /// from the period in double (a fixed-point S(period_s) is quantised, e.g. 0.001 s in
+  /// Q19.12 is 2.3 % short).
+  UuvNode(hal::NavSensor& nav, hal::Thrusters& thrusters, const Params& params, double period_s,
+          const fw::uuv::SoftStartSine<S>& traj = fw::uuv::SoftStartSine<S>{})
+      : nav_(nav), thr_(thrusters), ctl_(with_period(params, period_s)), traj_(traj), time_of_period_(period_s) {}
+
+  /// params with the controller's period Params::dt = S(period_s).
+  static Params with_period(Params params, double period_s) {
+    params.dt = S(period_s);
+    return params;
+  }
 
   hal::Status read(Measurement& m) {
     const hal::Sample<hal::NavState> s = nav_.read();
@@ -62,7 +68,7 @@ class UuvNode {
                          fw::from_lsb<S>(m.nav.q[2], hal::units::kQuatPerLsb),
                          fw::from_lsb<S>(m.nav.q[3], hal::units::kQuatPerLsb));
     in.ref = traj_.at(time_of_period_(static_cast<std::int32_t>(m.period)));  // S(k) * dt for float/double
-    out_ = ctl_.step(in, dt_);
+    out_ = ctl_.step(in);
     if (out_.status != StepStatus::kOk) return false;
     cmd.thrust_dN = fw::to_lsb<S>(out_.u1, hal::units::kThrustPerLsb);
     for (int i = 0; i < 3; ++i) cmd.torque_cNm[i] = fw::to_lsb<S>(out_.u2(i), hal::units::kBodyTorquePerLsb);
@@ -77,13 +83,12 @@ class UuvNode {
   const Output& last_output() const { return out_; }
   /// Why the last step() was refused (kOk: it was not); read by ControlLoop into LoopReport.
   StepStatus step_status() const { return out_.status; }
-  S dt() const { return dt_; }
+  S dt() const { return ctl_.params().dt; }
 
  private:
   hal::NavSensor& nav_;
   hal::Thrusters& thr_;
   Controller ctl_;
-  S dt_;
   fw::uuv::SoftStartSine<S> traj_;
   fw::LsbScale<S> time_of_period_;  ///< k -> t = k period_s
   Output out_{};

@@ -38,8 +38,10 @@ class WingNode {
     std::int32_t flap_urad = 0;
   };
 
-  WingNode(hal::PitchSensor& pitch, hal::FlapActuator& flap, const typename Controller::Params& p, S dt)
-      : pitch_(pitch), flap_(flap), ctl_(p), dt_(dt) {}
+  /// p.ab.dt is the node's one control period (the controller's filters are discretised for
+  /// it; fw/app/wing_config.hpp sets it to kDt).
+  WingNode(hal::PitchSensor& pitch, hal::FlapActuator& flap, const typename Controller::Params& p)
+      : pitch_(pitch), flap_(flap), ctl_(p) {}
 
   hal::Status read(Measurement& m) {
     m.pitch = pitch_.read();
@@ -63,7 +65,7 @@ class WingNode {
     in.beta = beta;
     in.beta_dot = beta_dot;
     in.control_on = control_on_;
-    last_ = ctl_.step(in, dt_);
+    last_ = ctl_.step(in);
     status_ = last_.status;
     if (status_ != StepStatus::kOk) return false;
     const S u = saturate(last_.flap_cmd, ctl_.travel());
@@ -88,7 +90,6 @@ class WingNode {
   hal::PitchSensor& pitch_;
   hal::FlapActuator& flap_;
   Controller ctl_;
-  S dt_;
   bool control_on_ = true;
   typename Controller::Output last_{};
   StepStatus status_ = StepStatus::kOk;

@@ -12,13 +12,13 @@ namespace fw {
 
 enum class StepStatus : std::uint8_t {
   kOk = 0,
-  kBadInput = 1,          ///< a non-finite input, or dt <= 0 / non-finite
+  kBadInput = 1,          ///< a non-finite input
   kSingularJacobian = 2,  ///< robot: |det J| below Params::min_abs_det (arm stretched/folded)
   kFieldSingular = 3,     ///< robot: velocity field undefined (end effector at the contour centre)
   kOutsideFreeSpace = 4,  ///< robot: navigation function undefined (inside an obstacle / outside the workspace)
   kNonFinite = 5,         ///< finite input, but the output or the new state was not finite
   kBadAttitude = 6,       ///< UUV: the attitude quaternion cannot be normalised (norm ~ 0)
-  kBadPeriod = 7,         ///< dt differs from the period the core was configured for (wing)
+  kBadPeriod = 7,         ///< the configured control period Params::dt is not > 0 or not finite
   kImplausible = 8,       ///< node: a measurement outside its plausibility range (wing)
 };
 

@@ -79,7 +79,7 @@ struct Definition {
   struct Node {
     using Type = fw::app::UuvNode<S>;
     Node(hal::can::NodeBus& bus, const Config& c)
-        : dev(bus), node(dev.nav, dev.thrusters, controller_params<S>(c), S(dt(c)), fw::uuv::SoftStartSine<S>{}, dt(c)) {}
+        : dev(bus), node(dev.nav, dev.thrusters, controller_params<S>(c), dt(c)) {}
     fw::app::UuvCanDevices dev;
     Type node;
     void before(std::uint32_t) {}

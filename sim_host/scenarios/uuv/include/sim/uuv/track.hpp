@@ -154,11 +154,12 @@ inline void set_position_fixes(PlantParams& p, double hz) {
 }
 
 /// The controller parameters of a scenario configuration (thesis gains, 50 % guesses of the
-/// plant's h, g, J, the sampled-data caps of the robust gains), for any controller scalar.
-/// One definition for the in-process runner, the CAN node and the tests.
+/// plant's h, g, J, the sampled-data caps of the robust gains, the period 1 / rate_hz), for
+/// any controller scalar. One definition for the in-process runner, the CAN node and the tests.
 template <typename S>
 inline typename fw::uuv::RobustTracking<S>::Params controller_params(const TrackConfig& c) {
   typename fw::uuv::RobustTracking<S>::Params p;
+  p.dt = S(1.0 / c.rate_hz);
   p.kr = S(c.kr);
   p.kz = S(c.kz);
   p.mu = S(c.mu);

@@ -43,6 +43,7 @@ class AdaptiveNavigation {
     S lyap_gamma = S(0.0125);                                  ///< γ of (2.36); must exceed 1/(2k)
     bool adapt = true;  ///< false: θ̂2 stays at theta0 (update law (2.32) off)
     S min_abs_det = S(1e-3);
+    S dt = S(1e-3);           ///< control period [s] (1 kHz, thesis); the update law integrates over it
   };
 
   struct State {
@@ -78,7 +79,7 @@ class AdaptiveNavigation {
     S clearance = S(0);
   };
 
-  explicit AdaptiveNavigation(const Params& p = Params{}) : p_(p) { reset(); }
+  explicit AdaptiveNavigation(const Params& p = Params{}) : p_(p), period_ok_(p.dt > S(0) && fw::isfinite(p.dt)) { reset(); }
 
   void reset() {
     for (int i = 0; i < 5; ++i) {
@@ -109,10 +110,17 @@ class AdaptiveNavigation {
     return Status::kOk;
   }
 
-  Output step(const Input& in, S dt) {
+  /// One control period of Params::dt. Refused (zero torque, state unchanged): kBadPeriod if
+  /// Params::dt is not > 0 or not finite, kBadInput for a non-finite q or q̇, and the field's,
+  /// the Jacobian's and the result's reasons below.
+  Output step(const Input& in) {
     Output out;
     out.theta_hat = detail::to_vec(s_.theta);
-    if (!all_finite(in.q) || !all_finite(in.qd) || !(dt > S(0))) {
+    if (!period_ok_) {
+      out.status = Status::kBadPeriod;
+      return out;
+    }
+    if (!all_finite(in.q) || !all_finite(in.qd)) {
       out.status = Status::kBadInput;
       return out;
     }
@@ -129,7 +137,7 @@ class AdaptiveNavigation {
     Theta<S> thd = ys.transpose() * t.eta;
     for (int i = 0; i < 5; ++i) thd(i) = p_.gamma[i] * thd(i);
     State next = s_;
-    if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, dt);
+    if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, p_.dt);
     const Theta<S> th = detail::to_vec(next.theta);
     const Vec2<S> tau_s = -t.eta * p_.k - ys * th;
     const Vec2<S> tau = t.j.transpose() * tau_s;
@@ -169,6 +177,7 @@ class AdaptiveNavigation {
  private:
   Params p_;
   State s_{};
+  bool period_ok_;  ///< Params::dt > 0 and finite (checked once at construction)
 };
 
 }  // namespace fw::robot

@@ -76,6 +76,7 @@ class AdaptiveVelocityField {
     S gamma[5] = {S(3), S(1), S(5), S(5), S(5)};        ///< Γ1 = diag(3, 1, 5) (thesis) + friction entries
     S theta0[5] = {S(0.5), S(-0.5), S(0.5), S(5.0), S(5.0)};  ///< initial θ̂ (vfc.cpp startControl)
     S min_abs_det = S(1e-3);  ///< |det J| = l1 l2 |sin q2| below this: singular (q2 ≈ 0.35°)
+    S dt = S(1e-3);           ///< control period [s] (1 kHz, thesis); the update law integrates over it
   };
 
   struct State {
@@ -99,7 +100,7 @@ class AdaptiveVelocityField {
     Status status = Status::kOk;
   };
 
-  explicit AdaptiveVelocityField(const Params& p = Params{}) : p_(p) { reset(); }
+  explicit AdaptiveVelocityField(const Params& p = Params{}) : p_(p), period_ok_(p.dt > S(0) && fw::isfinite(p.dt)) { reset(); }
 
   void reset() {
     for (int i = 0; i < 5; ++i) {
@@ -109,10 +110,17 @@ class AdaptiveVelocityField {
     s_.primed = false;
   }
 
-  Output step(const Input& in, S dt) {
+  /// One control period of Params::dt. Refused (zero torque, state unchanged): kBadPeriod if
+  /// Params::dt is not > 0 or not finite, kBadInput for a non-finite q or q̇, and the field's,
+  /// the Jacobian's and the result's reasons below.
+  Output step(const Input& in) {
     Output out;
     out.theta_hat = detail::to_vec(s_.theta);
-    if (!all_finite(in.q) || !all_finite(in.qd) || !(dt > S(0))) {
+    if (!period_ok_) {
+      out.status = Status::kBadPeriod;
+      return out;
+    }
+    if (!all_finite(in.q) || !all_finite(in.qd)) {
       out.status = Status::kBadInput;
       return out;
     }
@@ -128,7 +136,7 @@ class AdaptiveVelocityField {
     Theta<S> thd = y.transpose() * eta;
     for (int i = 0; i < 5; ++i) thd(i) = -p_.gamma[i] * thd(i);
     State next = s_;
-    if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, dt);
+    if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, p_.dt);
     const Theta<S> th = detail::to_vec(next.theta);
     const S extra = p_.rho * gradient_norm_sq(jf, in.q);
     Vec2<S> tau = y * th;
@@ -176,6 +184,7 @@ class AdaptiveVelocityField {
  private:
   Params p_;
   State s_{};
+  bool period_ok_;  ///< Params::dt > 0 and finite (checked once at construction)
 };
 
 }  // namespace fw::robot

@@ -42,9 +42,12 @@
 //    max(eps1, rho1^2/(4 g1_max)): the ball widens, the sampled loop stays stable.
 //  * Commands are saturated to the actuator limits in Params (the plant's limits); the
 //    flags are reported. u_bar1_dot uses the applied u1.
+//  * The control period is Params::dt, set at construction: the prefilters integrate over
+//    it, the static law does not need it.
 //  * A refused step returns the safe output (thrust/torques zero) with a fw::StepStatus that
-//    says why: kBadInput (a non-finite input, dt <= 0), kBadAttitude (q not normalisable),
-//    kNonFinite (a non-finite result); the state (prefilters, step count) is left as it was.
+//    says why: kBadPeriod (Params::dt not > 0 or not finite), kBadInput (a non-finite input),
+//    kBadAttitude (q not normalisable), kNonFinite (a non-finite result); the state
+//    (prefilters, step count) is left as it was.
 #pragma once
 
 #include <cstdint>
@@ -96,6 +99,7 @@ class RobustTracking {
     // chosen 1 kHz loop; scale with the rate (g1_max = 0.8/dt - kr, g2_max = 0.5 J_min/dt - kz).
     S g1_max = S(200);
     S g2_max = S(19400);
+    S dt = S(1e-3);  ///< control period [s]: the prefilters integrate over it
     // Actuator limits (the plant's, docs/uuv.md).
     S u1_max = S(2000);                          ///< N
     S u2_max[3] = {S(2.0e5), S(2.0e5), S(2.0e5)};  ///< N m
@@ -240,23 +244,28 @@ class RobustTracking {
     return out;
   }
 
-  RobustTracking() = default;
-  explicit RobustTracking(const Params& p) : p_(p) {}
+  RobustTracking() : RobustTracking(Params{}) {}
+  explicit RobustTracking(const Params& p) : p_(p), period_ok_(p.dt > S(0) && fw::isfinite(p.dt)) {}
 
   const Params& params() const { return p_; }
-  Params& params() { return p_; }
   const State& state() const { return st_; }
+  void set_state(const State& s) { st_ = s; }
   void reset() { st_ = State{}; }
 
-  /// One control step. The static law does not need dt; the prefilters (tau_v, tau_w,
-  /// tau_p > 0) integrate with it. dt <= 0 is refused (kBadInput), as by the other cores.
-  /// A refused step leaves the prefilter state as it was.
-  Output step(const Input& in, S dt) {
-    if (!(dt > S(0))) return Output{};  // kBadInput
+  /// One control period of Params::dt. The static law does not need dt; the prefilters
+  /// (tau_v, tau_w, tau_p > 0) integrate over it. A Params::dt that is not > 0 or not finite
+  /// is refused (kBadPeriod), as by the other cores. A refused step leaves the prefilter
+  /// state as it was.
+  Output step(const Input& in) {
+    if (!period_ok_) {
+      Output o;
+      o.status = StepStatus::kBadPeriod;
+      return o;
+    }
     if ((p_.tau_v > S(0) || p_.tau_w > S(0) || p_.tau_p > S(0)) && input_finite(in)) {
       const State before = st_;
       Input f = in;
-      prefilter(f, dt);
+      prefilter(f);
       if constexpr (kScaledByDefault) {
         Output o = step_scaled(f);
         if (o.status != StepStatus::kOk) st_ = before;
@@ -274,7 +283,7 @@ class RobustTracking {
     }
   }
 
-  /// First-order low-pass of v and w (time constants tau_v, tau_w; backward Euler,
+  /// Over dt = Params::dt: first-order low-pass of v and w (time constants tau_v, tau_w; backward Euler,
   /// x_f += dt / (tau + dt) (x - x_f)) and the complementary position filter (tau_p:
   /// p_f = p_pred + dt / (tau_p + dt) (p - p_pred), p_pred = p_f + R(q) v_f dt), started on
   /// the first sample; replaces in.p, in.v, in.w. A filter with tau = 0 passes its input.
@@ -282,10 +291,10 @@ class RobustTracking {
   /// and float) so that in fixed point the small increments dt/tau (x - x_f) and R v_f dt
   /// (a few LSB of Q18.13 per period) are resolved and the filters neither stick nor drift.
   static constexpr double kFilt = 4096.0;
-  void prefilter(Input& in, S dt) {
+  void prefilter(Input& in) {
     const S k = S(kFilt);
     const S ik = S(1.0 / kFilt);
-    const S kdt = k * dt;
+    const S kdt = k * p_.dt;
     Vec3<S> vf, wf, pf;
     if (!st_.filt_init) {
       vf = k * in.v;
@@ -736,6 +745,7 @@ class RobustTracking {
  private:
   Params p_{};
   State st_{};
+  bool period_ok_;  ///< Params::dt > 0 and finite (checked once at construction)
 };
 
 }  // namespace fw::uuv

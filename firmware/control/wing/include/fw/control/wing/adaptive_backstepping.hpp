@@ -92,7 +92,9 @@ struct BacksteppingParams {
   double gamma1 = 0.003;   ///< normalised adaptation gain of theta0hat (3.30)
   double gamma2 = 0.003;   ///< normalised adaptation gain of theta1hat (3.41)
   double yd = 0.0;         ///< pitch set point [rad] (regulation: constant)
-  double dt = 1e-3;        ///< control period the filters are discretised for [s]; step() refuses any other
+  /// Control period [s]: the filters are discretised for it, the update laws integrate over
+  /// it. Not > 0 or not finite: nothing is discretised and step() refuses (kBadPeriod).
+  double dt = 1e-3;
   double initial_fraction = 0.5;  ///< theta_hat(0) = fraction * nominal (0 = thesis 3.51)
   /// Projection bound on each normalised estimate |theta_bar_i| (= this many times the nominal
   /// magnitude). Not in the thesis: a standard robustness addition against drift while the
@@ -181,6 +183,7 @@ class AdaptiveBackstepping {
 
   void configure(const Params& p) {
     p_ = p;
+    period_ok_ = p.dt > 0.0 && fw::isfinite(p.dt) && S(p.dt) > S(0);
     model_ = derive_output_feedback(p.wing, p.U);
     typename Filters::Design fd;
     fd.k = kfilter_gain_for_pole(p.filter_pole);
@@ -192,6 +195,15 @@ class AdaptiveBackstepping {
       sigma1_d_(i) = t1(i) < 0.0 ? -t1(i) : t1(i);
       if (sigma0_d_(i) < 1e-12) sigma0_d_(i) = 1.0;
       if (sigma1_d_(i) < 1e-12) sigma1_d_(i) = 1.0;
+    }
+    for (int i = 0; i < kNumTheta0; ++i) {
+      set_box(lo0_[i], hi0_[i], t0(i), p);
+      set_box(lo1_[i], hi1_[i], t1(i), p);
+    }
+    P_ = lyapunov_p(kfilter_a0(fd.k));
+    if (!period_ok_) {  // nothing to discretise for: step() refuses every period
+      reset();
+      return;
     }
     double c[kNumFilters];
     c[0] = 1.0;
@@ -216,19 +228,16 @@ class AdaptiveBackstepping {
     g2h_ = ScaledGain<S>::make(p.gamma2 * kThetaScale * 0.5 * p.dt);
     inv_scale_ = S(1.0 / kThetaScale);
     bound_ = S(p.theta_bar_max * kThetaScale);
-    for (int i = 0; i < kNumTheta0; ++i) {
-      set_box(lo0_[i], hi0_[i], t0(i), p);
-      set_box(lo1_[i], hi1_[i], t1(i), p);
-    }
     normalised_ = p.law == UpdateLaw::kNormalisedGradient;
     nu_ = S(p.nu);
-    dt_s_ = S(p.dt);
     yd_ = S(p.yd);
     gate_e2_ = p.adapt_e2_max > 0.0;
     adapt_e2_ = S(p.adapt_e2_max);
-    P_ = lyapunov_p(kfilter_a0(fd.k));
     reset();
   }
+
+  /// Params::dt is > 0 and finite (in double and in S): the controller can step.
+  bool period_ok() const { return period_ok_; }
 
   /// Filters to zero; estimates to initial_fraction x nominal (normalised: +-fraction).
   void reset() {
@@ -261,27 +270,27 @@ class AdaptiveBackstepping {
     }
   }
 
-  /// One control period: filters to y_k, control law (3.39), update laws (3.30), (3.41).
-  /// dt must be the configured period Params::dt (the filters are discretised for it):
-  /// another dt is refused (kBadPeriod). Commits the new state only if it and the output are
+  /// One control period of Params::dt: filters to y_k, control law (3.39), update laws
+  /// (3.30), (3.41). Refused: kBadPeriod (Params::dt not > 0 or not finite), kBadInput (a
+  /// non-finite y or u_beta), kNonFinite. Commits the new state only if it and the output are
   /// finite: a refused step (status != kOk) leaves the state as it was, so the next period
   /// continues from the last good one.
-  Output step(const Input& in, S dt) {
+  Output step(const Input& in) {
     const State before = s_;
-    return step(in, dt, before);
+    return step(in, before);
   }
 
   /// step() for a caller that holds a copy of the current state (`before`, equal to state()):
   /// a refused step rolls back to it, and the caller can undo an accepted step with
   /// set_state(before) -- FlutterController does when its actuator extension fails. One
   /// copy of the state per step either way.
-  Output step(const Input& in, S dt, const State& before) {
+  Output step(const Input& in, const State& before) {
     Output o;
-    if (!fw::isfinite(in.y) || !fw::isfinite(in.u_beta) || !(dt > S(0))) return o;  // kBadInput
-    if (!(dt == dt_s_)) {
+    if (!period_ok_) {
       o.status = StepStatus::kBadPeriod;
       return o;
     }
+    if (!fw::isfinite(in.y) || !fw::isfinite(in.u_beta)) return o;  // kBadInput
     const S yd = yd_;
     filters_.step(s_.filt, in.y, in.u_beta);
     const Bank F = Filters::bank(s_.filt);
@@ -476,8 +485,9 @@ class AdaptiveBackstepping {
   Vec<double, kNumTheta1> sigma1_d_;
   S nb_ = S(0), nb_p2_ = S(0), sig11_ = S(0), b2abs_ = S(0), p_s_ = S(0);
   S sign_b2_ = S(1), cd1_ = S(0), c22_ = S(0), d22_ = S(0), k2_over_p2_ = S(0);
-  S inv_scale_ = S(1), bound_ = S(0), dt_s_ = S(0), adapt_e2_ = S(0), yd_ = S(0);
+  S inv_scale_ = S(1), bound_ = S(0), adapt_e2_ = S(0), yd_ = S(0);
   bool gate_e2_ = true;  ///< Params::adapt_e2_max > 0
+  bool period_ok_ = false;  ///< Params::dt > 0 and finite (configure())
   S lo0_[kNumTheta0] = {}, hi0_[kNumTheta0] = {}, lo1_[kNumTheta1] = {}, hi1_[kNumTheta1] = {};
   bool normalised_ = false;
   S nu_ = S(1);

@@ -75,6 +75,8 @@ class ReferenceBackstepping {
     sign_b2_ = model_.beta2() < 0.0 ? S(-1) : S(1);
     cd1_ = S(p.c11 + p.d11);
     k2_ = S(fd.k(1));
+    dt_ = S(p.dt);
+    period_ok_ = p.dt > 0.0 && fw::isfinite(p.dt) && dt_ > S(0);
     P_ = lyapunov_p(kfilter_a0(fd.k));
     reset();
   }
@@ -129,10 +131,12 @@ class ReferenceBackstepping {
     return a;
   }
 
-  /// One control period: filters to y_k, control law (3.39), update laws (3.30), (3.41).
-  Output step(const Input& in, S dt) {
+  /// One control period of Params::dt: filters to y_k, control law (3.39), update laws
+  /// (3.30), (3.41). Not ok: Params::dt not > 0 or not finite, or a non-finite input.
+  Output step(const Input& in) {
     Output o;
-    if (!fw::isfinite(in.y) || !fw::isfinite(in.u_beta) || !(dt > S(0))) return o;
+    if (!period_ok_ || !fw::isfinite(in.y) || !fw::isfinite(in.u_beta)) return o;
+    const S dt = dt_;
     const S yd = S(p_.yd);
     filters_.step(s_.filt, in.y, in.u_beta);
     const Bank F = Filters::bank(s_.filt);
@@ -269,7 +273,8 @@ class ReferenceBackstepping {
   Vec<double, kNumTheta0> sigma0_d_;
   Vec<double, kNumTheta1> sigma1_d_;
   V19 sigma0_, sigma1_;
-  S sign_b2_ = S(1), cd1_ = S(0), k2_ = S(0);
+  S sign_b2_ = S(1), cd1_ = S(0), k2_ = S(0), dt_ = S(0);
+  bool period_ok_ = false;  ///< Params::dt > 0 and finite (configure())
   Mat4<double> P_;
 };
 

@@ -66,7 +66,7 @@ class FlutterController {
     p.act.travel = p.travel;
     p_ = p;
     ab_.configure(p.ab);
-    act_.configure(p.act);
+    if (ab_.period_ok()) act_.configure(p.act);  // else step() refuses every period (kBadPeriod)
     u2_ = S(p.ab.U * p.ab.U);
     inv_u2_ = ScaledGain<S>::make(1.0 / (p.ab.U * p.ab.U));
     travel_ = S(p.travel);
@@ -91,12 +91,18 @@ class FlutterController {
     saturated_ = false;
   }
 
-  /// A refused step (status != kOk) commits nothing: the backstepping commits only a finite
-  /// step (its status is passed on), and if the actuator extension's output is not finite
-  /// (kNonFinite) the backstepping, the actuator extension and the flags are restored.
-  /// dt: the configured period Params::ab.dt (the backstepping refuses another, kBadPeriod).
-  Output step(const Input& in, S dt) {
+  /// One control period of Params::ab.dt (the actuator extension is discretised for the same
+  /// period). A refused step (status != kOk) commits nothing: kBadPeriod if Params::ab.dt is
+  /// not > 0 or not finite, kBadInput for a non-finite flap measurement; the backstepping
+  /// commits only a finite step (its status is passed on), and if the actuator extension's
+  /// output is not finite (kNonFinite) the backstepping, the actuator extension and the flags
+  /// are restored.
+  Output step(const Input& in) {
     Output o;
+    if (!ab_.period_ok()) {
+      o.status = StepStatus::kBadPeriod;
+      return o;
+    }
     if (!fw::isfinite(in.beta) || !fw::isfinite(in.beta_dot)) return o;  // kBadInput
     const typename Backstepping::State ab_before = ab_.state();  // the backstepping's rollback copy too
     const typename Actuator::State act_before = act_.state();
@@ -105,7 +111,7 @@ class FlutterController {
     bi.y = in.y;
     bi.u_beta = u2_ * in.beta;
     bi.adapt = in.control_on && !(p_.freeze_on_saturation && saturated_);
-    o.ab = ab_.step(bi, dt, ab_before);
+    o.ab = ab_.step(bi, ab_before);
     if (o.ab.status != StepStatus::kOk) {
       o.status = o.ab.status;
       return o;
