@@ -152,7 +152,6 @@ TEST(UuvScaledLaw, FixedPointRobustGainFollowsTheLawBelowItsCap) {
   sim::uuv::run_track(c, "", &rows);
   fw::uuv::RobustTracking<double> dbl(sim::uuv::controller_params<double>(c));
   fw::uuv::RobustTracking<F> fix(sim::uuv::controller_params<F>(c));
-  const double dt = 1.0 / c.rate_hz;
   long n = 0, below = 0, far = 0;
   double worst = 0.0, g2_fix_max = 0.0, g2_dbl_max = 0.0;
   for (std::size_t k = 0; k < rows.size(); ++k) {
