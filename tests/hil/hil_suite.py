@@ -263,14 +263,18 @@ def commands_by_period(dbc, path):
 
 
 def node_safe(path):
-    """{k: safe} from node.csv (a period logged twice -- a free-run tick, then its SYNC --
-    keeps the later row, the one whose commands went on the bus)."""
+    """{k: safe} from node.csv. A period index the node logged more than once (a free-run tick
+    numbered k, then SYNC k; in realtime the node free-runs ahead and the plant's SYNCs take
+    it back, so one k can stand in several rows) is safe only if every one of its rows is:
+    each row sent its own command frames with the counter k mod 16, so a non-zero frame of k
+    is a fault only when no row of k could have sent it."""
     safe = {}
     try:
         h, rows = csv(path)
         ik, isafe = h.index("k"), h.index("safe")
         for row in rows:
-            safe[int(float(row[ik]))] = row[isafe] == "1"
+            k = int(float(row[ik]))
+            safe[k] = safe.get(k, True) and row[isafe] == "1"
     except (OSError, ValueError, IndexError):
         pass
     return safe
@@ -282,9 +286,10 @@ LAG_WINDOW = 64  # realtime: how many periods back a command frame read late may
 def nonzero_while_safe(cmds, safe, lag=0):
     """Periods the node reports safe whose command frames carry a non-zero value. lag = 0
     (lockstep): a frame belongs to the period of the SYNC before it in can.log. lag > 0
-    (realtime, where the plant and the node fall behind and a frame is read periods late): a
-    frame read in period k came from a period j <= k with j = its counter mod 16, at most
-    `lag` back; it is flagged only if every such j is a period the node reports safe."""
+    (realtime, where the plant falls behind and reads a frame periods late, and the node
+    free-runs ahead of the plant's last SYNC when SYNCs come late): a frame read in period k
+    came from a period j with j = its counter mod 16, at most `lag` before or after k; it is
+    flagged only if every such j is a period the node reports safe."""
     out = []
     for k, frames in cmds.items():
         if k is None:
@@ -295,8 +300,8 @@ def nonzero_while_safe(cmds, safe, lag=0):
             if lag == 0 or "Counter" not in vals:
                 senders = [k]
             else:
-                j = k - ((k - int(vals["Counter"])) % 16)
-                senders = [p for p in range(j, k - lag - 1, -16) if p in safe]
+                c = int(vals["Counter"]) % 16
+                senders = [p for p in range(max(0, k - lag), k + lag + 1) if p % 16 == c and p in safe]
             if senders and all(safe.get(p) for p in senders):
                 out.append(k)
                 break
