@@ -282,6 +282,11 @@ PlantSide::PlantSide(const CanArgs& a, hal::can::Node node, double dt, std::vect
   cfg_.command_msgs = std::move(command_msgs);
   const int tick_ms = a.tick_timeout_ms > 0 ? a.tick_timeout_ms : (a.realtime() ? 3 : 1000);
   cfg_.down_period_us = tick_ms * 1000 + 2000;
+  // An external node (a flash image over serial CAN, --bus pil) answers a SYNC only after the
+  // serial link's round trip (7.6-11.6 ms median under QEMU, docs/pil.md), so while it is
+  // lost a period waits 100 ms, not the 10 ms that suit a node on the same bus: a restarted
+  // image's first answers then count as answers, not as missing periods.
+  if (a.external_node) cfg_.lost_reply_timeout_us = 100000;
   spec_ = FaultSpec::parse(a.fault);
   inj_ = std::make_unique<FaultInjector>(spec_);
 }
