@@ -49,9 +49,7 @@ void register_scenarios(hil::Registry& reg) {
     std::snprintf(len, sizeof len, "%s%.0f s", c.compare_frozen ? "2 x " : "", c.duration_s);
     reg.add({name, "robot", e.description, [name](const hil::RunOptions& o) { return run(name, o); }, len, true,
              [name](const hil::RunOptions& o) {
-               ScenarioConfig checked;
-               std::string err;
-               return Definition::config(name, o.duration_s, o.extra, checked, err) ? std::string() : err;
+               return sim::can::config_error<Definition>(name, o.duration_s, o.extra);
              }});
   }
 }

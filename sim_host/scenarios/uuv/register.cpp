@@ -124,9 +124,7 @@ void register_scenarios(hil::Registry& reg) {
     else std::snprintf(len, sizeof len, "3 x %.0f s", scenario_config().duration_s);  // mu = 350, 700, 1400
     const std::string base = e.config != nullptr ? name : "uuv-track";  // the sweep's runs are uuv-track's
     reg.add({name, "uuv", e.description, fn, len, e.config != nullptr, [base](const hil::RunOptions& o) {
-               TrackConfig checked;
-               std::string err;
-               return Definition::config(base, o.duration_s, o.extra, checked, err) ? std::string() : err;
+               return sim::can::config_error<Definition>(base, o.duration_s, o.extra);
              }});
   }
 }

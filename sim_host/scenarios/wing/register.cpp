@@ -138,9 +138,7 @@ void register_scenarios(hil::Registry& reg) {
     // The options of a side-by-side run are those of its base scenario.
     const std::string base = e.single_run ? name : name.rfind("wing-u15", 0) == 0 ? "wing-u15-lco" : "wing-u20";
     reg.add({name, "wing", e.description, fn, len, e.single_run, [base](const hil::RunOptions& o) {
-               ScenarioConfig checked;
-               std::string err;
-               return Definition::config(base, o.duration_s, o.extra, checked, err) ? std::string() : err;
+               return sim::can::config_error<Definition>(base, o.duration_s, o.extra);
              }});
   }
   reg.add_analysis("wing", [](const std::vector<std::string>& a) { return analyze(a); });

@@ -260,6 +260,15 @@ int with_scalar(const std::string& scalar, F&& f) {
   return f(double{});
 }
 
+/// Why the named scenario cannot be configured from these options ("" when it can): the
+/// check hil and can_hil make before anything runs.
+template <class Def>
+std::string config_error(const std::string& name, double duration_s, const std::vector<std::string>& extra) {
+  typename Def::Config c;
+  std::string err;
+  return Def::config(name, duration_s, extra, c, err) ? std::string() : err;
+}
+
 /// The config of a CAN run from its arguments; on a bad option prints why and returns false.
 template <class Def>
 bool can_config(const std::string& name, const CanArgs& a, typename Def::Config& c) {
@@ -285,11 +294,7 @@ CanScenario can_scenario(const std::string& name, const std::string& system) {
     if (!can_config<Def>(name, a, c)) return 2;
     return with_scalar<Def>(a.scalar, [&](auto tag) { return node_main<Def, decltype(tag)>(c, a); });
   };
-  s.check = [name](const CanArgs& a) {
-    typename Def::Config c;
-    std::string err;
-    return Def::config(name, a.duration, a.extra, c, err) ? std::string() : err;
-  };
+  s.check = [name](const CanArgs& a) { return config_error<Def>(name, a.duration, a.extra); };
   s.derived = Def::derived_columns();
   s.make_deriver = [name](const CanArgs& a) -> CanScenario::Deriver {
     typename Def::Config c;
