@@ -1,7 +1,7 @@
 # sim_host/can: the plant node, the firmware node host executable and the orchestration of
 # CAN runs (vcan or VM). One executable, can_hil, statically linked so that the very same
 # binary runs on the host and inside the VM.
-add_library(sim_can STATIC src/runtime.cpp src/plant_bus.cpp src/fault.cpp src/dbc.cpp src/text_files.cpp)
+add_library(sim_can STATIC src/runtime.cpp src/plant_bus.cpp src/fault.cpp src/dbc.cpp src/text_files.cpp src/rtt.cpp)
 target_include_directories(sim_can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(sim_can PUBLIC hal_linux hal_can fw_app fw_timing sim_common PRIVATE fw_warnings)
 target_compile_definitions(sim_can PRIVATE SIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -52,6 +52,7 @@ SocketCan::~SocketCan() { close(); }
 void SocketCan::close() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
+  rx_n_ = rx_pos_ = 0;
 }
 
 bool SocketCan::open(const std::string& ifname, const Filter* filters, int n_filters, bool receive_own) {
@@ -137,60 +138,106 @@ Io SocketCan::send(const hal::can::Frame& f, int timeout_us) {
   cf.can_dlc = f.dlc > 8U ? 8U : f.dlc;
   std::memcpy(cf.data, f.data, 8);
   for (int attempt = 0; attempt < 2; ++attempt) {
+    ++syscalls_;
     const ssize_t n = ::write(fd_, &cf, sizeof cf);
     if (n == static_cast<ssize_t>(sizeof cf)) return Io::kOk;
     errno_ = errno;
     if (errno_ == ENETDOWN || errno_ == ENXIO) return Io::kDown;
     if (errno_ != ENOBUFS && errno_ != EAGAIN) return Io::kError;
+    ++syscalls_;
     if (attempt == 0 && wait_fd(fd_, POLLOUT, timeout_us) <= 0) break;
   }
   ++tx_dropped_;
   return Io::kTimeout;
 }
 
+namespace {
+/// The frame of one received can_frame (error frames flagged and counted by the caller).
+hal::can::Frame frame_of(const can_frame& cf) {
+  hal::can::Frame f{};
+  if ((cf.can_id & CAN_ERR_FLAG) != 0U) {
+    f.flags = hal::can::kFlagErr;
+    f.id = cf.can_id & CAN_ERR_MASK;
+  } else {
+    f.id = cf.can_id & ((cf.can_id & CAN_EFF_FLAG) != 0U ? CAN_EFF_MASK : CAN_SFF_MASK);
+    if ((cf.can_id & CAN_EFF_FLAG) != 0U) f.flags |= hal::can::kFlagExt;
+    if ((cf.can_id & CAN_RTR_FLAG) != 0U) f.flags |= hal::can::kFlagRtr;
+  }
+  f.dlc = cf.can_dlc > 8U ? 8U : cf.can_dlc;
+  std::memcpy(f.data, cf.data, 8);
+  return f;
+}
+
+std::uint64_t timestamp_of(msghdr& msg) {
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS) {
+      timespec ts{};
+      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+      return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ULL + static_cast<std::uint64_t>(ts.tv_nsec);
+    }
+  }
+  return 0;
+}
+}  // namespace
+
+int SocketCan::fill() {
+  can_frame cf[kRxBatch];
+  iovec iov[kRxBatch];
+  alignas(cmsghdr) char ctrl[kRxBatch][CMSG_SPACE(sizeof(timespec))];
+  mmsghdr mm[kRxBatch];
+  for (int i = 0; i < kRxBatch; ++i) {
+    iov[i] = iovec{&cf[i], sizeof cf[i]};
+    mm[i] = mmsghdr{};
+    mm[i].msg_hdr.msg_iov = &iov[i];
+    mm[i].msg_hdr.msg_iovlen = 1;
+    mm[i].msg_hdr.msg_control = ctrl[i];
+    mm[i].msg_hdr.msg_controllen = sizeof ctrl[i];
+  }
+  int n;
+  do {
+    ++syscalls_;
+    n = ::recvmmsg(fd_, mm, kRxBatch, MSG_DONTWAIT, nullptr);
+  } while (n < 0 && errno == EINTR);
+  if (n < 0) return -1;
+  rx_n_ = rx_pos_ = 0;
+  for (int i = 0; i < n; ++i) {
+    if (mm[i].msg_len != sizeof(can_frame)) continue;  // not a classical frame: ignore
+    rx_[rx_n_] = frame_of(cf[i]);
+    if ((rx_[rx_n_].flags & hal::can::kFlagErr) != 0U) ++error_frames_;
+    rx_ts_[rx_n_] = timestamp_of(mm[i].msg_hdr);
+    ++rx_n_;
+  }
+  return rx_n_;
+}
+
 Io SocketCan::recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns) {
   if (fd_ < 0) return Io::kError;
+  // Frames are read from the kernel in batches (recvmmsg, up to kRxBatch per call) and handed
+  // out one per call in arrival order. With nothing buffered and a timeout, the wait comes
+  // first (poll returns at once when frames are queued), so a period's frames cost one poll
+  // and one recvmmsg however many there are.
+  bool waited = timeout_us <= 0;
   for (;;) {
-    can_frame cf{};
-    iovec iov{&cf, sizeof cf};
-    alignas(cmsghdr) char ctrl[CMSG_SPACE(sizeof(timespec))];
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = ctrl;
-    msg.msg_controllen = sizeof ctrl;
-    const ssize_t n = ::recvmsg(fd_, &msg, 0);
-    if (n == static_cast<ssize_t>(sizeof cf)) {
-      f = hal::can::Frame{};
-      if ((cf.can_id & CAN_ERR_FLAG) != 0U) {
-        f.flags = hal::can::kFlagErr;
-        f.id = cf.can_id & CAN_ERR_MASK;
-        ++error_frames_;
-      } else {
-        f.id = cf.can_id & ((cf.can_id & CAN_EFF_FLAG) != 0U ? CAN_EFF_MASK : CAN_SFF_MASK);
-        if ((cf.can_id & CAN_EFF_FLAG) != 0U) f.flags |= hal::can::kFlagExt;
-        if ((cf.can_id & CAN_RTR_FLAG) != 0U) f.flags |= hal::can::kFlagRtr;
-      }
-      f.dlc = cf.can_dlc > 8U ? 8U : cf.can_dlc;
-      std::memcpy(f.data, cf.data, 8);
-      if (ts_ns != nullptr) {
-        *ts_ns = 0;
-        for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-          if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_TIMESTAMPNS) {
-            timespec ts{};
-            std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-            *ts_ns = static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ULL + static_cast<std::uint64_t>(ts.tv_nsec);
-          }
-        }
-      }
+    if (rx_pos_ < rx_n_) {
+      f = rx_[rx_pos_];
+      if (ts_ns != nullptr) *ts_ns = rx_ts_[rx_pos_];
+      ++rx_pos_;
       return Io::kOk;
     }
-    if (n >= 0) continue;  // short read: not a classical frame, ignore
-    errno_ = errno;
-    if (errno_ == EINTR) continue;
-    if (errno_ == ENETDOWN || errno_ == ENXIO) return Io::kDown;
-    if (errno_ != EAGAIN && errno_ != EWOULDBLOCK) return Io::kError;
-    if (timeout_us <= 0) return Io::kTimeout;
+    if (waited) {
+      const int n = fill();
+      if (n > 0) continue;
+      if (n == 0) {  // only frames that are not classical frames: read on
+        if (timeout_us <= 0) return Io::kTimeout;
+        waited = false;
+        continue;
+      }
+      errno_ = errno;
+      if (errno_ == ENETDOWN || errno_ == ENXIO) return Io::kDown;
+      if (errno_ != EAGAIN && errno_ != EWOULDBLOCK) return Io::kError;
+      if (timeout_us <= 0) return Io::kTimeout;
+    }
+    ++syscalls_;
     const int w = wait_fd(fd_, POLLIN, timeout_us);
     if (w == 0) return Io::kTimeout;
     if (w == -2) {  // pending socket error (ENETDOWN after the link went down)
@@ -201,7 +248,8 @@ Io SocketCan::recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns) {
       return err == ENETDOWN ? Io::kDown : Io::kError;
     }
     if (w < 0) return Io::kError;
-    timeout_us = 0;  // data ready: one more non-blocking read
+    waited = true;
+    timeout_us = 0;  // data ready: read what is there, never wait twice
   }
 }
 

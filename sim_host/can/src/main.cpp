@@ -8,6 +8,7 @@
 //   can_hil inproc <scenario> --out DIR                 (fixture's in-process runner)
 //   can_hil dbc                                         DBC of the protocol on stdout
 //   can_hil mkvcan IF                                   create + bring up a vcan (rtnetlink)
+//   can_hil rtt --if IF --system S [--periods N]        raw round trip of S's period frames
 #include <unistd.h>
 
 #include <algorithm>
@@ -19,6 +20,7 @@
 
 #include "hal/linux/socketcan.hpp"
 #include "sim/can/dbc.hpp"
+#include "sim/can/rtt.hpp"
 #include "sim/can/runtime.hpp"
 #include "sim/process.hpp"
 #include "sim/can/systems.hpp"
@@ -37,7 +39,7 @@ std::string self_exe() {
 int main(int argc, char** argv) {
   std::vector<std::string> a(argv + 1, argv + argc);
   if (a.empty()) {
-    std::fprintf(stderr, "usage: can_hil list|run|plant|node|inproc|dbc|mkvcan ...\n");
+    std::fprintf(stderr, "usage: can_hil list|run|batch|plant|node|inproc|dbc|mkvcan|rtt ...\n");
     return 2;
   }
   sim::can::register_all();
@@ -56,6 +58,7 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    if (cmd == "rtt") return sim::can::rtt_main(a);
     if (cmd == "list") {
       for (const auto& s : sim::can::can_scenarios()) std::printf("%-16s %s\n", s.name.c_str(), s.system.c_str());
       return 0;
@@ -105,12 +108,6 @@ int main(int argc, char** argv) {
       if (!s->inproc) return 2;
       std::filesystem::create_directories(args.out);
       return s->inproc(args);
-    }
-    if (cmd == "run") {
-      const sim::can::KvFile kv = sim::can::run(args, self_exe());
-      std::printf("[%s] %s over %s: %s\n", kv.ok ? "PASS" : "FAIL", args.scenario.c_str(), args.bus.c_str(),
-                  kv.headline.c_str());
-      return kv.ok ? 0 : 1;
     }
   } catch (const sim::cli::BadArgument& e) {  // a bad command-line value: one line, exit 2
     std::fprintf(stderr, "can_hil: %s\n", e.what());

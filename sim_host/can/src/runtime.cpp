@@ -146,8 +146,8 @@ bool Csv::open(const std::string& path, const std::vector<std::string>& cols) {
 void Csv::row(const std::vector<double>& v) {
   if (f_ == nullptr) return;
   if (v.size() != n_) throw std::logic_error("csv row has wrong column count");
-  for (std::size_t i = 0; i < v.size(); ++i) std::fprintf(f_, "%s%.17g", i ? "," : "", v[i]);
-  std::fputc('\n', f_);
+  sim::csv_line(line_, v);
+  std::fwrite(line_.data(), 1, line_.size(), f_);
 }
 Csv::~Csv() {
   if (f_ != nullptr) std::fclose(f_);
@@ -215,7 +215,7 @@ bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& a
     }
     for (std::size_t i = 0; i < src.size(); ++i) {
       const auto [which, c] = src[i];
-      char buf[40];
+      char buf[sim::kNumberChars];
       const std::string* v = &nan;
       std::string tmp;
       if (which == 0) {
@@ -223,8 +223,7 @@ bool merge_trace(const std::string& dir, const CanScenario& sc, const CanArgs& a
       } else if (which == 1) {
         if (nr != nullptr) v = &(*nr)[static_cast<std::size_t>(c)];
       } else if (which == 2 && static_cast<std::size_t>(c) < dv.size()) {
-        std::snprintf(buf, sizeof buf, "%.17g", dv[static_cast<std::size_t>(c)]);
-        tmp = buf;
+        tmp.assign(buf, sim::put_number(buf, dv[static_cast<std::size_t>(c)]));
         v = &tmp;
       }
       std::fprintf(f, "%s%s", i ? "," : "", v->c_str());
@@ -366,6 +365,8 @@ void PlantSide::finish(std::uint32_t periods, KvFile& kv) {
   for (int e = 1; e < hal::can::kNumErrors; ++e)
     kv.values[std::string("plant_rx_") + hal::can::to_string(static_cast<hal::can::Error>(e))] =
         bus_->rx_counts().n[e];
+  prof_.write(kv.values, "plant_prof", static_cast<double>(periods));
+  if (periods > 0) kv.values["plant_prof_syscalls"] = static_cast<double>(port_.syscalls()) / periods;
   kv.save(a_.out + "/result.txt");
 }
 
@@ -449,6 +450,8 @@ void NodeSide::finish_impl(sim::NodeTiming t) {
   kv.values["loop_overruns"] = total.overruns;
   for (int e = 1; e < hal::can::kNumErrors; ++e)
     kv.values[std::string("node_rx_") + hal::can::to_string(static_cast<hal::can::Error>(e))] = bus_->rx_counts().n[e];
+  prof_.write(kv.values, "node_prof", static_cast<double>(periods_));
+  if (periods_ > 0) kv.values["node_prof_syscalls"] = static_cast<double>(port_.syscalls()) / periods_;
   kv.save(a_.out + "/node_result.txt");
 }
 
@@ -983,11 +986,16 @@ std::vector<KvFile> run_batch(const CanArgs& a, const std::vector<std::string>& 
   }
   // One VM boot, the guest runs the scenarios one after the other on vcan0, each into
   // /out/<scenario>, which unpacks into a.out/.vm/<scenario>.
+  // After each run the same VM measures the raw round trip of that system's period frames
+  // (can_hil rtt: no plant, node, codec or logs), the floor its lockstep period stands on.
   std::vector<std::vector<std::string>> cmds;
   for (const auto& name : scenarios) {
     CanArgs g = a;
     g.scenario = name;
     cmds.push_back(guest_run_command(g, "/out/" + name));
+    if (const CanScenario* sc = find_can_scenario(name); sc != nullptr)
+      cmds.push_back({"can_hil", "rtt", "--if", "vcan0", "--system", sc->system, "--periods", "1000", "--out",
+                      "/out/" + name + "/rtt.txt"});
   }
   const std::string tmp = a.out + "/.vm";
   fs::remove_all(tmp);
@@ -1016,6 +1024,16 @@ std::vector<KvFile> run_batch(const CanArgs& a, const std::vector<std::string>& 
       if (fs::exists(tmp + "/" + f)) fs::copy_file(tmp + "/" + f, dst + "/" + f, fs::copy_options::overwrite_existing);
     KvFile& kv = out[i];
     if (!kv.load(dst + "/summary_can.txt")) kv.headline = "no result from the VM" + (err.empty() ? "" : ": " + err.substr(0, 300));
+    {
+      std::ifstream rt(dst + "/rtt.txt");
+      for (std::string line; std::getline(rt, line);) {
+        const std::size_t sp = line.find(' ');
+        if (sp == std::string::npos) continue;
+        char* end = nullptr;
+        const double v = std::strtod(line.c_str() + sp + 1, &end);
+        if (end != line.c_str() + sp + 1 && *end == '\0') kv.values[line.substr(0, sp)] = v;
+      }
+    }
     kv.values["vm_wall_s"] = vm_s;
     for (const auto& [k, v] : accel.text) kv.text[k] = v;
     kv.values.erase("bus_vcan");
@@ -1045,6 +1063,7 @@ bool run_in_vm(const std::vector<std::vector<std::string>>& guest_cmds, const st
     std::ofstream s(script);
     // The plant's progress lines go to the guest console, which run_vm.sh reads live.
     s << "set -u\nrc=0\nexport SIM_PROGRESS=lines:/dev/ttyS0\n";
+    if (const char* p = std::getenv("SIM_PROFILE"); p != nullptr && p[0] == '1') s << "export SIM_PROFILE=1\n";
     for (std::size_t i = 0; i < guest_cmds.size(); ++i) {
       for (const auto& w : guest_cmds[i]) s << sh_quote(w) << ' ';
       s << "|| rc=1\n";

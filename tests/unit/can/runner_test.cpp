@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -21,6 +22,7 @@
 #include "sim/cli.hpp"
 #include "sim/json.hpp"
 #include "sim/process.hpp"
+#include "sim/trace.hpp"
 
 namespace {
 
@@ -312,3 +314,44 @@ TEST(RunnerKvFile, SaveLeavesNoTemporaryFile) {
 }
 
 }  // namespace
+
+// Every CSV of a run writes numbers through sim::put_number: the text must read back as the
+// very same double (the independent re-integration works from these files), and the special
+// values must be the words the readers (numpy, the merge) take.
+TEST(TraceNumbers, ShortestTextReadsBackExactly) {
+  std::uint64_t x = 0x9E3779B97F4A7C15ULL;
+  char b[sim::kNumberChars + 1];
+  int checked = 0;
+  for (int i = 0; i < 200000; ++i) {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    double v;
+    std::memcpy(&v, &x, sizeof v);
+    if (!std::isfinite(v)) continue;
+    char* e = sim::put_number(b, v);
+    ASSERT_LE(static_cast<std::size_t>(e - b), sim::kNumberChars);
+    *e = 0;
+    ASSERT_EQ(std::strtod(b, nullptr), v) << b;
+    ++checked;
+  }
+  EXPECT_GT(checked, 190000);
+  const double edge[] = {0.0, -0.0, 1e-3, 0.1, 1.0 / 3.0, 5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
+                         -1.0471975511965976, 11.886000000000001};
+  for (double v : edge) {
+    *sim::put_number(b, v) = 0;
+    EXPECT_EQ(std::strtod(b, nullptr), v) << b;
+    EXPECT_EQ(std::signbit(std::strtod(b, nullptr)), std::signbit(v)) << b;
+  }
+  *sim::put_number(b, std::numeric_limits<double>::quiet_NaN()) = 0;
+  EXPECT_STREQ(b, "nan");
+  *sim::put_number(b, -std::numeric_limits<double>::quiet_NaN()) = 0;
+  EXPECT_STREQ(b, "-nan");
+  *sim::put_number(b, std::numeric_limits<double>::infinity()) = 0;
+  EXPECT_STREQ(b, "inf");
+  *sim::put_number(b, -std::numeric_limits<double>::infinity()) = 0;
+  EXPECT_STREQ(b, "-inf");
+  std::string line;
+  sim::csv_line(line, {0.001, -2.5, std::nan("")});
+  EXPECT_EQ(line, "0.001,-2.5,nan\n");
+}

@@ -21,6 +21,7 @@ using hal::can::Io;
 class SocketCan final : public hal::can::Port {
  public:
   static constexpr int kMaxFilters = 32;
+  static constexpr int kRxBatch = 16;
   SocketCan() = default;
   SocketCan(const SocketCan&) = delete;
   SocketCan& operator=(const SocketCan&) = delete;
@@ -38,6 +39,7 @@ class SocketCan final : public hal::can::Port {
   /// Send one frame, waiting up to timeout_us for buffer space (ENOBUFS).
   Io send(const hal::can::Frame& f, int timeout_us) override;
   /// Receive one frame within timeout_us (0 = poll once). ts_ns: kernel receive time.
+  /// Frames are read from the kernel up to kRxBatch at a time and handed out in order.
   Io recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns = nullptr) override;
 
   /// Interface flags through SIOCGIFFLAGS.
@@ -50,6 +52,8 @@ class SocketCan final : public hal::can::Port {
   const std::string& error() const { return error_; }
   std::uint32_t error_frames() const { return error_frames_; }
   std::uint32_t tx_dropped() const { return tx_dropped_; }
+  /// write / recvmmsg / poll calls made for frame I/O so far (the profile's system calls).
+  std::uint64_t syscalls() const { return syscalls_; }
 
   /// Whether `ifname` can name a Linux network interface (hal/linux/ifname.hpp). Every entry point
   /// below refuses any other name (false, reason in `err`) instead of truncating it to
@@ -65,12 +69,19 @@ class SocketCan final : public hal::can::Port {
   static bool create_vcan(const std::string& ifname, std::string* err = nullptr);
 
  private:
+  /// Read what the kernel has queued (up to kRxBatch, never waiting) into the buffer: the
+  /// number of frames buffered, or -1 with errno set.
+  int fill();
   int fd_ = -1;
+  hal::can::Frame rx_[kRxBatch] = {};
+  std::uint64_t rx_ts_[kRxBatch] = {};
+  int rx_n_ = 0, rx_pos_ = 0;
   std::string ifname_;
   std::string error_;
   int errno_ = 0;
   std::uint32_t error_frames_ = 0;
   std::uint32_t tx_dropped_ = 0;
+  std::uint64_t syscalls_ = 0;
 };
 
 }  // namespace hal::linux_can

@@ -30,7 +30,9 @@
 #include "sim/can/plant_bus.hpp"
 #include "sim/can/text_files.hpp"
 #include "sim/process.hpp"
+#include "sim/period_profile.hpp"
 #include "sim/progress.hpp"
+#include "sim/trace.hpp"
 #include "sim/timing_json.hpp"
 
 namespace sim::can {
@@ -84,7 +86,7 @@ struct CanArgs {
   static void parse_options(const std::vector<std::string>& a, std::size_t i, CanArgs& c, Front front);
 };
 
-/// Column-named CSV rows written with %.17g (plant.csv / node.csv).
+/// Column-named CSV rows, numbers as sim::put_number writes them (plant.csv / node.csv).
 class Csv {
  public:
   bool open(const std::string& path, const std::vector<std::string>& cols);
@@ -94,6 +96,7 @@ class Csv {
  private:
   std::FILE* f_ = nullptr;
   std::size_t n_ = 0;
+  std::string line_;
 };
 
 /// trace.csv = columns `order`, each taken from plant.csv or node.csv (joined on column "k";
@@ -144,6 +147,8 @@ class PlantSide {
   /// While it is lost, a lockstep period waits only PlantBusConfig::lost_reply_timeout_us
   /// for commands unless a frame of the node arrives (PlantBus::set_node_lost).
   bool hold_ok(bool got_all);
+  /// CPU time per section of the plant's period loop (SIM_PROFILE=1), written by finish().
+  sim::PeriodProfile& profile() { return prof_; }
 
  private:
   CanArgs a_;
@@ -156,6 +161,7 @@ class PlantSide {
   NodeWatch watch_;
   std::uint32_t exchanged_ = 0;
   sim::Progress progress_;  ///< simulated time, x real time, ETA (SIM_PROGRESS, sim/progress.hpp)
+  sim::PeriodProfile prof_;
 };
 
 // ---- node process ----------------------------------------------------------------------
@@ -172,6 +178,8 @@ class NodeSide {
     if (a_.stop_at >= 0 && static_cast<long>(k) >= a_.stop_at) ::raise(SIGSTOP);  // the runner's kill point
     return true;
   }
+  /// CPU time per section of the node's period loop (SIM_PROFILE=1), written by finish().
+  sim::PeriodProfile& profile() { return prof_; }
   /// The node process's exit status: 0, or kInterrupted after a stop signal.
   int exit_code() const { return sim::process::stop_requested() != 0 ? sim::process::kInterrupted : 0; }
   /// The loop's clock: NullClock in lockstep (deterministic decisions and frames), the host
@@ -219,6 +227,7 @@ class NodeSide {
   double start_mono_ = -1;  ///< the port open and the boot-up STATUS sent: every later SYNC reaches it
   double last_sync_k_ = -1, last_sync_mono_ = -1, free_k_ = -1, free_mono_ = -1, free_safe_ = -1;
   std::uint32_t safe_after_sync_ = 0, ticks_after_sync_ = 0;
+  sim::PeriodProfile prof_;
 };
 
 // ---- scenarios -------------------------------------------------------------------------

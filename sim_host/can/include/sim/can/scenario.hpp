@@ -208,19 +208,30 @@ int plant_main(const typename Def::Config& c, const CanArgs& a) {
   std::vector<hal::can::Frame> frames;
   std::vector<double> prow;
   long finite_rows = 0, rows = 0;
+  sim::PeriodProfile& prof = side.profile();
+  enum { kSensor, kExchange, kCommandRow, kAdvance };
+  prof.name(kSensor, "sensor");
+  prof.name(kExchange, "exchange");
+  prof.name(kCommandRow, "command_row");
+  prof.name(kAdvance, "advance");
   for (long k = 0; k <= steps; ++k) {
     if (side.interrupted()) break;  // finish() records the periods run
     const auto kk = static_cast<std::uint32_t>(k);
+    std::uint64_t t = prof.now();
     frames.clear();
     plant.sensor(kk, frames);
+    t = prof.charge(kSensor, t);
     const bool all = side.exchange(kk, frames, cmd.data(), got.get());
+    t = prof.charge(kExchange, t);
     plant.command(cmd.data(), got.get(), side.hold_ok(all));
     plant.row(kk, prow);
     pc.row(prow);
+    t = prof.charge(kCommandRow, t);
     ++rows;
     if (plant.state_finite()) ++finite_rows;
     else if (Def::kStopWhenNotFinite) break;
     if (k < steps) plant.advance(dt);
+    prof.charge(kAdvance, t);
   }
   KvFile kv;
   kv.ok = finite_rows == steps + 1;
@@ -242,11 +253,20 @@ int node_main(const typename Def::Config& c, const CanArgs& a) {
   nc.open(a.out + "/node.csv", keyed(Def::node_columns()));
   std::vector<double> nrow;
   std::uint32_t k = 0;
+  sim::PeriodProfile& prof = side.profile();
+  enum { kWait, kPeriod, kRow };
+  prof.name(kWait, "wait");
+  prof.name(kPeriod, "period");
+  prof.name(kRow, "row");
+  std::uint64_t t = prof.now();
   while (side.next(k)) {
+    t = prof.charge(kWait, t);
     host.before(k);
     const fw::app::LoopReport rep = side.period(loop, k);
+    t = prof.charge(kPeriod, t);
     host.row(k, rep, nrow);
     nc.row(nrow);
+    t = prof.charge(kRow, t);
   }
   side.finish(loop);
   return side.exit_code();
