@@ -5,10 +5,20 @@ include(ExternalProject)
 string(REPLACE ";" "$<SEMICOLON>" _systems "${FW_SYSTEMS}")
 foreach(sub host-asan cortex-m4f cortex-m3)
   set(_bin ${PROJECT_SOURCE_DIR}/build/${sub})
+  # The Cortex-M4F build records its replays with timing_record, a host tool. This tree builds
+  # the same tool with the same flags, so the sub-build takes it instead of compiling a second
+  # host tree of its own (tests/target/common/CMakeLists.txt, FW_TIMING_RECORD).
+  set(_extra "")
+  set(_deps "")
+  if(sub STREQUAL "cortex-m4f")
+    set(_extra -DFW_TIMING_RECORD=$<TARGET_FILE:timing_record>)
+    set(_deps DEPENDS timing_record)
+  endif()
   ExternalProject_Add(sub_${sub}
     SOURCE_DIR ${PROJECT_SOURCE_DIR}
     BINARY_DIR ${_bin}
-    CONFIGURE_COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} --preset ${sub} -DFW_SYSTEMS=${_systems}
+    ${_deps}
+    CONFIGURE_COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} --preset ${sub} -DFW_SYSTEMS=${_systems} ${_extra}
     BUILD_COMMAND ${CMAKE_COMMAND} --build ${_bin} -j2
     INSTALL_COMMAND ""
     BUILD_ALWAYS ON

@@ -66,21 +66,29 @@ if(NOT FW_BOARD STREQUAL "mps2-an386")
   return()  # the replay is the Cortex-M4F (float) build's; the M3 build gets it build too
 endif()
 
-# The host tool that records the scenarios, built with the native compiler as a sub-project
-# of this cross build (same sources, host preset flags, only the timing_record target).
-include(ExternalProject)
-set(TIMING_TOOLS_DIR ${CMAKE_BINARY_DIR}/timing-host-tools)
-set(TIMING_RECORD ${TIMING_TOOLS_DIR}/sim_host/timing/timing_record)
-string(REPLACE ";" "$<SEMICOLON>" _systems "${FW_SYSTEMS}")
-ExternalProject_Add(timing_host_tools
-  SOURCE_DIR ${PROJECT_SOURCE_DIR}
-  BINARY_DIR ${TIMING_TOOLS_DIR}
-  CMAKE_ARGS -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g"
-             -DFW_SYSTEMS=${_systems} -DFW_WERROR=${FW_WERROR}
-  BUILD_COMMAND ${CMAKE_COMMAND} --build ${TIMING_TOOLS_DIR} --target timing_record -j2
-  INSTALL_COMMAND ""
-  BUILD_ALWAYS ON
-  BUILD_BYPRODUCTS ${TIMING_RECORD})
+# The host tool that records the scenarios: a host tree's timing_record when one is named
+# (FW_TIMING_RECORD: the ci superbuild passes the one its host tree builds with the host
+# preset's flags), else built here with the native compiler as a sub-project of this cross
+# build (same sources, host preset flags, only the timing_record target).
+set(FW_TIMING_RECORD "" CACHE FILEPATH "timing_record of a host build to record the replays with (empty: build one)")
+if(FW_TIMING_RECORD)
+  set(TIMING_RECORD ${FW_TIMING_RECORD})
+  add_custom_target(timing_host_tools)  # the host tree that made FW_TIMING_RECORD builds it
+else()
+  include(ExternalProject)
+  set(TIMING_TOOLS_DIR ${CMAKE_BINARY_DIR}/timing-host-tools)
+  set(TIMING_RECORD ${TIMING_TOOLS_DIR}/sim_host/timing/timing_record)
+  string(REPLACE ";" "$<SEMICOLON>" _systems "${FW_SYSTEMS}")
+  ExternalProject_Add(timing_host_tools
+    SOURCE_DIR ${PROJECT_SOURCE_DIR}
+    BINARY_DIR ${TIMING_TOOLS_DIR}
+    CMAKE_ARGS -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g"
+               -DFW_SYSTEMS=${_systems} -DFW_WERROR=${FW_WERROR}
+    BUILD_COMMAND ${CMAKE_COMMAND} --build ${TIMING_TOOLS_DIR} --target timing_record -j2
+    INSTALL_COMMAND ""
+    BUILD_ALWAYS ON
+    BUILD_BYPRODUCTS ${TIMING_RECORD})
+endif()
 
 set(TIMING_STEP_COST_DIR ${CMAKE_BINARY_DIR}/step_cost)
 set(TIMING_BUDGETS ${PROJECT_SOURCE_DIR}/toolchain/budgets/instructions.json)
