@@ -107,6 +107,35 @@ TEST(CanLog, CandumpLogFormat) {
   EXPECT_EQ(slurp(p), "(0000000001.234567) vcan0 021#DEAD01\n");
 }
 
+// The hand-formatted line is exactly the printf line candump -l writes, for simulated
+// (small) and wall-clock (epoch, more than 10 digits of seconds) timestamps, every DLC.
+TEST(CanLog, LineEqualsPrintfFormat) {
+  const std::string p = ::testing::TempDir() + "/can_fmt.log";
+  std::string want;
+  {
+    CanLog log;
+    ASSERT_TRUE(log.open(p, "vcan12"));
+    std::uint64_t x = 88172645463325252ULL;
+    for (int i = 0; i < 2000; ++i) {
+      x ^= x << 13;
+      x ^= x >> 7;
+      x ^= x << 17;
+      Frame f;
+      f.id = static_cast<std::uint32_t>(x & 0x7FFU);
+      f.dlc = static_cast<std::uint8_t>((x >> 11) % 9U);
+      for (int b = 0; b < 8; ++b) f.data[b] = static_cast<std::uint8_t>(x >> (16 + 5 * b));
+      const std::uint64_t t = i % 3 == 0 ? x % 1000000000ULL : (i % 3 == 1 ? 1781000000000000ULL + x % 1000000ULL : x);
+      log.write(t, f);
+      char b[128];
+      int n = std::snprintf(b, sizeof b, "(%010llu.%06llu) %s %03X#", static_cast<unsigned long long>(t / 1000000ULL),
+                            static_cast<unsigned long long>(t % 1000000ULL), "vcan12", f.id & 0x7FFU);
+      for (int k = 0; k < f.dlc; ++k) n += std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), "%02X", f.data[k]);
+      want += std::string(b, static_cast<std::size_t>(n)) + "\n";
+    }
+  }
+  EXPECT_EQ(slurp(p), want);
+}
+
 TEST(CanPlant, UnencodableSensorValuesTravelAsNotAvailable) {
   const auto& m = *hal::can::find_message(hal::can::make_id(hal::can::Node::kUuv, hal::can::kMsgSensor0 + 1));
   const std::int32_t raw[4] = {100, 9000000 /* 90 rad/s: beyond the DBC range */, 15, 0};
