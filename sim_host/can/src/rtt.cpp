@@ -5,9 +5,11 @@
 //           SYNC, real ids and DLCs, zero payload) and waits for the node's command frames;
 //   "node"  (a forked child, receive filter of the node like can_hil node) waits for the SYNC,
 //           then sends the command frames.
+// Both run under the lockstep runs' scheduling (lockstep_scheduling).
 // Printed: one key/value line per figure (us per period: wall mean / p50 / p99 / max; CPU
 // user and system time of each process per period; context switches per period), also
 // written to --out FILE when given.
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -115,6 +117,7 @@ int rtt_main(const std::vector<std::string>& a) {
   if (!node_of(sys, node)) throw cli::BadArgument("rtt: --system " + sys + ": expected robot, wing, uuv or fixture");
   if (!hal::linux_can::SocketCan::is_can_interface(ifname)) throw cli::BadArgument("rtt: --if " + ifname + ": not a CAN interface");
   const Pattern p = pattern_of(node);
+  lockstep_scheduling(false);  // inherited by the echo node
 
   int fds[2];
   if (::pipe(fds) != 0) return 1;
@@ -181,6 +184,13 @@ int rtt_main(const std::vector<std::string>& a) {
   std::fputs(b, stdout);
   if (!out.empty()) std::ofstream(out) << b;
   return 0;
+}
+
+void lockstep_scheduling(bool realtime) {
+  if (realtime) return;
+  sched_param sp{};
+  sp.sched_priority = 0;
+  if (sched_setscheduler(0, SCHED_BATCH, &sp) != 0) std::perror("can_hil: SCHED_BATCH");
 }
 
 std::uint32_t sync_period_us(hal::can::Node n) {

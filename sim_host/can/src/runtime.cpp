@@ -1,4 +1,5 @@
 #include "sim/can/runtime.hpp"
+#include "sim/can/rtt.hpp"
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -292,6 +293,7 @@ PlantSide::PlantSide(const CanArgs& a, hal::can::Node node, double dt, std::vect
 
 bool PlantSide::start(double duration_s) {
   fs::create_directories(a_.out);
+  lockstep_scheduling(a_.realtime());  // sim/can/rtt.hpp
   const hal::linux_can::Filter flt{static_cast<std::uint32_t>(cfg_.node) << 5U, 0x7E0U};
   if (!port_.open(a_.ifname, &flt, 1)) {
     std::fprintf(stderr, "can_plant: %s\n", port_.error().c_str());
@@ -382,6 +384,7 @@ NodeSide::NodeSide(const CanArgs& a, hal::can::Node node, double dt) : a_(a) {
 
 bool NodeSide::start() {
   fs::create_directories(a_.out);
+  lockstep_scheduling(a_.realtime());
   open_mono_ = mono_s();
   const hal::linux_can::Filter flt{hal::can::NodeBus::rx_id(cfg_.node), hal::can::NodeBus::kRxMask};
   if (!port_.open(a_.ifname, &flt, 1)) {
