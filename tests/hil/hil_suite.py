@@ -455,6 +455,8 @@ def main():
                     "can_hil run %s --out %s/a %s; sleep 0.3; kill $CD; wait $CD 2>/dev/null" %
                     (iface, guest_out, s, s, base, common))
         cmds.append("can_hil run %s --out %s/b %s" % (s, base, common))
+        # the raw round trip of this system's period frames in the same machine, beside run b
+        cmds.append("can_hil rtt --if %s --system %s --periods 1000 --out %s/rtt.txt" % (iface, scen[s][0], base))
     # Tick timeout of the fault runs (lockstep): the node free-runs a period when no SYNC came
     # within it. 200 ms is ten times the longest lockstep period seen under TCG with the other
     # core busy (a 20 ms timeout free-ran spuriously there and turned a dup row safe). The
@@ -612,8 +614,20 @@ def main():
         res["capture_missing"] = missing
         check(frames > 0 and probs == 0, s + ": candump capture decodes against the DBC without problems")
         check(match is True, s + ": DBC-decoded commands/encoders equal the trace")
-        # 5. throughput + bus figures
-        res["x_realtime"] = ka.get("x_realtime")
+        # 5. throughput + bus figures; throughput from run b (no capture beside it), next to
+        # the raw round trip of the same frames (can_hil rtt) and the CPU of each process
+        kb = kv(os.path.join(d, "b", "summary_can.txt"))
+        rtt = kv(os.path.join(d, "rtt.txt"))
+        res["x_realtime"] = kb.get("x_realtime")
+        res["x_realtime_with_capture"] = ka.get("x_realtime")
+        res["rtt_wall_mean_us"] = rtt.get("rtt_wall_mean_us")
+        res["rtt_x_realtime"] = rtt.get("rtt_x_realtime")
+        per = kb.get("periods") or 0
+        res["period_wall_us"] = 1e6 * kb["wall_s"] / per if per and kb.get("wall_s") else None
+        for who in ("plant", "node"):
+            u, y = kb.get(who + "_prof_user_us"), kb.get(who + "_prof_sys_us")
+            res[who + "_cpu_us"] = (u + y) if u is not None and y is not None else None
+            res[who + "_sys_us"] = y
         res["bus_load_pct"] = ka.get("bus_load_pct")
         # the measured load of the run (worst-case bits of every frame that crossed the bus /
         # simulated time) must agree with the DBC's figure for the system and stay <= 50 %
@@ -718,6 +732,17 @@ def main():
             "yes" if r.get("canlog_identical") else "NO", r.get("capture_frames"), r.get("capture_problems"),
             r.get("capture_matches_trace"), r.get("capture_missing"), r.get("x_realtime") or 0, r.get("bus_load_pct") or 0,
             r.get("bus_load_dbc_pct") or 0, r.get("loop_wall_max_us") or 0))
+    md += ["", "Lockstep throughput (run b, no capture) beside the raw round trip of the same frames in the same "
+           "machine (`can_hil rtt`: sensors + SYNC out, commands back, no codec, logs or CSV); CPU per period of "
+           "each process (user + system, of it system) from getrusage; wall per period includes start-up.", "",
+           "| scenario | x real time | wall us / period | raw round trip us (x real time) | plant CPU us (sys) | node CPU us (sys) |",
+           "|---|---|---|---|---|---|"]
+    f0 = lambda v, f="%.0f": (f % v) if isinstance(v, (int, float)) else "-"
+    for s, r in report["scenarios"].items():
+        md.append("| %s | %s | %s | %s (%s) | %s (%s) | %s (%s) |" % (
+            s, f0(r.get("x_realtime"), "%.2f"), f0(r.get("period_wall_us")), f0(r.get("rtt_wall_mean_us")),
+            f0(r.get("rtt_x_realtime"), "%.2f"), f0(r.get("plant_cpu_us")), f0(r.get("plant_sys_us")),
+            f0(r.get("node_cpu_us")), f0(r.get("node_sys_us"))))
     md += ["", "Fault window: periods [%d, %d), N = %d; runs %d periods lockstep (UUV 400 Hz: 1.0 s, others 0.4 s)." % (
         W0, W0 + WL, N_BAD, FPERIODS), "",
            "| system | fault | invalid cmds on bus | safe periods | safe after start | recovered after end | pass |",
