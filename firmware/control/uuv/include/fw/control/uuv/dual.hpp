@@ -20,15 +20,20 @@ namespace fw {
 
 template <typename S, int N = 1>
 struct Dual {
-  S a = S(0);     ///< value
-  S d[static_cast<unsigned>(N)] = {};  ///< derivative parts (directions 0..N-1)
+  // No default member initialisers: a default-constructed Dual is left uninitialised like a
+  // plain float, so that Eigen's fixed-size Dual matrices (every temporary of the AD chain)
+  // are not zero-filled before they are written (a memset per temporary on the target). Use
+  // Dual(S(0)) or value-initialisation (Dual{}) for a zero.
+  S a;                                ///< value
+  S d[static_cast<unsigned>(N)];      ///< derivative parts (directions 0..N-1)
 
-  constexpr Dual() = default;
+  // cppcheck-suppress uninitMemberVar ; deliberately trivial (uninitialised, like a double)
+  Dual() = default;
   /// A constant (all derivative parts zero).
-  constexpr Dual(S value) : a(value) {}  // NOLINT(google-explicit-constructor): Eigen needs Dual(S)
+  constexpr Dual(S value) : a(value), d{} {}  // NOLINT(google-explicit-constructor): Eigen needs Dual(S)
   /// A constant from another arithmetic type (explicit, as S(0.1) is explicit).
   template <typename U, std::enable_if_t<std::is_arithmetic_v<U> && !std::is_same_v<U, S>, int> = 0>
-  constexpr explicit Dual(U value) : a(static_cast<S>(value)) {}
+  constexpr explicit Dual(U value) : a(static_cast<S>(value)), d{} {}
 
   /// Independent variable: value x with derivative part `dx` in direction `dir`.
   static constexpr Dual variable(S x, S dx, int dir = 0) {
@@ -69,6 +74,38 @@ template <typename S, int N>
 constexpr Dual<S, N> operator*(Dual<S, N> x, const Dual<S, N>& y) { return x *= y; }
 template <typename S, int N>
 constexpr Dual<S, N> operator/(Dual<S, N> x, const Dual<S, N>& y) { return x /= y; }
+// Mixed operations with a constant of the underlying scalar: the derivative parts of a
+// constant are zero, so c * x is (c x.a, c x.d) without the products x.a * 0 that
+// Dual(c) * x would form. The value part is computed exactly as with Dual(c); the
+// derivative parts equal Dual(c)'s (d c + a 0) but for the sign of a zero part.
+template <typename S, int N>
+constexpr Dual<S, N> operator*(const S& c, Dual<S, N> x) {
+  x.a = c * x.a;
+  for (int i = 0; i < N; ++i) x.d[i] = c * x.d[i];
+  return x;
+}
+template <typename S, int N>
+constexpr Dual<S, N> operator*(Dual<S, N> x, const S& c) {
+  x.a = x.a * c;
+  for (int i = 0; i < N; ++i) x.d[i] = x.d[i] * c;
+  return x;
+}
+template <typename S, int N>
+constexpr Dual<S, N> operator+(Dual<S, N> x, const S& c) {
+  x.a = x.a + c;
+  return x;
+}
+template <typename S, int N>
+constexpr Dual<S, N> operator+(const S& c, Dual<S, N> x) {
+  x.a = c + x.a;
+  return x;
+}
+template <typename S, int N>
+constexpr Dual<S, N> operator-(Dual<S, N> x, const S& c) {
+  x.a = x.a - c;
+  return x;
+}
+
 template <typename S, int N>
 constexpr Dual<S, N> operator-(const Dual<S, N>& x) {
   Dual<S, N> r;

@@ -147,39 +147,70 @@ class RobustTracking {
     Vec3<T> ep, ev, r, ubar1;
   };
 
+  /// R(q)' = (q0^2 - |qv|^2) I + 2 qv qv' - 2 q0 S(qv) (fw::rotation_transpose) entry by
+  /// entry: the same products and sums per entry as the Eigen expression, without its
+  /// products by the zeros and ones of I and S(qv) (which on a Dual are full Dual products).
+  template <typename T>
+  static Mat3<T> rt_entrywise(const Quat<T>& q) {
+    const T s = q.w * q.w - q.v.squaredNorm();
+    const T tw = S(2) * q.w;
+    T tv[3];
+    for (int i = 0; i < 3; ++i) tv[i] = S(2) * q.v(i);
+    // S(qv) = [0 -v2 v1; v2 0 -v0; -v1 v0 0]
+    const T sk01 = -q.v(2), sk02 = q.v(1), sk10 = q.v(2), sk12 = -q.v(0), sk20 = -q.v(1), sk21 = q.v(0);
+    Mat3<T> m;
+    for (int i = 0; i < 3; ++i) m(i, i) = s + tv[i] * q.v(i);
+    m(0, 1) = tv[0] * q.v(1) - tw * sk01;
+    m(0, 2) = tv[0] * q.v(2) - tw * sk02;
+    m(1, 0) = tv[1] * q.v(0) - tw * sk10;
+    m(1, 2) = tv[1] * q.v(2) - tw * sk12;
+    m(2, 0) = tv[2] * q.v(0) - tw * sk20;
+    m(2, 1) = tv[2] * q.v(1) - tw * sk21;
+    return m;
+  }
+
+  /// m x with Eigen's summation order for a fixed-size 3x3 product (a0 + (a1 + a2)).
+  template <typename T>
+  static Vec3<T> mat_vec(const Mat3<T>& m, const Vec3<T>& x) {
+    Vec3<T> r;
+    for (int i = 0; i < 3; ++i) r(i) = m(i, 0) * x(0) + (m(i, 1) * x(1) + m(i, 2) * x(2));
+    return r;
+  }
+
+  // Constants enter as S (not T(c)): on a Dual, c * x is then three products instead of a
+  // full Dual product with a zero derivative part (dual.hpp, mixed operations).
   template <typename T>
   static Terms<T> ubar1_terms(const Params& P, const Quat<T>& q, const Vec3<T>& p, const Vec3<T>& v,
                               const Vec3<T>& pd, const Vec3<T>& pd1, const Vec3<T>& pd2) {
-    const Mat3<T> rt = rotation_transpose(q);
+    const Mat3<T> rt = rt_entrywise(q);
     Terms<T> o;
-    o.ep = rt * (p - pd);
-    const Vec3<T> rpd1 = rt * pd1;
-    const Vec3<T> rpd2 = rt * pd2;
-    const T mu = T(P.mu);
+    Vec3<T> dp;
+    for (int i = 0; i < 3; ++i) dp(i) = p(i) - pd(i);
+    o.ep = mat_vec(rt, dp);
+    const Vec3<T> rpd1 = mat_vec(rt, pd1);
+    const Vec3<T> rpd2 = mat_vec(rt, pd2);
+    const S mu = P.mu;
     Vec3<T> bracket;
-    for (int i = 0; i < 3; ++i) {
-      const T mi = T(P.m[i]);
-      o.ev(i) = mi * v(i) - rpd1(i);
-    }
-    o.r = o.ev + mu * o.ep;
-    o.r(0) += T(P.delta1);
-    const T eps = T(P.eps);
-    const T seps = fw::sqrt(eps);
+    for (int i = 0; i < 3; ++i) o.ev(i) = P.m[i] * v(i) - rpd1(i);
+    for (int i = 0; i < 3; ++i) o.r(i) = o.ev(i) + mu * o.ep(i);
+    o.r(0) = o.r(0) + P.delta1;
+    const S eps = P.eps;
+    const S seps = fw::sqrt(eps);
     const T vs = fw::sqrt(v.squaredNorm() + eps);
     const T vm = vs - seps;
     const T rm = fw::sqrt(o.r.squaredNorm() + eps) - seps;
     const T rho_s = rho1(P, vs);
     const T rho_m = rho1(P, vm);
-    T robust_gain = rho_s * rho_s / (rho_m * rm + T(P.eps1));
+    T robust_gain = rho_s * rho_s / (rho_m * rm + P.eps1);
     if (robust_gain > T(P.g1_max)) robust_gain = T(P.g1_max);
-    const T kr = T(P.kr);
+    const S kr = P.kr;
     for (int i = 0; i < 3; ++i) {
-      const T minv = T(S(1) / P.m[i]);
-      const T yth = -(T(P.th1_hat[2 * i]) + T(P.th1_hat[2 * i + 1]) * fw::abs(v(i))) * v(i);  // Y1 th1_hat
-      bracket(i) = -mu * minv * o.ev(i) + rpd2(i) - mu * (minv - T(1)) * rpd1(i) - minv * o.ep(i) - yth -
+      const S minv = S(1) / P.m[i];
+      const T yth = -(P.th1_hat[2 * i] + P.th1_hat[2 * i + 1] * fw::abs(v(i))) * v(i);  // Y1 th1_hat
+      bracket(i) = (-mu * minv) * o.ev(i) + rpd2(i) - (mu * (minv - S(1))) * rpd1(i) - minv * o.ep(i) - yth -
                    kr * o.r(i) - robust_gain * o.r(i);
     }
-    const T inv_d1 = T(S(1) / P.delta1);
+    const S inv_d1 = S(1) / P.delta1;
     o.ubar1(0) = bracket(0);          // Bd^-1 = [1 0 0; 0 0 -1/d1; 0 1/d1 0]
     o.ubar1(1) = -bracket(2) * inv_d1;
     o.ubar1(2) = bracket(1) * inv_d1;
@@ -188,7 +219,7 @@ class RobustTracking {
 
   template <typename T>
   static T rho1(const Params& P, const T& s) {
-    return T(P.rho1_c[0]) + T(P.rho1_c[1]) * s + T(P.rho1_c[2]) * s * s;
+    return P.rho1_c[0] + P.rho1_c[1] * s + (P.rho1_c[2] * s) * s;
   }
 
   using D = Dual<S, 2>;
