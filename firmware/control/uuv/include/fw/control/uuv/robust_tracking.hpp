@@ -56,6 +56,7 @@
 #include "fw/control/uuv/dual.hpp"  // first: fw::sqrt etc. for Dual must precede the templates
 #include "fw/control/uuv/trajectory.hpp"
 #include "fw/core/eigen.hpp"
+#include "fw/core/fixed_formats.hpp"  // fw::Fixed (declaration): the scaled formulation dispatch
 #include "fw/core/quaternion.hpp"
 #include "fw/core/saturation.hpp"
 #include "fw/core/step_status.hpp"
@@ -479,7 +480,14 @@ class RobustTracking {
     static constexpr double kUd = 64.0;
     static constexpr double kUbar = 8.0;  ///< the 1/(delta1 kSig) factor is kUbar/(delta1 kSig) * (1/kUbar)
   };
-  static constexpr bool kScaledByDefault = !std::is_floating_point_v<S>;
+  // The scaled formulation is for fixed point only; every other scalar (double, float, and
+  // wrappers of them such as fw::Counted<double>, which counts the float path's operations)
+  // runs step_reference().
+  template <typename X>
+  struct IsFixed : std::false_type {};
+  template <int F>
+  struct IsFixed<Fixed<F>> : std::true_type {};
+  static constexpr bool kScaledByDefault = IsFixed<S>::value;
 
   /// The u_bar1 chain in scaled units: ep, ev, r are kSig times the physical values,
   /// ubar1 physical (N, rad/s).
