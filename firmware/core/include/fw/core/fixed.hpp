@@ -579,6 +579,14 @@ void sincos(Fixed<F> x, Fixed<F>& s, Fixed<F>& c) {
   c = Fixed<F>::from_raw(fixed_detail::sin_turns_raw<F>(a + 0x40000000U));
 }
 
+/// sin and cos of a binary angle `turns` (2^-32 turn per LSB; the kernel of fw::sincos): for
+/// a phase reduced exactly in integer arithmetic, e.g. a k dt of a periodic reference.
+template <int F>
+void sincos_turns(std::uint32_t turns, Fixed<F>& s, Fixed<F>& c) {
+  s = Fixed<F>::from_raw(fixed_detail::sin_turns_raw<F>(turns));
+  c = Fixed<F>::from_raw(fixed_detail::sin_turns_raw<F>(turns + 0x40000000U));
+}
+
 /// atan2 with the same conventions as std::atan2 (result in [-pi, pi], atan2(0, 0) = 0).
 template <int F>
 Fixed<F> atan2(Fixed<F> y, Fixed<F> x) {
