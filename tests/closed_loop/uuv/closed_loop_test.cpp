@@ -216,7 +216,38 @@ TEST(UuvClosedLoop, FixedControllerTracks) {
     expect_bounded_and_within_limits(c, s, rows);
     EXPECT_LT(s.ss_max_ep, c.ball_m);
     EXPECT_LT(std::fabs(s.ss_max_ep - d.ss_max_ep), 0.25 * d.ss_max_ep);
+    // The node hands the navigation words to the scaled law's units (ScaledInput): the
+    // torque is no more on its limit than double's (measured 0.16 / 0.22 s at 1 kHz, 0 / 0 s
+    // at 400 Hz; through one Q18.13 scalar it was 115.9 s and 71.2 s).
+    EXPECT_LE(s.sat_u2_s, d.sat_u2_s);
   }
+}
+
+// The offset start (0.62 m initial error) in fixed point at the shipped 400 Hz: no torque on
+// its limit once the ball is reached (through one Q18.13 scalar: 35 s of the steady minute)
+// and the same ball as double. The approach is longer on the limit than double's (0.86 s):
+// there the commanded rates (to 2e6 rad/s) and u_bar1_dot exceed the format even in the
+// scaled units, z is clamped and the torque's sign is not double's (docs/fixed/uuv.md).
+TEST(UuvClosedLoop, FixedOffsetStartNoChatter) {
+  TrackConfig c;
+  c.rate_hz = 400.0;
+  c.g2_max = 1000.0;
+  c.p0[0] = 0.5;
+  c.p0[1] = -0.3;
+  c.p0[2] = 0.2;
+  TrackConfig cd = c;
+  c.scalar = "fixed";
+  std::vector<TrackRow> rows;
+  const TrackSummary s = sim::uuv::run_track(c, "", &rows);
+  const TrackSummary d = sim::uuv::run_track(cd, "", nullptr);
+  std::printf("[uuv-fixed] offset start 400 Hz: steady max |ep| fixed %.2f mm, double %.2f mm; torque saturated "
+              "%.2f s / %.2f s; entry %.2f s / %.2f s\n",
+              1e3 * s.ss_max_ep, 1e3 * d.ss_max_ep, s.sat_u2_s, d.sat_u2_s, s.entry_s, d.entry_s);
+  expect_bounded_and_within_limits(c, s, rows);
+  EXPECT_LT(s.ss_max_ep, c.ball_m);
+  EXPECT_LT(std::fabs(s.ss_max_ep - d.ss_max_ep), 0.05 * d.ss_max_ep);
+  EXPECT_EQ(s.ss_sat_u2_s, 0.0);
+  EXPECT_LT(s.sat_u2_s, 6.0);
 }
 
 // Theorem 4: the ball shrinks with the gain; measured ~ 1/mu, as the bias predicts.

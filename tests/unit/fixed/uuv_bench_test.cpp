@@ -24,15 +24,16 @@
 #ifndef BENCH_SCALAR
 #define BENCH_SCALAR fw::UuvFixed
 #endif
-// Gates: the measured figures (docs/fixed/uuv.md) with margin. The meaningful ones are the
-// arithmetic-only deviations (host): measured 9 dN and 4.9e6 cN m (49 kN m, during a flip at
-// 400 Hz, where one 1e-6 m/s of velocity is ~1e3 N m of torque). The full comparison (Q18.13
-// inputs + arithmetic) is gated on no refused step and on what the input quantisation does
-// (measured 1735 N, 276 kN m at one record of a flip).
+// Gates: the measured figures (docs/fixed/uuv.md) with margin. Arithmetic only (the double
+// law on exactly the fixed node's inputs): measured 9 dN and 1.37e6 cN m (13.7 kN m, during a
+// flip at 400 Hz, where one 1e-6 m/s of velocity is ~1e3 N m of torque). Full comparison (the
+// node's input conversion + arithmetic, same words): measured 69 dN and 6.8e6 cN m (68 kN m,
+// one record of a flip). Through the physical Input of one Q18.13 scalar the node was
+// 17 346 dN and 2.76e7 cN m off: these gates fail on it.
 #define UUV_BENCH_MAX_ARITH_DU1 50
-#define UUV_BENCH_MAX_ARITH_DU2 8000000
-#define UUV_BENCH_MAX_DU1 25000
-#define UUV_BENCH_MAX_DU2 35000000
+#define UUV_BENCH_MAX_ARITH_DU2 3000000
+#define UUV_BENCH_MAX_DU1 200
+#define UUV_BENCH_MAX_DU2 10000000
 
 namespace {
 
@@ -178,12 +179,14 @@ Result replay() {
 
 #ifndef FWTEST_TARGET
 /// The arithmetic alone: the double law on exactly the inputs the fixed-point node's
-/// controller sees (navigation words and reference converted to fw::UuvFixed, as UuvNode
-/// does), against the fixed-point node's words. Separates the fixed-point arithmetic of the
-/// scaled law from the quantisation of its inputs to the Q format.
+/// controller sees (navigation words converted to the scaled law's units and p_d from
+/// SoftStartSineFixed, as UuvNode<fw::UuvFixed> does, then divided back by the powers of two),
+/// against the fixed-point node's words. Separates the fixed-point arithmetic of the scaled
+/// law from the quantisation of its inputs.
 Result replay_double_on_fixed_inputs() {
   using F = fw::UuvFixed;
   using Ctl = fw::uuv::RobustTracking<double>;
+  using Scale = fw::uuv::RobustTracking<F>::Scale;
   NullNav nav;
   NullThr thr;
   typename fw::app::UuvNode<F>::Params pf;
@@ -195,8 +198,13 @@ Result replay_double_on_fixed_inputs() {
   pd.g2_max = kConfig.g2_max;
   pd.dt = kConfig.period_s;
   Ctl ctl(pd);
-  const fw::LsbScale<F> time_of_period(kConfig.period_s);
-  const fw::uuv::SoftStartSine<F> traj;
+  const fw::uuv::SoftStartSineFixed<20> traj(fw::uuv::SoftStartSine<double>{}, kConfig.period_s);
+  constexpr double ks = Scale::kSig;
+  constexpr double kq = Scale::kQ;
+  constexpr double kr = ks / 1048576.0;  // Q11.20 word -> kSig units
+  auto h = [](std::int32_t n, double unit, double k) {
+    return static_cast<double>(fw::from_lsb<F>(n, k * unit)) / k;
+  };
   Result r;
   for (std::size_t k = 0; k < kN; ++k) {
     const Rec& e = kTrack[k];
@@ -206,21 +214,19 @@ Result replay_double_on_fixed_inputs() {
       m.nav.p[i] = e.p[i];
       m.nav.v[i] = e.v[i];
       m.nav.w[i] = e.w[i];
-      in.p(i) = static_cast<double>(fw::from_lsb<F>(e.p[i], hal::units::kPositionPerLsb));
-      in.v(i) = static_cast<double>(fw::from_lsb<F>(e.v[i], hal::units::kVelocityPerLsb));
-      in.w(i) = static_cast<double>(fw::from_lsb<F>(e.w[i], hal::units::kAngularRatePerLsb));
+      in.p(i) = h(e.p[i], hal::units::kPositionPerLsb, ks);
+      in.v(i) = h(e.v[i], hal::units::kVelocityPerLsb, ks);
+      in.w(i) = h(e.w[i], hal::units::kAngularRatePerLsb, 1.0);
     }
     for (int i = 0; i < 4; ++i) m.nav.q[i] = e.q[i];
-    in.q = fw::Quat<double>::from(static_cast<double>(fw::from_lsb<F>(e.q[0], hal::units::kQuatPerLsb)),
-                                  static_cast<double>(fw::from_lsb<F>(e.q[1], hal::units::kQuatPerLsb)),
-                                  static_cast<double>(fw::from_lsb<F>(e.q[2], hal::units::kQuatPerLsb)),
-                                  static_cast<double>(fw::from_lsb<F>(e.q[3], hal::units::kQuatPerLsb)));
-    const fw::uuv::Reference<F> rf = traj.at(time_of_period(e.period));
+    in.q = fw::Quat<double>::from(h(e.q[0], hal::units::kQuatPerLsb, kq), h(e.q[1], hal::units::kQuatPerLsb, kq),
+                                  h(e.q[2], hal::units::kQuatPerLsb, kq), h(e.q[3], hal::units::kQuatPerLsb, kq));
+    const auto rf = traj.at(static_cast<std::uint32_t>(e.period));
     for (int i = 0; i < 3; ++i) {
-      in.ref.pd(i) = static_cast<double>(rf.pd(i));
-      in.ref.pd1(i) = static_cast<double>(rf.pd1(i));
-      in.ref.pd2(i) = static_cast<double>(rf.pd2(i));
-      in.ref.pd3(i) = static_cast<double>(rf.pd3(i));
+      in.ref.pd(i) = static_cast<double>(fw::from_lsb<F>(rf.pd(i).raw(), kr)) / ks;
+      in.ref.pd1(i) = static_cast<double>(fw::from_lsb<F>(rf.pd1(i).raw(), kr)) / ks;
+      in.ref.pd2(i) = static_cast<double>(fw::from_lsb<F>(rf.pd2(i).raw(), kr)) / ks;
+      in.ref.pd3(i) = static_cast<double>(fw::from_lsb<F>(rf.pd3(i).raw(), kr)) / ks;
     }
     m.period = static_cast<std::uint32_t>(e.period);
     hal::ThrustCommand cmd{};

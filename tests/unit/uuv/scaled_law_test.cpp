@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "fw/core/counting_scalar.hpp"
 #include "uuv_test_support.hpp"
 
 namespace {
@@ -191,4 +192,68 @@ TEST(UuvScaledLaw, DispatchPerScalar) {
   EXPECT_FALSE(fw::uuv::RobustTracking<double>::kScaledByDefault);
   EXPECT_FALSE(fw::uuv::RobustTracking<float>::kScaledByDefault);
   EXPECT_TRUE(fw::uuv::RobustTracking<fw::UuvFixed>::kScaledByDefault);
+}
+
+// fw::Counted<double> (the replay's flop counter) counts the path double runs.
+TEST(UuvScaledLaw, CountedScalarRunsTheReferenceLaw) {
+  EXPECT_FALSE(fw::uuv::RobustTracking<fw::Counted<double>>::kScaledByDefault);
+}
+
+// The scaled entry point (what the fixed-point node calls with the navigation words in the
+// law's units) is the same law: in double, step(to_scaled(in)) equals step_reference(in)
+// over the offset start's transient to the gate of the whole-run proofs.
+TEST(UuvScaledLaw, ScaledInputEntryEqualsReferenceInDouble) {
+  sim::uuv::TrackConfig c = thesis();
+  c.p0[0] = 0.5;
+  c.p0[1] = -0.3;
+  c.p0[2] = 0.2;
+  c.duration_s = 2.0;
+  std::vector<sim::uuv::TrackRow> rows;
+  sim::uuv::run_track(c, "", &rows);
+  Ctl ref{Ctl::Params{}};
+  Ctl sc{Ctl::Params{}};
+  Dev d;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Ctl::Input in = uuvtest::input_of(rows[k].x, rows[k].t);
+    fw::Quat<double> q = in.q;
+    ASSERT_TRUE(q.normalize());
+    // |q_h| = 1.03 kQ: the scaled law divides by |q_h|^2, so the norm does not matter.
+    Ctl::ScaledInput s = Ctl::to_scaled(in, q);
+    s.q_h.w *= 1.03;
+    s.q_h.v *= 1.03;
+    const Ctl::Output a = ref.step_reference(in);
+    const Ctl::Output b = sc.step(s);
+    ASSERT_EQ(b.status, fw::StepStatus::kOk);
+    const long kk = static_cast<long>(k);
+    note(d, rel(b.u1_raw, a.u1_raw, 0.1), "u1_raw", kk);
+    note(d, rel(b.u2_raw, a.u2_raw, 0.01), "u2_raw", kk);
+    note(d, rel(b.ubar1_dot, a.ubar1_dot, 1e-3), "ubar1_dot", kk);
+    note(d, rel(b.r, a.r, 1e-9), "r", kk);
+  }
+  std::printf("[uuv-scaled-input] worst relative difference %.3g (%s, period %ld)\n", d.worst, d.what, d.period);
+  EXPECT_LT(d.worst, 1e-9);
+}
+
+// The scaled entry point keeps the step contract: a quaternion that is not kQ-scaled (|q_h|
+// outside [kQ/2, 2 kQ]) is kBadAttitude, a non-finite input kBadInput, a refused step leaves
+// the state (step count, prefilters) as it was; fixed point.
+TEST(UuvScaledLaw, ScaledInputRefusals) {
+  using FCtl = fw::uuv::RobustTracking<fw::UuvFixed>;
+  using F = fw::UuvFixed;
+  FCtl::Params p;
+  p.tau_v = F(0.3);
+  FCtl c(p);
+  FCtl::ScaledInput s;  // identity attitude, kQ-scaled, at rest at p_d(0) = 0
+  ASSERT_EQ(c.step(s).status, fw::StepStatus::kOk);
+  const FCtl::State before = c.state();
+  FCtl::ScaledInput bad = s;
+  bad.q_h = fw::Quat<F>::identity();  // |q_h| = 1, not kQ
+  EXPECT_EQ(c.step(bad).status, fw::StepStatus::kBadAttitude);
+  bad = s;
+  bad.v_h(1) = F::rail();
+  EXPECT_EQ(c.step(bad).status, fw::StepStatus::kBadInput);
+  EXPECT_EQ(c.state().steps, before.steps);
+  EXPECT_EQ(c.state().vf[1], before.vf[1]);
+  EXPECT_EQ(c.step(s).status, fw::StepStatus::kOk);
+  EXPECT_EQ(c.state().steps, before.steps + 1U);
 }

@@ -6,10 +6,17 @@
 //  step():  integers -> S, p_d(t) and derivatives (4.47), controller step (saturated to the
 //           actuator limits in Params), S -> integers (rounded). false on a refused step
 //           (the controller's fw::StepStatus: last_output().status, step_status()).
+//           In fixed point the integers go straight to the scaled law's internal units
+//           (RobustTracking::ScaledInput: kSig p, kSig v, kQ q, each one rounded conversion of
+//           its word) and p_d comes from fw::uuv::SoftStartSineFixed (Q11.20, phase reduced
+//           in integer arithmetic): through the physical Input of the one Q18.13 scalar, p, v
+//           and p_d lose 5 bits, and their rounding drove the torque onto its limit
+//           (docs/fixed/uuv.md "Inputs per signal").
 //  safe_command(): thrust and torques off.
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 
 #include "fw/control/uuv/robust_tracking.hpp"
 #include "fw/control/uuv/trajectory.hpp"
@@ -39,8 +46,13 @@ class UuvNode {
   /// from the period in double (a fixed-point S(period_s) is quantised, e.g. 0.001 s in
   /// Q19.12 is 2.3 % short).
   UuvNode(hal::NavSensor& nav, hal::Thrusters& thrusters, const Params& params, double period_s,
-          const fw::uuv::SoftStartSine<S>& traj = fw::uuv::SoftStartSine<S>{})
-      : nav_(nav), thr_(thrusters), ctl_(with_period(params, period_s)), traj_(traj), time_of_period_(period_s) {}
+          const fw::uuv::SoftStartSine<double>& traj = fw::uuv::SoftStartSine<double>{})
+      : nav_(nav),
+        thr_(thrusters),
+        ctl_(with_period(params, period_s)),
+        traj_{S(traj.amplitude), S(traj.omega), S(traj.soft), Vec3<S>(S(traj.axis(0)), S(traj.axis(1)), S(traj.axis(2)))},
+        traj_fixed_(traj, period_s),
+        time_of_period_(period_s) {}
 
   /// params with the controller's period Params::dt = S(period_s).
   static Params with_period(Params params, double period_s) {
@@ -56,6 +68,9 @@ class UuvNode {
   }
 
   bool step(const Measurement& m, Command& cmd) {
+    if constexpr (Controller::kScaledByDefault) {
+      if (traj_fixed_.valid()) return step_scaled(m, cmd);
+    }
     typename Controller::Input in;
     for (int i = 0; i < 3; ++i) {
       // fw::from_lsb: S(n) * S(lsb) for float/double; exact in fixed point.
@@ -68,6 +83,34 @@ class UuvNode {
                          fw::from_lsb<S>(m.nav.q[2], hal::units::kQuatPerLsb),
                          fw::from_lsb<S>(m.nav.q[3], hal::units::kQuatPerLsb));
     in.ref = traj_.at(time_of_period_(static_cast<std::int32_t>(m.period)));  // S(k) * dt for float/double
+    out_ = ctl_.step(in);
+    if (out_.status != StepStatus::kOk) return false;
+    cmd.thrust_dN = fw::to_lsb<S>(out_.u1, hal::units::kThrustPerLsb);
+    for (int i = 0; i < 3; ++i) cmd.torque_cNm[i] = fw::to_lsb<S>(out_.u2(i), hal::units::kBodyTorquePerLsb);
+    return true;
+  }
+
+  /// Fixed point: the navigation words and p_d in the scaled law's units (header).
+  bool step_scaled(const Measurement& m, Command& cmd) {
+    using Scale = typename Controller::Scale;
+    typename Controller::ScaledInput in;
+    for (int i = 0; i < 3; ++i) {
+      in.p_h(i) = fw::from_lsb<S>(m.nav.p[i], Scale::kSig * hal::units::kPositionPerLsb);
+      in.v_h(i) = fw::from_lsb<S>(m.nav.v[i], Scale::kSig * hal::units::kVelocityPerLsb);
+      in.w(i) = fw::from_lsb<S>(m.nav.w[i], hal::units::kAngularRatePerLsb);
+    }
+    constexpr double kq = Scale::kQ * hal::units::kQuatPerLsb;
+    in.q_h = Quat<S>::from(fw::from_lsb<S>(m.nav.q[0], kq), fw::from_lsb<S>(m.nav.q[1], kq),
+                           fw::from_lsb<S>(m.nav.q[2], kq), fw::from_lsb<S>(m.nav.q[3], kq));
+    // p_d in Q11.20 -> kSig p_d in S: one rounding of the raw word (LSB 2^-20).
+    const auto ref = traj_fixed_.at(m.period);
+    constexpr double kr = Scale::kSig / static_cast<double>(std::int64_t{1} << kTrajFrac);
+    for (int i = 0; i < 3; ++i) {
+      in.ref_h.pd(i) = fw::from_lsb<S>(ref.pd(i).raw(), kr);
+      in.ref_h.pd1(i) = fw::from_lsb<S>(ref.pd1(i).raw(), kr);
+      in.ref_h.pd2(i) = fw::from_lsb<S>(ref.pd2(i).raw(), kr);
+      in.ref_h.pd3(i) = fw::from_lsb<S>(ref.pd3(i).raw(), kr);
+    }
     out_ = ctl_.step(in);
     if (out_.status != StepStatus::kOk) return false;
     cmd.thrust_dN = fw::to_lsb<S>(out_.u1, hal::units::kThrustPerLsb);
@@ -89,7 +132,16 @@ class UuvNode {
   hal::NavSensor& nav_;
   hal::Thrusters& thr_;
   Controller ctl_;
+  static constexpr int kTrajFrac = 20;
+  /// Stands in for SoftStartSineFixed where the controller takes the physical Input.
+  struct NoFixedTraj {
+    NoFixedTraj(const fw::uuv::SoftStartSine<double>&, double) {}
+    bool valid() const { return false; }
+  };
+  using FixedTraj =
+      std::conditional_t<Controller::kScaledByDefault, fw::uuv::SoftStartSineFixed<kTrajFrac>, NoFixedTraj>;
   fw::uuv::SoftStartSine<S> traj_;
+  FixedTraj traj_fixed_;  ///< fixed point: p_d for step_scaled()
   fw::LsbScale<S> time_of_period_;  ///< k -> t = k period_s
   Output out_{};
   std::uint32_t period_ = 0;

@@ -323,15 +323,21 @@ class RobustTracking {
   /// and float) so that in fixed point the small increments dt/tau (x - x_f) and R v_f dt
   /// (a few LSB of Q18.13 per period) are resolved and the filters neither stick nor drift.
   static constexpr double kFilt = 4096.0;
-  void prefilter(Input& in) {
+  void prefilter(Input& in) { prefilter_core(in.p, in.v, in.w, in.q, S(1), S(kFilt), S(1.0 / kFilt)); }
+
+  /// The prefilters on p and v given in units of c times the physical values (c = 1 for
+  /// Input, kSig for ScaledInput; w is physical in both): the states stay kFilt times the
+  /// physical values, the inputs are multiplied by kin = kFilt/c and the results by
+  /// ikin = c/kFilt. q may be unnormalised: R(q) v_f is divided by qn2 = |q|^2 when qn2 != 1.
+  void prefilter_core(Vec3<S>& p_in, Vec3<S>& v_in, Vec3<S>& w_in, const Quat<S>& q, S qn2, S kin, S ikin) {
     const S k = S(kFilt);
     const S ik = S(1.0 / kFilt);
     const S kdt = k * p_.dt;
     Vec3<S> vf, wf, pf;
     if (!st_.filt_init) {
-      vf = k * in.v;
-      wf = k * in.w;
-      pf = k * in.p;
+      vf = kin * v_in;
+      wf = k * w_in;
+      pf = kin * p_in;
       st_.filt_init = true;
     } else {
       for (int i = 0; i < 3; ++i) {
@@ -341,13 +347,15 @@ class RobustTracking {
       }
       const S av = p_.tau_v > S(0) ? kdt / (k * p_.tau_v + kdt) : S(1);
       const S aw = p_.tau_w > S(0) ? kdt / (k * p_.tau_w + kdt) : S(1);
-      vf = vf + av * (k * in.v - vf);
-      wf = wf + aw * (k * in.w - wf);
+      vf = vf + av * (kin * v_in - vf);
+      wf = wf + aw * (k * w_in - wf);
       if (p_.tau_p > S(0)) {
-        const Vec3<S> pred = pf + (rotation(in.q) * vf) * (kdt * ik);
-        pf = pred + (kdt / (k * p_.tau_p + kdt)) * (k * in.p - pred);
+        Vec3<S> rv = rotation(q) * vf;
+        if (!(qn2 == S(1))) rv = div_by(rv, qn2);
+        const Vec3<S> pred = pf + rv * (kdt * ik);
+        pf = pred + (kdt / (k * p_.tau_p + kdt)) * (kin * p_in - pred);
       } else {
-        pf = k * in.p;
+        pf = kin * p_in;
       }
     }
     for (int i = 0; i < 3; ++i) {
@@ -355,9 +363,9 @@ class RobustTracking {
       st_.wf[i] = wf(i);
       st_.pf[i] = pf(i);
     }
-    in.p = pf * ik;
-    in.v = vf * ik;
-    in.w = wf * ik;
+    p_in = pf * ikin;
+    v_in = vf * ikin;
+    w_in = wf * ik;
   }
 
   /// The u_bar1_dot mismatch part of rho2 (header) in units of 1/k N m (k = 1: physical;
@@ -571,45 +579,128 @@ class RobustTracking {
     return (k * x2) / (s + seps);
   }
 
+  /// Inputs of the scaled formulation in its internal units (Scale). A fixed-point node forms
+  /// them straight from the navigation integers (fw::app::UuvNode), so each signal keeps the
+  /// resolution of its own unit: through the physical Input of one Q18.13 scalar, p and v are
+  /// rounded to 1.2e-4 m, m/s before the kSig scaling, 32 times coarser than here, and one
+  /// such LSB of p or v is ~500 or ~200 rad/s of commanded rate (docs/fixed/uuv.md).
+  struct ScaledInput {
+    Vec3<S> p_h = Vec3<S>::Zero();  ///< kSig p
+    Vec3<S> v_h = Vec3<S>::Zero();  ///< kSig v
+    Vec3<S> w = Vec3<S>::Zero();    ///< rad/s
+    /// kQ q, not renormalised: the law divides every product of it by |q_h|^2. Refused
+    /// (kBadAttitude) unless kQ/2 <= |q_h| <= 2 kQ (a navigation quaternion is unit).
+    Quat<S> q_h = Quat<S>::from(S(Scale::kQ), S(0), S(0), S(0));
+    Reference<S> ref_h;             ///< kSig p_d, p_d', p_d'', p_d'''
+  };
+
+  /// The physical Input in scaled units (q normalised by accept() first).
+  static ScaledInput to_scaled(const Input& in, const Quat<S>& q) {
+    const S sig = S(Scale::kSig);
+    ScaledInput s;
+    s.p_h = sig * in.p;
+    s.v_h = sig * in.v;
+    s.w = in.w;
+    s.q_h.w = S(Scale::kQ) * q.w;
+    s.q_h.v = S(Scale::kQ) * q.v;
+    s.ref_h.pd = sig * in.ref.pd;
+    s.ref_h.pd1 = sig * in.ref.pd1;
+    s.ref_h.pd2 = sig * in.ref.pd2;
+    s.ref_h.pd3 = sig * in.ref.pd3;
+    return s;
+  }
+
+  static bool scaled_finite(const ScaledInput& in) {
+    return all_finite(in.p_h) && all_finite(in.v_h) && all_finite(in.w) && fw::isfinite(in.q_h.w) &&
+           all_finite(in.q_h.v) && all_finite(in.ref_h.pd) && all_finite(in.ref_h.pd1) && all_finite(in.ref_h.pd2) &&
+           all_finite(in.ref_h.pd3);
+  }
+
+  /// One control period on inputs in the scaled units, with the contract of step(const Input&):
+  /// kBadPeriod, kBadInput (non-finite), kBadAttitude (|q_h| outside [kQ/2, 2 kQ]), kNonFinite;
+  /// a refused step leaves the state as it was.
+  Output step(const ScaledInput& in) {
+    if (!period_ok_) {
+      Output o;
+      o.status = StepStatus::kBadPeriod;
+      return o;
+    }
+    if ((p_.tau_v > S(0) || p_.tau_w > S(0) || p_.tau_p > S(0)) && scaled_finite(in)) {
+      const State before = st_;
+      ScaledInput f = in;
+      const S qn2 = f.q_h.w * f.q_h.w + f.q_h.v.squaredNorm();
+      prefilter_core(f.p_h, f.v_h, f.w, f.q_h, qn2, S(kFilt / Scale::kSig), S(Scale::kSig / kFilt));
+      Output o = step_scaled(f);
+      if (o.status != StepStatus::kOk) st_ = before;
+      return o;
+    }
+    return step_scaled(in);
+  }
+
   /// One step of the scaled formulation; inputs and outputs in the physical units of
   /// Input/Output (converted once at the boundary).
   Output step_scaled(const Input& in) {
-    Output o;  // zero commands: the safe output
     Quat<S> q = in.q;
-    o.status = accept(in, q);
-    if (o.status != StepStatus::kOk) return o;
+    const StepStatus st = accept(in, q);
+    if (st != StepStatus::kOk) {
+      Output o;  // zero commands: the safe output
+      o.status = st;
+      return o;
+    }
+    return step_scaled(to_scaled(in, q));
+  }
+
+  /// The scaled formulation on scaled inputs (no prefilter: step() applies it).
+  Output step_scaled(const ScaledInput& in) {
+    Output o;  // zero commands: the safe output
+    if (!scaled_finite(in)) {
+      o.status = StepStatus::kBadInput;
+      return o;
+    }
+    const Quat<S>& qh = in.q_h;
+    const S qn2 = qh.w * qh.w + qh.v.squaredNorm();
+    {
+      const S kq2 = S(Scale::kQ * Scale::kQ);
+      if (!(qn2 >= S(0.25) * kq2 && qn2 <= S(4) * kq2)) {
+        o.status = StepStatus::kBadAttitude;
+        return o;
+      }
+    }
     const Params& P = p_;
     const S sig = S(Scale::kSig);
     const S isig = S(1.0 / Scale::kSig);
     const S itau = S(1.0 / Scale::kTau);
+    const Vec3<S>& v_h = in.v_h;
+    // Physical v (rounded to the scalar's resolution) where its resolution does not reach the
+    // commanded rates: S(v) M v of (4.30) and the rho2_ud bound.
+    const Vec3<S> v = v_h * isig;
 
-    // v_dot model drift, kSig units.
-    Vec3<S> mv;
-    for (int i = 0; i < 3; ++i) mv(i) = P.m[i] * in.v(i);
-    const Vec3<S> cor = -(fw::skew(in.w) * mv);
+    // v_dot model drift M^-1 (-S(w) M v + Y1 th1_hat) in kSig units, from v_h: Coriolis row i
+    // as w_j (m_k/m_i) v_h,k - w_k (m_j/m_i) v_h,j (no M v_h product: it exceeds Q18.13 at
+    // |w| ~ 20 rad/s), and v_h itself (through a Q18.13 v, one LSB of v is 1e-3 m/s^2 of
+    // drift at 7 rad/s, ~5e4 N m of torque through J u_bar1_dot).
     Vec3<S> vdot_h;
     for (int i = 0; i < 3; ++i) {
-      const S yth = -(P.th1_hat[2 * i] + P.th1_hat[2 * i + 1] * fw::abs(in.v(i))) * in.v(i);
-      vdot_h(i) = (sig * (cor(i) + yth)) / P.m[i];
+      const int j = (i + 1) % 3;
+      const int k = (i + 2) % 3;
+      const S cor = -(in.w(j) * ((P.m[k] / P.m[i]) * v_h(k)) - in.w(k) * ((P.m[j] / P.m[i]) * v_h(j)));
+      const S yth = -(P.th1_hat[2 * i] + (P.th1_hat[2 * i + 1] * isig) * fw::abs(v_h(i))) * v_h(i);
+      vdot_h(i) = cor + yth / P.m[i];
     }
     // Seeds: direction 0 = d/dt, direction 1 = d/du1.
     // q_h = kQ q (see ubar1_terms_scaled); p_dot_h = kSig R v = R(q_h) (kSig v) / |q_h|^2.
-    Quat<S> qh;
-    qh.w = S(Scale::kQ) * q.w;
-    qh.v = S(Scale::kQ) * q.v;
-    const S qn2 = qh.w * qh.w + qh.v.squaredNorm();
     const Quat<S> qd = quat_rate(qh, in.w);
-    const Vec3<S> pdot_h = div_by(Vec3<S>(rotation(qh) * (sig * in.v)), qn2);
+    const Vec3<S> pdot_h = div_by(Vec3<S>(rotation(qh) * v_h), qn2);
     Quat<D> qq;
     qq.w = D::variable(qh.w, qd.w, 0);
     Vec3<D> pp, vv, r0, r1, r2;
     for (int i = 0; i < 3; ++i) {
       qq.v(i) = D::variable(qh.v(i), qd.v(i), 0);
-      pp(i) = D::variable(sig * in.p(i), pdot_h(i), 0);
-      vv(i) = D::variable(sig * in.v(i), vdot_h(i), 0);
-      r0(i) = D::variable(sig * in.ref.pd(i), sig * in.ref.pd1(i), 0);
-      r1(i) = D::variable(sig * in.ref.pd1(i), sig * in.ref.pd2(i), 0);
-      r2(i) = D::variable(sig * in.ref.pd2(i), sig * in.ref.pd3(i), 0);
+      pp(i) = D::variable(in.p_h(i), pdot_h(i), 0);
+      vv(i) = D::variable(v_h(i), vdot_h(i), 0);
+      r0(i) = D::variable(in.ref_h.pd(i), in.ref_h.pd1(i), 0);
+      r1(i) = D::variable(in.ref_h.pd1(i), in.ref_h.pd2(i), 0);
+      r2(i) = D::variable(in.ref_h.pd2(i), in.ref_h.pd3(i), 0);
     }
     vv(0).d[1] = sig / P.m[0];
     const Terms<D> td = ubar1_terms_scaled<D>(P, qq, pp, vv, r0, r1, r2);
@@ -636,7 +727,7 @@ class RobustTracking {
     const S seps = fw::sqrt(eps);
     {
       const S eps_h = sig * sig * eps;
-      const S vs_h = fw::sqrt((sig * in.v).squaredNorm() + eps_h);
+      const S vs_h = fw::sqrt(v_h.squaredNorm() + eps_h);
       const S c1 = P.rho1_c[1] * isig;
       const S c2 = P.rho1_c[2] * isig * isig;
       o.rho1 = P.rho1_c[0] + c1 * vs_h + c2 * vs_h * vs_h;
@@ -660,7 +751,9 @@ class RobustTracking {
       const S jud = i == 0 ? S(0) : ((P.th2_hat[6 + i] * itau) * S(Scale::kUd)) * ubd_k(i);
       y2th(i) = gi - wjw(i) - jud;
     }
-    const Vec3<S> svmv = (fw::skew(in.v) * mv) * itau;
+    Vec3<S> mv;
+    for (int i = 0; i < 3; ++i) mv(i) = P.m[i] * v(i);
+    const Vec3<S> svmv = (fw::skew(v) * mv) * itau;
     // Bz' Bd' r = [0, -d1 r3, d1 r2], r = r_hat / kSig, in kTau N m.
     const S c_cr = P.delta1 * isig;
     Vec3<S> cross_r;
@@ -680,7 +773,7 @@ class RobustTracking {
     const S a1 = P.rho2_c[1] * irho;
     const S a2 = P.rho2_c[2] * irho;
     const S a3 = (P.rho2_c[3] * irho) * S(Scale::kUd);
-    const S r2ud = rho2_ud_term(P, fw::sqrt(in.v.squaredNorm()), o.rho1, irho);
+    const S r2ud = rho2_ud_term(P, fw::sqrt(v.squaredNorm()), o.rho1, irho);
     const S rho2_s = a0 + a1 * ws + a2 * ws * ws + a3 * ud_k + r2ud;
     const S rho2_m = a0 + a1 * wm + a2 * wm * wm + a3 * ud_k + r2ud;
     // g2 = rho2_s^2 / (rho2_m |z|_m + eps2) = rho2_s kappa / (|z|_m + eta), capped at g2_max,
