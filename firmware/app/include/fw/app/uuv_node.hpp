@@ -92,24 +92,21 @@ class UuvNode {
 
   /// Fixed point: the navigation words and p_d in the scaled law's units (header).
   bool step_scaled(const Measurement& m, Command& cmd) {
-    using Scale = typename Controller::Scale;
+    const ScaledWords& c = traj_fixed_;
     typename Controller::ScaledInput in;
     for (int i = 0; i < 3; ++i) {
-      in.p_h(i) = fw::from_lsb<S>(m.nav.p[i], Scale::kSig * hal::units::kPositionPerLsb);
-      in.v_h(i) = fw::from_lsb<S>(m.nav.v[i], Scale::kSig * hal::units::kVelocityPerLsb);
-      in.w(i) = fw::from_lsb<S>(m.nav.w[i], hal::units::kAngularRatePerLsb);
+      in.p_h(i) = c.p(m.nav.p[i]);
+      in.v_h(i) = c.v(m.nav.v[i]);
+      in.w(i) = c.w(m.nav.w[i]);
     }
-    constexpr double kq = Scale::kQ * hal::units::kQuatPerLsb;
-    in.q_h = Quat<S>::from(fw::from_lsb<S>(m.nav.q[0], kq), fw::from_lsb<S>(m.nav.q[1], kq),
-                           fw::from_lsb<S>(m.nav.q[2], kq), fw::from_lsb<S>(m.nav.q[3], kq));
+    in.q_h = Quat<S>::from(c.q(m.nav.q[0]), c.q(m.nav.q[1]), c.q(m.nav.q[2]), c.q(m.nav.q[3]));
     // p_d in Q11.20 -> kSig p_d in S: one rounding of the raw word (LSB 2^-20).
-    const auto ref = traj_fixed_.at(m.period);
-    constexpr double kr = Scale::kSig / static_cast<double>(std::int64_t{1} << kTrajFrac);
+    const auto ref = c.traj.at(m.period);
     for (int i = 0; i < 3; ++i) {
-      in.ref_h.pd(i) = fw::from_lsb<S>(ref.pd(i).raw(), kr);
-      in.ref_h.pd1(i) = fw::from_lsb<S>(ref.pd1(i).raw(), kr);
-      in.ref_h.pd2(i) = fw::from_lsb<S>(ref.pd2(i).raw(), kr);
-      in.ref_h.pd3(i) = fw::from_lsb<S>(ref.pd3(i).raw(), kr);
+      in.ref_h.pd(i) = c.ref(ref.pd(i).raw());
+      in.ref_h.pd1(i) = c.ref(ref.pd1(i).raw());
+      in.ref_h.pd2(i) = c.ref(ref.pd2(i).raw());
+      in.ref_h.pd3(i) = c.ref(ref.pd3(i).raw());
     }
     out_ = ctl_.step(in);
     if (out_.status != StepStatus::kOk) return false;
@@ -133,15 +130,27 @@ class UuvNode {
   hal::Thrusters& thr_;
   Controller ctl_;
   static constexpr int kTrajFrac = 20;
-  /// Stands in for SoftStartSineFixed where the controller takes the physical Input.
-  struct NoFixedTraj {
-    NoFixedTraj(const fw::uuv::SoftStartSine<double>&, double) {}
+  /// Fixed point: p_d in Q11.20 and the conversions of the words to the scaled law's units,
+  /// their mantissas and shifts formed here (no double arithmetic in step()).
+  struct ScaledWords {
+    using Scale = typename Controller::Scale;
+    ScaledWords(const fw::uuv::SoftStartSine<double>& s, double period_s) : traj(s, period_s) {}
+    bool valid() const { return traj.valid(); }
+    fw::uuv::SoftStartSineFixed<kTrajFrac> traj;
+    fw::LsbScale<S> p{Scale::kSig * hal::units::kPositionPerLsb};
+    fw::LsbScale<S> v{Scale::kSig * hal::units::kVelocityPerLsb};
+    fw::LsbScale<S> w{hal::units::kAngularRatePerLsb};
+    fw::LsbScale<S> q{Scale::kQ * hal::units::kQuatPerLsb};
+    fw::LsbScale<S> ref{Scale::kSig / static_cast<double>(std::int64_t{1} << kTrajFrac)};
+  };
+  /// Stands in for ScaledWords where the controller takes the physical Input.
+  struct NoScaledWords {
+    NoScaledWords(const fw::uuv::SoftStartSine<double>&, double) {}
     bool valid() const { return false; }
   };
-  using FixedTraj =
-      std::conditional_t<Controller::kScaledByDefault, fw::uuv::SoftStartSineFixed<kTrajFrac>, NoFixedTraj>;
+  using FixedWords = std::conditional_t<Controller::kScaledByDefault, ScaledWords, NoScaledWords>;
   fw::uuv::SoftStartSine<S> traj_;
-  FixedTraj traj_fixed_;  ///< fixed point: p_d for step_scaled()
+  FixedWords traj_fixed_;  ///< fixed point: p_d and word conversions for step_scaled()
   fw::LsbScale<S> time_of_period_;  ///< k -> t = k period_s
   Output out_{};
   std::uint32_t period_ = 0;

@@ -277,7 +277,12 @@ class RobustTracking {
   }
 
   RobustTracking() : RobustTracking(Params{}) {}
-  explicit RobustTracking(const Params& p) : p_(p), period_ok_(p.dt > S(0) && fw::isfinite(p.dt)) {}
+  explicit RobustTracking(const Params& p) : p_(p), period_ok_(p.dt > S(0) && fw::isfinite(p.dt)) {
+    for (int i = 0; i < 3; ++i) {
+      m_ratio_[i][0] = p.m[(i + 1) % 3] / p.m[i];
+      m_ratio_[i][1] = p.m[(i + 2) % 3] / p.m[i];
+    }
+  }
 
   const Params& params() const { return p_; }
   const State& state() const { return st_; }
@@ -509,31 +514,35 @@ class RobustTracking {
     // (d n2/dt = 2 q.q_dot = 0 along (4.1)). In fixed point R' then carries ~6 more bits.
     const S n2 = value_of(q.w) * value_of(q.w) + value_of(q.v(0)) * value_of(q.v(0)) +
                  value_of(q.v(1)) * value_of(q.v(1)) + value_of(q.v(2)) * value_of(q.v(2));
-    const Mat3<T> rt = rotation_transpose(q);
+    // Constants enter as S (mixed Dual-scalar operations, as in ubar1_terms): in fixed point
+    // c * x equals Dual(c) * x exactly (x.a * 0 = 0), without its products.
+    const Mat3<T> rt = rt_entrywise(q);
     Terms<T> o;
-    o.ep = div_by(Vec3<T>(rt * (p_h - pd_h)), n2);
-    const Vec3<T> rpd1 = div_by(Vec3<T>(rt * pd1_h), n2);
-    const Vec3<T> rpd2 = div_by(Vec3<T>(rt * pd2_h), n2);
-    for (int i = 0; i < 3; ++i) o.ev(i) = T(P.m[i]) * v_h(i) - rpd1(i);
-    o.r = o.ev + T(P.mu) * o.ep;
-    o.r(0) += T(sig * P.delta1);
+    Vec3<T> dp;
+    for (int i = 0; i < 3; ++i) dp(i) = p_h(i) - pd_h(i);
+    o.ep = div_by(mat_vec(rt, dp), n2);
+    const Vec3<T> rpd1 = div_by(mat_vec(rt, pd1_h), n2);
+    const Vec3<T> rpd2 = div_by(mat_vec(rt, pd2_h), n2);
+    for (int i = 0; i < 3; ++i) o.ev(i) = P.m[i] * v_h(i) - rpd1(i);
+    for (int i = 0; i < 3; ++i) o.r(i) = o.ev(i) + P.mu * o.ep(i);
+    o.r(0) = o.r(0) + sig * P.delta1;
     const S eps_h = sig * sig * P.eps;  // eps in kSig^2 units
-    const T seps = T(fw::sqrt(eps_h));
-    const T vs = fw::sqrt(v_h.squaredNorm() + T(eps_h));  // kSig |v|_s
+    const S seps = fw::sqrt(eps_h);
+    const T vs = fw::sqrt(v_h.squaredNorm() + eps_h);  // kSig |v|_s
     const T vm = vs - seps;
-    const T rm = fw::sqrt(o.r.squaredNorm() + T(eps_h)) - seps;  // kSig |r|_m
+    const T rm = fw::sqrt(o.r.squaredNorm() + eps_h) - seps;  // kSig |r|_m
     // rho1(s) = c0 + c1 s + c2 s^2 with s = s_hat / kSig.
     const S c1 = P.rho1_c[1] * isig;
     const S c2 = P.rho1_c[2] * isig * isig;
-    const T rho_s = T(P.rho1_c[0]) + T(c1) * vs + T(c2) * vs * vs;
-    const T rho_m = T(P.rho1_c[0]) + T(c1) * vm + T(c2) * vm * vm;
+    const T rho_s = P.rho1_c[0] + c1 * vs + (c2 * vs) * vs;
+    const T rho_m = P.rho1_c[0] + c1 * vm + (c2 * vm) * vm;
     // rho_s^2 / (rho_m |r|_m + eps1) = kSig rho_s^2 / (rho_m rm_hat + kSig eps1), capped at
     // g1_max; the cap is decided before the division (the uncapped quotient's time
     // derivative, e.g. 40 000 1/s changing at 1e3 per step, would not fit, and is unused).
-    const T den = rho_m * rm + T(sig * P.eps1);
+    const T den = rho_m * rm + sig * P.eps1;
     const S rho_sv = value_of(rho_s);
     const bool capped = sig * rho_sv * rho_sv > P.g1_max * value_of(den);
-    const T robust_gain = capped ? T(P.g1_max) : (T(sig) * rho_s) * (rho_s / den);
+    const T robust_gain = capped ? T(P.g1_max) : (sig * rho_s) * (rho_s / den);
     // The bracket of (4.21) row by row with a row factor f folded into every term before it
     // is multiplied by a gain: f = 1/kSig for the thrust row (its time-derivative part is the
     // thrust rate, 6.4e4 N/s at start-up), f = 1/kUbar for the rate rows. Then
@@ -543,15 +552,15 @@ class RobustTracking {
       const S f = i == 0 ? isig : S(1.0 / Scale::kUbar);
       const S mu_m = P.mu / P.m[i];
       const S minv = S(1) / P.m[i];
-      const T fv = v_h(i) * T(f);
-      const T yth_f = -(T(P.th1_hat[2 * i]) + T(P.th1_hat[2 * i + 1] * isig) * fw::abs(v_h(i))) * fv;
-      row(i) = -T(mu_m) * (o.ev(i) * T(f)) + rpd2(i) * T(f) - T(mu_m - P.mu) * (rpd1(i) * T(f)) -
-               T(minv) * (o.ep(i) * T(f)) - yth_f - T(P.kr * f) * o.r(i) - (robust_gain * T(f)) * o.r(i);
+      const T fv = v_h(i) * f;
+      const T yth_f = -(P.th1_hat[2 * i] + (P.th1_hat[2 * i + 1] * isig) * fw::abs(v_h(i))) * fv;
+      row(i) = (-mu_m) * (o.ev(i) * f) + rpd2(i) * f - (mu_m - P.mu) * (rpd1(i) * f) - minv * (o.ep(i) * f) -
+               yth_f - (P.kr * f) * o.r(i) - (robust_gain * f) * o.r(i);
     }
     const S c_rate = S(Scale::kUbar) / (sig * P.delta1);
     o.ubar1(0) = row(0);
-    o.ubar1(1) = -row(2) * T(c_rate);
-    o.ubar1(2) = row(1) * T(c_rate);
+    o.ubar1(1) = -row(2) * c_rate;
+    o.ubar1(2) = row(1) * c_rate;
     return o;
   }
 
@@ -683,7 +692,7 @@ class RobustTracking {
     for (int i = 0; i < 3; ++i) {
       const int j = (i + 1) % 3;
       const int k = (i + 2) % 3;
-      const S cor = -(in.w(j) * ((P.m[k] / P.m[i]) * v_h(k)) - in.w(k) * ((P.m[j] / P.m[i]) * v_h(j)));
+      const S cor = -(in.w(j) * (m_ratio_[i][1] * v_h(k)) - in.w(k) * (m_ratio_[i][0] * v_h(j)));
       const S yth = -(P.th1_hat[2 * i] + (P.th1_hat[2 * i + 1] * isig) * fw::abs(v_h(i))) * v_h(i);
       vdot_h(i) = cor + yth / P.m[i];
     }
@@ -878,6 +887,7 @@ class RobustTracking {
   Params p_{};
   State st_{};
   bool period_ok_;  ///< Params::dt > 0 and finite (checked once at construction)
+  S m_ratio_[3][2];  ///< m_{i+1}/m_i, m_{i+2}/m_i (indices mod 3): the scaled law's Coriolis rows
 };
 
 }  // namespace fw::uuv
