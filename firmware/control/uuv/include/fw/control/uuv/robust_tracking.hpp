@@ -56,6 +56,7 @@
 #include "fw/control/uuv/dual.hpp"  // first: fw::sqrt etc. for Dual must precede the templates
 #include "fw/control/uuv/trajectory.hpp"
 #include "fw/core/eigen.hpp"
+#include "fw/core/fixed_formats.hpp"  // fw::Fixed (declaration): the scaled formulation dispatch
 #include "fw/core/quaternion.hpp"
 #include "fw/core/saturation.hpp"
 #include "fw/core/step_status.hpp"
@@ -147,39 +148,70 @@ class RobustTracking {
     Vec3<T> ep, ev, r, ubar1;
   };
 
+  /// R(q)' = (q0^2 - |qv|^2) I + 2 qv qv' - 2 q0 S(qv) (fw::rotation_transpose) entry by
+  /// entry: the same products and sums per entry as the Eigen expression, without its
+  /// products by the zeros and ones of I and S(qv) (which on a Dual are full Dual products).
+  template <typename T>
+  static Mat3<T> rt_entrywise(const Quat<T>& q) {
+    const T s = q.w * q.w - q.v.squaredNorm();
+    const T tw = S(2) * q.w;
+    T tv[3];
+    for (int i = 0; i < 3; ++i) tv[i] = S(2) * q.v(i);
+    // S(qv) = [0 -v2 v1; v2 0 -v0; -v1 v0 0]
+    const T sk01 = -q.v(2), sk02 = q.v(1), sk10 = q.v(2), sk12 = -q.v(0), sk20 = -q.v(1), sk21 = q.v(0);
+    Mat3<T> m;
+    for (int i = 0; i < 3; ++i) m(i, i) = s + tv[i] * q.v(i);
+    m(0, 1) = tv[0] * q.v(1) - tw * sk01;
+    m(0, 2) = tv[0] * q.v(2) - tw * sk02;
+    m(1, 0) = tv[1] * q.v(0) - tw * sk10;
+    m(1, 2) = tv[1] * q.v(2) - tw * sk12;
+    m(2, 0) = tv[2] * q.v(0) - tw * sk20;
+    m(2, 1) = tv[2] * q.v(1) - tw * sk21;
+    return m;
+  }
+
+  /// m x with Eigen's summation order for a fixed-size 3x3 product (a0 + (a1 + a2)).
+  template <typename T>
+  static Vec3<T> mat_vec(const Mat3<T>& m, const Vec3<T>& x) {
+    Vec3<T> r;
+    for (int i = 0; i < 3; ++i) r(i) = m(i, 0) * x(0) + (m(i, 1) * x(1) + m(i, 2) * x(2));
+    return r;
+  }
+
+  // Constants enter as S (not T(c)): on a Dual, c * x is then three products instead of a
+  // full Dual product with a zero derivative part (dual.hpp, mixed operations).
   template <typename T>
   static Terms<T> ubar1_terms(const Params& P, const Quat<T>& q, const Vec3<T>& p, const Vec3<T>& v,
                               const Vec3<T>& pd, const Vec3<T>& pd1, const Vec3<T>& pd2) {
-    const Mat3<T> rt = rotation_transpose(q);
+    const Mat3<T> rt = rt_entrywise(q);
     Terms<T> o;
-    o.ep = rt * (p - pd);
-    const Vec3<T> rpd1 = rt * pd1;
-    const Vec3<T> rpd2 = rt * pd2;
-    const T mu = T(P.mu);
+    Vec3<T> dp;
+    for (int i = 0; i < 3; ++i) dp(i) = p(i) - pd(i);
+    o.ep = mat_vec(rt, dp);
+    const Vec3<T> rpd1 = mat_vec(rt, pd1);
+    const Vec3<T> rpd2 = mat_vec(rt, pd2);
+    const S mu = P.mu;
     Vec3<T> bracket;
-    for (int i = 0; i < 3; ++i) {
-      const T mi = T(P.m[i]);
-      o.ev(i) = mi * v(i) - rpd1(i);
-    }
-    o.r = o.ev + mu * o.ep;
-    o.r(0) += T(P.delta1);
-    const T eps = T(P.eps);
-    const T seps = fw::sqrt(eps);
+    for (int i = 0; i < 3; ++i) o.ev(i) = P.m[i] * v(i) - rpd1(i);
+    for (int i = 0; i < 3; ++i) o.r(i) = o.ev(i) + mu * o.ep(i);
+    o.r(0) = o.r(0) + P.delta1;
+    const S eps = P.eps;
+    const S seps = fw::sqrt(eps);
     const T vs = fw::sqrt(v.squaredNorm() + eps);
     const T vm = vs - seps;
     const T rm = fw::sqrt(o.r.squaredNorm() + eps) - seps;
     const T rho_s = rho1(P, vs);
     const T rho_m = rho1(P, vm);
-    T robust_gain = rho_s * rho_s / (rho_m * rm + T(P.eps1));
+    T robust_gain = rho_s * rho_s / (rho_m * rm + P.eps1);
     if (robust_gain > T(P.g1_max)) robust_gain = T(P.g1_max);
-    const T kr = T(P.kr);
+    const S kr = P.kr;
     for (int i = 0; i < 3; ++i) {
-      const T minv = T(S(1) / P.m[i]);
-      const T yth = -(T(P.th1_hat[2 * i]) + T(P.th1_hat[2 * i + 1]) * fw::abs(v(i))) * v(i);  // Y1 th1_hat
-      bracket(i) = -mu * minv * o.ev(i) + rpd2(i) - mu * (minv - T(1)) * rpd1(i) - minv * o.ep(i) - yth -
+      const S minv = S(1) / P.m[i];
+      const T yth = -(P.th1_hat[2 * i] + P.th1_hat[2 * i + 1] * fw::abs(v(i))) * v(i);  // Y1 th1_hat
+      bracket(i) = (-mu * minv) * o.ev(i) + rpd2(i) - (mu * (minv - S(1))) * rpd1(i) - minv * o.ep(i) - yth -
                    kr * o.r(i) - robust_gain * o.r(i);
     }
-    const T inv_d1 = T(S(1) / P.delta1);
+    const S inv_d1 = S(1) / P.delta1;
     o.ubar1(0) = bracket(0);          // Bd^-1 = [1 0 0; 0 0 -1/d1; 0 1/d1 0]
     o.ubar1(1) = -bracket(2) * inv_d1;
     o.ubar1(2) = bracket(1) * inv_d1;
@@ -188,7 +220,7 @@ class RobustTracking {
 
   template <typename T>
   static T rho1(const Params& P, const T& s) {
-    return T(P.rho1_c[0]) + T(P.rho1_c[1]) * s + T(P.rho1_c[2]) * s * s;
+    return P.rho1_c[0] + P.rho1_c[1] * s + (P.rho1_c[2] * s) * s;
   }
 
   using D = Dual<S, 2>;
@@ -245,7 +277,12 @@ class RobustTracking {
   }
 
   RobustTracking() : RobustTracking(Params{}) {}
-  explicit RobustTracking(const Params& p) : p_(p), period_ok_(p.dt > S(0) && fw::isfinite(p.dt)) {}
+  explicit RobustTracking(const Params& p) : p_(p), period_ok_(p.dt > S(0) && fw::isfinite(p.dt)) {
+    for (int i = 0; i < 3; ++i) {
+      m_ratio_[i][0] = p.m[(i + 1) % 3] / p.m[i];
+      m_ratio_[i][1] = p.m[(i + 2) % 3] / p.m[i];
+    }
+  }
 
   const Params& params() const { return p_; }
   const State& state() const { return st_; }
@@ -291,15 +328,21 @@ class RobustTracking {
   /// and float) so that in fixed point the small increments dt/tau (x - x_f) and R v_f dt
   /// (a few LSB of Q18.13 per period) are resolved and the filters neither stick nor drift.
   static constexpr double kFilt = 4096.0;
-  void prefilter(Input& in) {
+  void prefilter(Input& in) { prefilter_core(in.p, in.v, in.w, in.q, S(1), S(kFilt), S(1.0 / kFilt)); }
+
+  /// The prefilters on p and v given in units of c times the physical values (c = 1 for
+  /// Input, kSig for ScaledInput; w is physical in both): the states stay kFilt times the
+  /// physical values, the inputs are multiplied by kin = kFilt/c and the results by
+  /// ikin = c/kFilt. q may be unnormalised: R(q) v_f is divided by qn2 = |q|^2 when qn2 != 1.
+  void prefilter_core(Vec3<S>& p_in, Vec3<S>& v_in, Vec3<S>& w_in, const Quat<S>& q, S qn2, S kin, S ikin) {
     const S k = S(kFilt);
     const S ik = S(1.0 / kFilt);
     const S kdt = k * p_.dt;
     Vec3<S> vf, wf, pf;
     if (!st_.filt_init) {
-      vf = k * in.v;
-      wf = k * in.w;
-      pf = k * in.p;
+      vf = kin * v_in;
+      wf = k * w_in;
+      pf = kin * p_in;
       st_.filt_init = true;
     } else {
       for (int i = 0; i < 3; ++i) {
@@ -309,13 +352,15 @@ class RobustTracking {
       }
       const S av = p_.tau_v > S(0) ? kdt / (k * p_.tau_v + kdt) : S(1);
       const S aw = p_.tau_w > S(0) ? kdt / (k * p_.tau_w + kdt) : S(1);
-      vf = vf + av * (k * in.v - vf);
-      wf = wf + aw * (k * in.w - wf);
+      vf = vf + av * (kin * v_in - vf);
+      wf = wf + aw * (k * w_in - wf);
       if (p_.tau_p > S(0)) {
-        const Vec3<S> pred = pf + (rotation(in.q) * vf) * (kdt * ik);
-        pf = pred + (kdt / (k * p_.tau_p + kdt)) * (k * in.p - pred);
+        Vec3<S> rv = rotation(q) * vf;
+        if (!(qn2 == S(1))) rv = div_by(rv, qn2);
+        const Vec3<S> pred = pf + rv * (kdt * ik);
+        pf = pred + (kdt / (k * p_.tau_p + kdt)) * (kin * p_in - pred);
       } else {
-        pf = k * in.p;
+        pf = kin * p_in;
       }
     }
     for (int i = 0; i < 3; ++i) {
@@ -323,9 +368,9 @@ class RobustTracking {
       st_.wf[i] = wf(i);
       st_.pf[i] = pf(i);
     }
-    in.p = pf * ik;
-    in.v = vf * ik;
-    in.w = wf * ik;
+    p_in = pf * ikin;
+    v_in = vf * ikin;
+    w_in = wf * ik;
   }
 
   /// The u_bar1_dot mismatch part of rho2 (header) in units of 1/k N m (k = 1: physical;
@@ -448,7 +493,14 @@ class RobustTracking {
     static constexpr double kUd = 64.0;
     static constexpr double kUbar = 8.0;  ///< the 1/(delta1 kSig) factor is kUbar/(delta1 kSig) * (1/kUbar)
   };
-  static constexpr bool kScaledByDefault = !std::is_floating_point_v<S>;
+  // The scaled formulation is for fixed point only; every other scalar (double, float, and
+  // wrappers of them such as fw::Counted<double>, which counts the float path's operations)
+  // runs step_reference().
+  template <typename X>
+  struct IsFixed : std::false_type {};
+  template <int F>
+  struct IsFixed<Fixed<F>> : std::true_type {};
+  static constexpr bool kScaledByDefault = IsFixed<S>::value;
 
   /// The u_bar1 chain in scaled units: ep, ev, r are kSig times the physical values,
   /// ubar1 physical (N, rad/s).
@@ -462,31 +514,35 @@ class RobustTracking {
     // (d n2/dt = 2 q.q_dot = 0 along (4.1)). In fixed point R' then carries ~6 more bits.
     const S n2 = value_of(q.w) * value_of(q.w) + value_of(q.v(0)) * value_of(q.v(0)) +
                  value_of(q.v(1)) * value_of(q.v(1)) + value_of(q.v(2)) * value_of(q.v(2));
-    const Mat3<T> rt = rotation_transpose(q);
+    // Constants enter as S (mixed Dual-scalar operations, as in ubar1_terms): in fixed point
+    // c * x equals Dual(c) * x exactly (x.a * 0 = 0), without its products.
+    const Mat3<T> rt = rt_entrywise(q);
     Terms<T> o;
-    o.ep = div_by(Vec3<T>(rt * (p_h - pd_h)), n2);
-    const Vec3<T> rpd1 = div_by(Vec3<T>(rt * pd1_h), n2);
-    const Vec3<T> rpd2 = div_by(Vec3<T>(rt * pd2_h), n2);
-    for (int i = 0; i < 3; ++i) o.ev(i) = T(P.m[i]) * v_h(i) - rpd1(i);
-    o.r = o.ev + T(P.mu) * o.ep;
-    o.r(0) += T(sig * P.delta1);
+    Vec3<T> dp;
+    for (int i = 0; i < 3; ++i) dp(i) = p_h(i) - pd_h(i);
+    o.ep = div_by(mat_vec(rt, dp), n2);
+    const Vec3<T> rpd1 = div_by(mat_vec(rt, pd1_h), n2);
+    const Vec3<T> rpd2 = div_by(mat_vec(rt, pd2_h), n2);
+    for (int i = 0; i < 3; ++i) o.ev(i) = P.m[i] * v_h(i) - rpd1(i);
+    for (int i = 0; i < 3; ++i) o.r(i) = o.ev(i) + P.mu * o.ep(i);
+    o.r(0) = o.r(0) + sig * P.delta1;
     const S eps_h = sig * sig * P.eps;  // eps in kSig^2 units
-    const T seps = T(fw::sqrt(eps_h));
-    const T vs = fw::sqrt(v_h.squaredNorm() + T(eps_h));  // kSig |v|_s
+    const S seps = fw::sqrt(eps_h);
+    const T vs = fw::sqrt(v_h.squaredNorm() + eps_h);  // kSig |v|_s
     const T vm = vs - seps;
-    const T rm = fw::sqrt(o.r.squaredNorm() + T(eps_h)) - seps;  // kSig |r|_m
+    const T rm = fw::sqrt(o.r.squaredNorm() + eps_h) - seps;  // kSig |r|_m
     // rho1(s) = c0 + c1 s + c2 s^2 with s = s_hat / kSig.
     const S c1 = P.rho1_c[1] * isig;
     const S c2 = P.rho1_c[2] * isig * isig;
-    const T rho_s = T(P.rho1_c[0]) + T(c1) * vs + T(c2) * vs * vs;
-    const T rho_m = T(P.rho1_c[0]) + T(c1) * vm + T(c2) * vm * vm;
+    const T rho_s = P.rho1_c[0] + c1 * vs + (c2 * vs) * vs;
+    const T rho_m = P.rho1_c[0] + c1 * vm + (c2 * vm) * vm;
     // rho_s^2 / (rho_m |r|_m + eps1) = kSig rho_s^2 / (rho_m rm_hat + kSig eps1), capped at
     // g1_max; the cap is decided before the division (the uncapped quotient's time
     // derivative, e.g. 40 000 1/s changing at 1e3 per step, would not fit, and is unused).
-    const T den = rho_m * rm + T(sig * P.eps1);
+    const T den = rho_m * rm + sig * P.eps1;
     const S rho_sv = value_of(rho_s);
     const bool capped = sig * rho_sv * rho_sv > P.g1_max * value_of(den);
-    const T robust_gain = capped ? T(P.g1_max) : (T(sig) * rho_s) * (rho_s / den);
+    const T robust_gain = capped ? T(P.g1_max) : (sig * rho_s) * (rho_s / den);
     // The bracket of (4.21) row by row with a row factor f folded into every term before it
     // is multiplied by a gain: f = 1/kSig for the thrust row (its time-derivative part is the
     // thrust rate, 6.4e4 N/s at start-up), f = 1/kUbar for the rate rows. Then
@@ -496,15 +552,15 @@ class RobustTracking {
       const S f = i == 0 ? isig : S(1.0 / Scale::kUbar);
       const S mu_m = P.mu / P.m[i];
       const S minv = S(1) / P.m[i];
-      const T fv = v_h(i) * T(f);
-      const T yth_f = -(T(P.th1_hat[2 * i]) + T(P.th1_hat[2 * i + 1] * isig) * fw::abs(v_h(i))) * fv;
-      row(i) = -T(mu_m) * (o.ev(i) * T(f)) + rpd2(i) * T(f) - T(mu_m - P.mu) * (rpd1(i) * T(f)) -
-               T(minv) * (o.ep(i) * T(f)) - yth_f - T(P.kr * f) * o.r(i) - (robust_gain * T(f)) * o.r(i);
+      const T fv = v_h(i) * f;
+      const T yth_f = -(P.th1_hat[2 * i] + (P.th1_hat[2 * i + 1] * isig) * fw::abs(v_h(i))) * fv;
+      row(i) = (-mu_m) * (o.ev(i) * f) + rpd2(i) * f - (mu_m - P.mu) * (rpd1(i) * f) - minv * (o.ep(i) * f) -
+               yth_f - (P.kr * f) * o.r(i) - (robust_gain * f) * o.r(i);
     }
     const S c_rate = S(Scale::kUbar) / (sig * P.delta1);
     o.ubar1(0) = row(0);
-    o.ubar1(1) = -row(2) * T(c_rate);
-    o.ubar1(2) = row(1) * T(c_rate);
+    o.ubar1(1) = -row(2) * c_rate;
+    o.ubar1(2) = row(1) * c_rate;
     return o;
   }
 
@@ -532,45 +588,128 @@ class RobustTracking {
     return (k * x2) / (s + seps);
   }
 
+  /// Inputs of the scaled formulation in its internal units (Scale). A fixed-point node forms
+  /// them straight from the navigation integers (fw::app::UuvNode), so each signal keeps the
+  /// resolution of its own unit: through the physical Input of one Q18.13 scalar, p and v are
+  /// rounded to 1.2e-4 m, m/s before the kSig scaling, 32 times coarser than here, and one
+  /// such LSB of p or v is ~500 or ~200 rad/s of commanded rate (docs/fixed/uuv.md).
+  struct ScaledInput {
+    Vec3<S> p_h = Vec3<S>::Zero();  ///< kSig p
+    Vec3<S> v_h = Vec3<S>::Zero();  ///< kSig v
+    Vec3<S> w = Vec3<S>::Zero();    ///< rad/s
+    /// kQ q, not renormalised: the law divides every product of it by |q_h|^2. Refused
+    /// (kBadAttitude) unless kQ/2 <= |q_h| <= 2 kQ (a navigation quaternion is unit).
+    Quat<S> q_h = Quat<S>::from(S(Scale::kQ), S(0), S(0), S(0));
+    Reference<S> ref_h;             ///< kSig p_d, p_d', p_d'', p_d'''
+  };
+
+  /// The physical Input in scaled units (q normalised by accept() first).
+  static ScaledInput to_scaled(const Input& in, const Quat<S>& q) {
+    const S sig = S(Scale::kSig);
+    ScaledInput s;
+    s.p_h = sig * in.p;
+    s.v_h = sig * in.v;
+    s.w = in.w;
+    s.q_h.w = S(Scale::kQ) * q.w;
+    s.q_h.v = S(Scale::kQ) * q.v;
+    s.ref_h.pd = sig * in.ref.pd;
+    s.ref_h.pd1 = sig * in.ref.pd1;
+    s.ref_h.pd2 = sig * in.ref.pd2;
+    s.ref_h.pd3 = sig * in.ref.pd3;
+    return s;
+  }
+
+  static bool scaled_finite(const ScaledInput& in) {
+    return all_finite(in.p_h) && all_finite(in.v_h) && all_finite(in.w) && fw::isfinite(in.q_h.w) &&
+           all_finite(in.q_h.v) && all_finite(in.ref_h.pd) && all_finite(in.ref_h.pd1) && all_finite(in.ref_h.pd2) &&
+           all_finite(in.ref_h.pd3);
+  }
+
+  /// One control period on inputs in the scaled units, with the contract of step(const Input&):
+  /// kBadPeriod, kBadInput (non-finite), kBadAttitude (|q_h| outside [kQ/2, 2 kQ]), kNonFinite;
+  /// a refused step leaves the state as it was.
+  Output step(const ScaledInput& in) {
+    if (!period_ok_) {
+      Output o;
+      o.status = StepStatus::kBadPeriod;
+      return o;
+    }
+    if ((p_.tau_v > S(0) || p_.tau_w > S(0) || p_.tau_p > S(0)) && scaled_finite(in)) {
+      const State before = st_;
+      ScaledInput f = in;
+      const S qn2 = f.q_h.w * f.q_h.w + f.q_h.v.squaredNorm();
+      prefilter_core(f.p_h, f.v_h, f.w, f.q_h, qn2, S(kFilt / Scale::kSig), S(Scale::kSig / kFilt));
+      Output o = step_scaled(f);
+      if (o.status != StepStatus::kOk) st_ = before;
+      return o;
+    }
+    return step_scaled(in);
+  }
+
   /// One step of the scaled formulation; inputs and outputs in the physical units of
   /// Input/Output (converted once at the boundary).
   Output step_scaled(const Input& in) {
-    Output o;  // zero commands: the safe output
     Quat<S> q = in.q;
-    o.status = accept(in, q);
-    if (o.status != StepStatus::kOk) return o;
+    const StepStatus st = accept(in, q);
+    if (st != StepStatus::kOk) {
+      Output o;  // zero commands: the safe output
+      o.status = st;
+      return o;
+    }
+    return step_scaled(to_scaled(in, q));
+  }
+
+  /// The scaled formulation on scaled inputs (no prefilter: step() applies it).
+  Output step_scaled(const ScaledInput& in) {
+    Output o;  // zero commands: the safe output
+    if (!scaled_finite(in)) {
+      o.status = StepStatus::kBadInput;
+      return o;
+    }
+    const Quat<S>& qh = in.q_h;
+    const S qn2 = qh.w * qh.w + qh.v.squaredNorm();
+    {
+      const S kq2 = S(Scale::kQ * Scale::kQ);
+      if (!(qn2 >= S(0.25) * kq2 && qn2 <= S(4) * kq2)) {
+        o.status = StepStatus::kBadAttitude;
+        return o;
+      }
+    }
     const Params& P = p_;
     const S sig = S(Scale::kSig);
     const S isig = S(1.0 / Scale::kSig);
     const S itau = S(1.0 / Scale::kTau);
+    const Vec3<S>& v_h = in.v_h;
+    // Physical v (rounded to the scalar's resolution) where its resolution does not reach the
+    // commanded rates: S(v) M v of (4.30) and the rho2_ud bound.
+    const Vec3<S> v = v_h * isig;
 
-    // v_dot model drift, kSig units.
-    Vec3<S> mv;
-    for (int i = 0; i < 3; ++i) mv(i) = P.m[i] * in.v(i);
-    const Vec3<S> cor = -(fw::skew(in.w) * mv);
+    // v_dot model drift M^-1 (-S(w) M v + Y1 th1_hat) in kSig units, from v_h: Coriolis row i
+    // as w_j (m_k/m_i) v_h,k - w_k (m_j/m_i) v_h,j (no M v_h product: it exceeds Q18.13 at
+    // |w| ~ 20 rad/s), and v_h itself (through a Q18.13 v, one LSB of v is 1e-3 m/s^2 of
+    // drift at 7 rad/s, ~5e4 N m of torque through J u_bar1_dot).
     Vec3<S> vdot_h;
     for (int i = 0; i < 3; ++i) {
-      const S yth = -(P.th1_hat[2 * i] + P.th1_hat[2 * i + 1] * fw::abs(in.v(i))) * in.v(i);
-      vdot_h(i) = (sig * (cor(i) + yth)) / P.m[i];
+      const int j = (i + 1) % 3;
+      const int k = (i + 2) % 3;
+      const S cor = -(in.w(j) * (m_ratio_[i][1] * v_h(k)) - in.w(k) * (m_ratio_[i][0] * v_h(j)));
+      const S yth = -(P.th1_hat[2 * i] + (P.th1_hat[2 * i + 1] * isig) * fw::abs(v_h(i))) * v_h(i);
+      vdot_h(i) = cor + yth / P.m[i];
     }
     // Seeds: direction 0 = d/dt, direction 1 = d/du1.
     // q_h = kQ q (see ubar1_terms_scaled); p_dot_h = kSig R v = R(q_h) (kSig v) / |q_h|^2.
-    Quat<S> qh;
-    qh.w = S(Scale::kQ) * q.w;
-    qh.v = S(Scale::kQ) * q.v;
-    const S qn2 = qh.w * qh.w + qh.v.squaredNorm();
     const Quat<S> qd = quat_rate(qh, in.w);
-    const Vec3<S> pdot_h = div_by(Vec3<S>(rotation(qh) * (sig * in.v)), qn2);
+    const Vec3<S> pdot_h = div_by(Vec3<S>(rotation(qh) * v_h), qn2);
     Quat<D> qq;
     qq.w = D::variable(qh.w, qd.w, 0);
     Vec3<D> pp, vv, r0, r1, r2;
     for (int i = 0; i < 3; ++i) {
       qq.v(i) = D::variable(qh.v(i), qd.v(i), 0);
-      pp(i) = D::variable(sig * in.p(i), pdot_h(i), 0);
-      vv(i) = D::variable(sig * in.v(i), vdot_h(i), 0);
-      r0(i) = D::variable(sig * in.ref.pd(i), sig * in.ref.pd1(i), 0);
-      r1(i) = D::variable(sig * in.ref.pd1(i), sig * in.ref.pd2(i), 0);
-      r2(i) = D::variable(sig * in.ref.pd2(i), sig * in.ref.pd3(i), 0);
+      pp(i) = D::variable(in.p_h(i), pdot_h(i), 0);
+      vv(i) = D::variable(v_h(i), vdot_h(i), 0);
+      r0(i) = D::variable(in.ref_h.pd(i), in.ref_h.pd1(i), 0);
+      r1(i) = D::variable(in.ref_h.pd1(i), in.ref_h.pd2(i), 0);
+      r2(i) = D::variable(in.ref_h.pd2(i), in.ref_h.pd3(i), 0);
     }
     vv(0).d[1] = sig / P.m[0];
     const Terms<D> td = ubar1_terms_scaled<D>(P, qq, pp, vv, r0, r1, r2);
@@ -597,7 +736,7 @@ class RobustTracking {
     const S seps = fw::sqrt(eps);
     {
       const S eps_h = sig * sig * eps;
-      const S vs_h = fw::sqrt((sig * in.v).squaredNorm() + eps_h);
+      const S vs_h = fw::sqrt(v_h.squaredNorm() + eps_h);
       const S c1 = P.rho1_c[1] * isig;
       const S c2 = P.rho1_c[2] * isig * isig;
       o.rho1 = P.rho1_c[0] + c1 * vs_h + c2 * vs_h * vs_h;
@@ -621,7 +760,9 @@ class RobustTracking {
       const S jud = i == 0 ? S(0) : ((P.th2_hat[6 + i] * itau) * S(Scale::kUd)) * ubd_k(i);
       y2th(i) = gi - wjw(i) - jud;
     }
-    const Vec3<S> svmv = (fw::skew(in.v) * mv) * itau;
+    Vec3<S> mv;
+    for (int i = 0; i < 3; ++i) mv(i) = P.m[i] * v(i);
+    const Vec3<S> svmv = (fw::skew(v) * mv) * itau;
     // Bz' Bd' r = [0, -d1 r3, d1 r2], r = r_hat / kSig, in kTau N m.
     const S c_cr = P.delta1 * isig;
     Vec3<S> cross_r;
@@ -641,7 +782,7 @@ class RobustTracking {
     const S a1 = P.rho2_c[1] * irho;
     const S a2 = P.rho2_c[2] * irho;
     const S a3 = (P.rho2_c[3] * irho) * S(Scale::kUd);
-    const S r2ud = rho2_ud_term(P, fw::sqrt(in.v.squaredNorm()), o.rho1, irho);
+    const S r2ud = rho2_ud_term(P, fw::sqrt(v.squaredNorm()), o.rho1, irho);
     const S rho2_s = a0 + a1 * ws + a2 * ws * ws + a3 * ud_k + r2ud;
     const S rho2_m = a0 + a1 * wm + a2 * wm * wm + a3 * ud_k + r2ud;
     // g2 = rho2_s^2 / (rho2_m |z|_m + eps2) = rho2_s kappa / (|z|_m + eta), capped at g2_max,
@@ -746,6 +887,7 @@ class RobustTracking {
   Params p_{};
   State st_{};
   bool period_ok_;  ///< Params::dt > 0 and finite (checked once at construction)
+  S m_ratio_[3][2];  ///< m_{i+1}/m_i, m_{i+2}/m_i (indices mod 3): the scaled law's Coriolis rows
 };
 
 }  // namespace fw::uuv
