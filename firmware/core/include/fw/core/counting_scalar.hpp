@@ -61,6 +61,9 @@ class Counted {
 
  public:
   using Value = T;
+  /// Computes in T: scaling by a power of two is exact (fw::kExactPow2Scaling), so the
+  /// controllers take T's code paths and the counts are those of T.
+  static constexpr bool kExactPow2Scaling = true;
   Counted() = default;
   template <typename U, std::enable_if_t<std::is_arithmetic_v<U>, int> = 0>
   explicit constexpr Counted(U v) : v_(static_cast<T>(v)) {}

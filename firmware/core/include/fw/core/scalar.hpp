@@ -15,6 +15,18 @@ namespace fw {
 template <typename S>
 using EnableIfFloat = std::enable_if_t<std::is_floating_point_v<S>, int>;
 
+/// True for scalars in which multiplying by a power of two is exact and commutes with rounding
+/// (IEEE binary floating point, barring underflow to subnormals and overflow): (x * m) * 2^-k
+/// equals x * (m * 2^-k) bit for bit, so a constant kept as mantissa and shift for fixed point
+/// can be applied as one multiply. float, double, and any scalar that declares
+/// `static constexpr bool kExactPow2Scaling = true` (fw::Counted, which computes in double).
+template <typename S, typename = void>
+struct exact_pow2_scaling : std::is_floating_point<S> {};
+template <typename S>
+struct exact_pow2_scaling<S, std::void_t<decltype(S::kExactPow2Scaling)>> : std::bool_constant<S::kExactPow2Scaling> {};
+template <typename S>
+inline constexpr bool kExactPow2Scaling = exact_pow2_scaling<S>::value;
+
 template <typename S, EnableIfFloat<S> = 0> inline S sqrt(S x) { return std::sqrt(x); }
 template <typename S, EnableIfFloat<S> = 0> inline S sin(S x) { return std::sin(x); }
 template <typename S, EnableIfFloat<S> = 0> inline S cos(S x) { return std::cos(x); }

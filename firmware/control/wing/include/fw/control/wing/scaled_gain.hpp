@@ -15,6 +15,7 @@ struct ScaledGain {
   S mant = S(0);
   S unscale = S(1);  ///< 2^-m
   bool scaled = false;
+  S c = S(0);  ///< mant * 2^-m, exact: the gain itself, applied directly where fw::kExactPow2Scaling<S>
 
   /// m = the largest shift <= max_shift with |c| * 2^m < 0.5 * 2 (i.e. mant in [0.5, 1) when c is small).
   static ScaledGain make(double c, int max_shift = 14) {
@@ -29,9 +30,18 @@ struct ScaledGain {
     g.mant = S(c * scale);
     g.unscale = S(1.0 / scale);
     g.scaled = m > 0;
+    if constexpr (kExactPow2Scaling<S>) g.c = S(g.mant * g.unscale);
     return g;
   }
-  S apply(S x) const { return scaled ? S((x * mant) * unscale) : S(x * mant); }
+  /// (x * mant) * 2^-m; where the scaling is exact that is x * c bit for bit (one multiply, no
+  /// branch).
+  S apply(S x) const {
+    if constexpr (kExactPow2Scaling<S>) {
+      return S(x * c);
+    } else {
+      return scaled ? S((x * mant) * unscale) : S(x * mant);
+    }
+  }
 };
 
 }  // namespace fw::wing
@@ -64,15 +74,30 @@ struct PowGain {
     }
     return p;
   }
-  S apply(S y) const {
+  S apply(S y) const { return power(y, k); }
+  /// apply() for a power K known at compile time (k == K): the loops unroll.
+  template <unsigned K>
+  S apply_k(S y) const {
+    return power(y, K);
+  }
+
+ private:
+  S power(S y, unsigned n) const {
+    if constexpr (kExactPow2Scaling<S>) {
+      if (!large) {  // (c y) y ... y: the same bits as (mant y) y ... y 2^-m
+        S r = small.c * y;
+        for (unsigned i = 1; i < n; ++i) r = r * y;
+        return r;
+      }
+    }
     if (large) {
       const S v = g * y;
       S r = v;
-      for (unsigned i = 1; i < k; ++i) r = r * v;
+      for (unsigned i = 1; i < n; ++i) r = r * v;
       return negative ? S(-r) : r;
     }
     S r = small.mant * y;
-    for (unsigned i = 1; i < k; ++i) r = r * y;
+    for (unsigned i = 1; i < n; ++i) r = r * y;
     return small.scaled ? S(r * small.unscale) : r;
   }
 };
