@@ -16,6 +16,8 @@
 // exponential, scaling and squaring) and cast to S.
 #pragma once
 
+#include <utility>
+
 #include "fw/control/wing/output_feedback_model.hpp"
 #include "fw/control/wing/scaled_gain.hpp"
 #include "fw/core/eigen.hpp"
@@ -237,10 +239,12 @@ class ScaledKFilterBank {
     phis_d_ = phis;
     g0s_d_ = g0s;
     g1s_d_ = g1s;
-    // Phis = I + E, E = O(h p) ~ 1e-2: stored as E 2^kEShift (keeps kEShift = 4 more bits of the
-    // coefficients in fixed point; exact rescaling in float/double)
-    phie_ = ((phis - Mat4<double>::Identity()) * kEScale).template cast<S>();
-    e_unscale_ = S(1.0 / kEScale);
+    // Phis = I + E, E = O(h p) ~ 1e-2: stored as E 2^kEShift in fixed point (keeps kEShift = 4
+    // more bits of the coefficients); in float/double, where that rescaling is exact and changes
+    // no result, E is stored unscaled and step() skips the unscaling multiply
+    const double e_scale = kExactPow2Scaling<S> ? 1.0 : kEScale;  // exact rescaling: not needed
+    phie_ = ((phis - Mat4<double>::Identity()) * e_scale).template cast<S>();
+    e_unscale_ = S(1.0 / e_scale);
     const Mat4<double> m0 = g0s - g1s;  // coefficient of H_{k-1}; G1s multiplies H_k
     m0_ = m0.template cast<S>();
     m1_ = g1s.template cast<S>();
@@ -287,8 +291,8 @@ class ScaledKFilterBank {
       d1g_[col] = ScaledGain<S>::make(p * p / sc, 16);
       bound_d_[col] = hmax[col] * sc;
     }
-    m0a_ = (m0 * a * (kEScale * fs_scale_d_[0])).template cast<S>();  // E-scaled and state-scaled
-    m1a_ = (g1s * a * (kEScale * fs_scale_d_[0])).template cast<S>();
+    m0a_ = (m0 * a * (e_scale * fs_scale_d_[0])).template cast<S>();  // E-scaled and state-scaled
+    m1a_ = (g1s * a * (e_scale * fs_scale_d_[0])).template cast<S>();
     // single-entry columns: H = 2^m_col s_col * y^k (Xi_j), 2^m_col s_col * u (v_i)
     for (int j = 0; j < kNumTheta; ++j) {
       const int r = regressor_row(j);
@@ -313,48 +317,81 @@ class ScaledKFilterBank {
   /// H entries of columns 1..19 (the per-step input increments h Gs) at (y, u).
   void sparse_inputs(S y, S u_beta, S (&hv)[kSparse]) const {
     // s_j y^k through PowGain: no tiny y^k and no huge s_j is formed
-    for (int j = 0; j < kNumTheta; ++j) hv[j] = s_[j].apply(y);
-    for (int i = 0; i < 3; ++i) hv[kNumTheta + i] = s_[kNumTheta + i].apply(u_beta);
+    regressor_inputs(y, hv, std::make_integer_sequence<int, kNumTheta>{});
+    for (int i = 0; i < 3; ++i) hv[kNumTheta + i] = s_[kNumTheta + i].template apply_k<1>(u_beta);
   }
 
-  /// Advance the filters from the previous sample to this one (y_k, u_k).
-  void step(State& s, S y, S u_beta) const {
+  /// Advance the filters from the previous sample to this one (y_k, u_k), in place.
+  void step(State& s, S y, S u_beta) const { step(s, s, y, u_beta); }
+
+  /// Advance the filters from `from` (the previous sample) to `to` (this one, y_k, u_k); `to`
+  /// may be `from`. Every field of `to` is written, so `to` need not hold a copy of `from`.
+  /// Per column (each column's update reads only that column):
+  ///   Fs <- Fs + E Fs + M0 H_{k-1} + M1 H_k,
+  /// E Fs accumulated row by row in the order k = 0..3, the xi0 column's input added to E Fs
+  /// before it joins Fs, the single-entry columns' input added after (the association of the
+  /// dense formulation Fs + E Fs, then + the rank-one terms, so every double/float result is
+  /// unchanged). E and the xi0 input are kept at 2^kEShift in fixed point and unscaled after
+  /// the product; where that scaling is exact (float/double) E is stored unscaled instead,
+  /// which gives the same bits without the multiply.
+  void step(const State& from, State& to, S y, S u_beta) const {
     S hv[kSparse];
     sparse_inputs(y, u_beta, hv);
-    if (!s.primed) {
-      s.primed = true;
+    if (!from.primed) {
+      if (&to != &from) {
+        for (int i = 0; i < kStates; ++i) to.F[i] = from.F[i];  // first sample: filters start here
+      }
     } else {
-      Eigen::Map<Bank> F = bank(s);
-      // Fs <- (I + E) Fs + ..., E Fs and the xi0 input formed at 2^kEShift, then unscaled
-      Bank dF = phie_.lazyProduct(F);
-      dF.col(kXi0) += m0a_ * s.y_prev + m1a_ * y;
-      F += dF * e_unscale_;
+      const S* f = from.F;
+      S* t = to.F;
+      {  // xi0: dense input (m0a y_prev + m1a y)
+        const S f0 = f[0], f1 = f[1], f2 = f[2], f3 = f[3];
+        const S yp = from.y_prev;
+        for (int r = 0; r < 4; ++r) {
+          const S in = S(m0a_(r) * yp + m1a_(r) * y);
+          t[r] = S(f[r] + unscale(S(edot(r, f0, f1, f2, f3) + in)));
+        }
+      }
       for (int col = 1; col < kNumFilters; ++col) {
-        const int r = input_row(col);
-        F.col(col) += m0_.col(r) * s.h_prev[col - 1] + m1_.col(r) * hv[col - 1];
+        const int r0 = input_row(col);
+        const S hp = from.h_prev[col - 1], hk = hv[col - 1];
+        const S* fc = f + 4 * col;
+        S* tc = t + 4 * col;
+        const S f0 = fc[0], f1 = fc[1], f2 = fc[2], f3 = fc[3];
+        for (int r = 0; r < 4; ++r) {
+          const S in = S(m0_(r, r0) * hp + m1_(r, r0) * hk);
+          tc[r] = S(S(fc[r] + unscale(edot(r, f0, f1, f2, f3))) + in);
+        }
       }
     }
-    for (int j = 0; j < kSparse; ++j) s.h_prev[j] = hv[j];
-    s.y_prev = y;
+    for (int j = 0; j < kSparse; ++j) to.h_prev[j] = hv[j];
+    to.y_prev = y;
+    to.primed = true;
   }
 
   /// p * Fs_dot(1, col) = c_col F_dot(1, col) (continuous-time derivative of row 1, physical
   /// row-1 units times c_col) for every column at the current state.
-  Vec<S, kNumFilters> row1_rate(const Bank& F, S y, S u_beta) const {
+  template <typename D>
+  Vec<S, kNumFilters> row1_rate(const Eigen::MatrixBase<D>& F, S y, S u_beta) const {
     Vec<S, kNumFilters> d;
     // p Fs'(1) = p^2 (Fs(2) - kb1 Fs(0)) + p Gs(1)
     for (int col = 0; col < kNumFilters; ++col) d(col) = d1g_[col].apply(F(2, col) - kb1_ * F(0, col));
     d(kXi0) += g1_xi0_ * y * p_;
-    for (int j = 0; j < kNumTheta; ++j)
-      if (regressor_row(j) == 1) d(kXi + j) += q_[j].apply(y);
-    d(kV2) += q_[kNumTheta].apply(u_beta);
+    row1_inputs(y, d, std::make_integer_sequence<int, kNumTheta>{});
+    d(kV2) += q_[kNumTheta].template apply_k<1>(u_beta);
     return d;
   }
 
   /// Fs(r, col) from the stored (2^m_col-scaled) state.
-  S value(const Bank& F, int r, int col) const { return us_[col].apply(F(r, col)); }
+  template <typename D>
+  S value(const Eigen::MatrixBase<D>& F, int r, int col) const {
+    return us_[col].apply(F(r, col));
+  }
   /// r1(col) = p Fs(1, col) = c_col F(1, col) from the stored state.
-  S r1(const Bank& F, int col) const { return r1g_[col].apply(F(1, col)); }
+  template <typename D>
+  S r1(const Eigen::MatrixBase<D>& F, int col) const {
+    return r1g_[col].apply(F(1, col));
+  }
 
   /// Physical (unscaled) bank F(r, col) = p^r Fs(r, col) / c_col, in double (monitoring).
   Mat<double, 4, kNumFilters> physical(const Bank& Fs) const {
@@ -379,6 +416,27 @@ class ScaledKFilterBank {
   const Mat4<double>& g1s_double() const { return g1s_d_; }
 
  private:
+  template <int... J>
+  void row1_inputs(S y, Vec<S, kNumFilters>& d, std::integer_sequence<int, J...>) const {
+    ((regressor_row(J) == 1 ? void(d(kXi + J) += q_[J].template apply_k<regressor_power(J)>(y)) : void()), ...);
+  }
+  template <int... J>
+  void regressor_inputs(S y, S (&hv)[kSparse], std::integer_sequence<int, J...>) const {
+    ((hv[J] = s_[J].template apply_k<regressor_power(J)>(y)), ...);
+  }
+  /// Row r of E Fs for one column (E stored times kEScale in fixed point).
+  S edot(int r, S f0, S f1, S f2, S f3) const {
+    return S(S(S(phie_(r, 0) * f0 + phie_(r, 1) * f1) + phie_(r, 2) * f2) + phie_(r, 3) * f3);
+  }
+  /// E Fs from its stored scale: 1 / kEScale in fixed point, nothing where E is stored unscaled.
+  S unscale(S x) const {
+    if constexpr (kExactPow2Scaling<S>) {
+      return x;
+    } else {
+      return S(x * e_unscale_);
+    }
+  }
+
   Design design_{};
   double p_d_ = 8.0;
   double c_d_[kNumFilters] = {};
