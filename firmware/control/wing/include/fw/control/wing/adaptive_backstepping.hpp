@@ -35,6 +35,7 @@
 // the thesis's QMotor listings).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "fw/control/wing/k_filters.hpp"
@@ -241,21 +242,26 @@ class AdaptiveBackstepping {
 
   /// Filters to zero; estimates to initial_fraction x nominal (normalised: +-fraction).
   void reset() {
-    s_ = State{};
+    State& s = cur();
+    s = State{};
     const Vec<double, kNumTheta0> t0 = model_.theta0();
     const Vec<double, kNumTheta1> t1 = model_.theta1();
     for (int i = 0; i < kNumTheta0; ++i) {
-      s_.thb0[i] = S(kThetaScale * (p_.initial_fraction * t0(i) / sigma0_d_(i)));
-      s_.thb1[i] = S(kThetaScale * (p_.initial_fraction * t1(i) / sigma1_d_(i)));
+      s.thb0[i] = S(kThetaScale * (p_.initial_fraction * t0(i) / sigma0_d_(i)));
+      s.thb1[i] = S(kThetaScale * (p_.initial_fraction * t1(i) / sigma1_d_(i)));
       if (p_.theta_bar_min >= 0.0) {  // known-sign box: the initial estimate is projected onto it
-        s_.thb0[i] = saturate(s_.thb0[i], lo0_[i], hi0_[i]);
-        s_.thb1[i] = saturate(s_.thb1[i], lo1_[i], hi1_[i]);
+        s.thb0[i] = saturate(s.thb0[i], lo0_[i], hi0_[i]);
+        s.thb1[i] = saturate(s.thb1[i], lo1_[i], hi1_[i]);
       }
     }
+    undo_ok_ = false;
   }
 
   /// Restart the filters only (after a sensor outage); estimates are kept.
-  void reset_filters() { s_.filt = typename Filters::State{}; }
+  void reset_filters() {
+    cur().filt = typename Filters::State{};
+    undo_ok_ = false;
+  }
 
   /// After a safe period (WingNode::on_recover): the filters restart, the trapezoid rule
   /// restarts with an Euler step (its previous derivative is from before the gap), and
@@ -263,9 +269,10 @@ class AdaptiveBackstepping {
   /// restart from their initial values, so the controller can always resume.
   void recover() {
     reset_filters();
-    s_.adapt_primed = false;
-    if (!(all_finite(vmap(s_.thb0)) && all_finite(vmap(s_.thb1)) && all_finite(vmap(s_.thb0_dot)) &&
-          all_finite(vmap(s_.thb1_dot)))) {
+    State& s = cur();
+    s.adapt_primed = false;
+    if (!(all_finite(vmap(s.thb0)) && all_finite(vmap(s.thb1)) && all_finite(vmap(s.thb0_dot)) &&
+          all_finite(vmap(s.thb1_dot)))) {
       reset();
     }
   }
@@ -275,27 +282,24 @@ class AdaptiveBackstepping {
   /// non-finite y or u_beta), kNonFinite. Commits the new state only if it and the output are
   /// finite: a refused step (status != kOk) leaves the state as it was, so the next period
   /// continues from the last good one.
+  /// The state is double-buffered: the step reads the current buffer, writes every field of
+  /// the other one (what it does not change, it copies) and commits by switching buffers, so
+  /// nothing is copied for the rollback and the state before the step stays available to
+  /// undo_step().
   Output step(const Input& in) {
-    const State before = s_;
-    return step(in, before);
-  }
-
-  /// step() for a caller that holds a copy of the current state (`before`, equal to state()):
-  /// a refused step rolls back to it, and the caller can undo an accepted step with
-  /// set_state(before) -- FlutterController does when its actuator extension fails. One
-  /// copy of the state per step either way.
-  Output step(const Input& in, const State& before) {
     Output o;
     if (!period_ok_) {
       o.status = StepStatus::kBadPeriod;
       return o;
     }
     if (!fw::isfinite(in.y) || !fw::isfinite(in.u_beta)) return o;  // kBadInput
+    const State& a = s_[cur_];
+    State& n = s_[cur_ ^ 1U];
     const S yd = yd_;
-    filters_.step(s_.filt, in.y, in.u_beta);
-    const Bank F = Filters::bank(s_.filt);
-    const V19 th0 = vmap(s_.thb0) * inv_scale_;  // normalised estimates, O(1)
-    const V19 th1 = vmap(s_.thb1) * inv_scale_;
+    filters_.step(a.filt, n.filt, in.y, in.u_beta);
+    const Eigen::Map<const Bank> F(n.filt.F);
+    const V19 th0 = vmap(a.thb0) * inv_scale_;  // normalised estimates, O(1)
+    const V19 th1 = vmap(a.thb1) * inv_scale_;
     // r1(col) = p Fs(1, col) = c_col F(1, col)
     Vec<S, kNumFilters> r1;
     for (int col = 0; col < kNumFilters; ++col) r1(col) = filters_.r1(F, col);
@@ -354,11 +358,15 @@ class AdaptiveBackstepping {
         inc1(i) = g2h_.apply(S(w2b(i) * e2));
       }
       if (normalised_) inc1 *= normaliser(w2b);
-      integrate(s_.thb0, s_.thb0_dot, inc0, s_.adapt_primed, lo0_, hi0_);
-      integrate(s_.thb1, s_.thb1_dot, inc1, s_.adapt_primed, lo1_, hi1_);
-      s_.adapt_primed = true;
+      integrate(a.thb0, a.thb0_dot, n.thb0, n.thb0_dot, inc0, a.adapt_primed, lo0_, hi0_);
+      integrate(a.thb1, a.thb1_dot, n.thb1, n.thb1_dot, inc1, a.adapt_primed, lo1_, hi1_);
+      n.adapt_primed = true;
     } else {
-      s_.adapt_primed = false;  // a later switch-on starts with an Euler step
+      copy(a.thb0, n.thb0);  // the estimates and the trapezoid's previous increments hold
+      copy(a.thb1, n.thb1);
+      copy(a.thb0_dot, n.thb0_dot);
+      copy(a.thb1_dot, n.thb1_dot);
+      n.adapt_primed = false;  // a later switch-on starts with an Euler step
     }
 
     o.u_beta = u;
@@ -367,22 +375,34 @@ class AdaptiveBackstepping {
     o.a2d = a2d;
     o.da2d_dy = gy;
     o.a2d_dot_m = a2d_dot_m;
-    const bool finite = fw::isfinite(u) && all_finite(vmap(s_.thb0)) && all_finite(vmap(s_.thb1)) &&
-                        all_finite(vmap(s_.thb0_dot)) && all_finite(vmap(s_.thb1_dot)) && all_finite(Filters::bank(s_.filt));
-    if (!finite) {
-      s_ = before;  // commit nothing of a refused step
+    const bool finite = fw::isfinite(u) && finite_all(n.thb0) && finite_all(n.thb1) && finite_all(n.thb0_dot) &&
+                        finite_all(n.thb1_dot) && finite_all(n.filt.F);
+    if (!finite) {  // commit nothing of a refused step: the current buffer is untouched
       o = Output{};
       o.status = StepStatus::kNonFinite;
       return o;
     }
+    cur_ ^= 1U;  // commit
+    undo_ok_ = true;
     o.status = StepStatus::kOk;
     return o;
   }
 
+  /// Undo the last accepted step: the state returns to the one before it (still held in the
+  /// other buffer). FlutterController does this when its actuator extension fails after the
+  /// backstepping's step was accepted. Only right after an accepted step (no reset, recover
+  /// or set_state in between); returns false and changes nothing otherwise.
+  bool undo_step() {
+    if (!undo_ok_) return false;
+    cur_ ^= 1U;
+    undo_ok_ = false;
+    return true;
+  }
+
   // --- monitoring (double, not in the step) ---------------------------------------------------
   /// Normalised estimates theta_bar (unscaled).
-  Vec<double, kNumTheta0> theta_bar0() const { return vmap(s_.thb0).template cast<double>() / kThetaScale; }
-  Vec<double, kNumTheta1> theta_bar1() const { return vmap(s_.thb1).template cast<double>() / kThetaScale; }
+  Vec<double, kNumTheta0> theta_bar0() const { return vmap(state().thb0).template cast<double>() / kThetaScale; }
+  Vec<double, kNumTheta1> theta_bar1() const { return vmap(state().thb1).template cast<double>() / kThetaScale; }
 
   /// V2 of (3.42) for given truth, evaluated (in double) at the current state.
   double lyapunov_v2(const Truth& t, double e1, double e2) const {
@@ -404,7 +424,7 @@ class AdaptiveBackstepping {
   Vec<double, kNumTheta0> theta0_hat() const { return theta_bar0().cwiseProduct(sigma0_d_); }
   Vec<double, kNumTheta1> theta1_hat() const { return theta_bar1().cwiseProduct(sigma1_d_); }
   /// The K-filter bank in the physical coordinates of (3.13)-(3.16) (column-major 4x20).
-  Mat<double, 4, kNumFilters> filter_bank() const { return filters_.physical(Filters::bank(s_.filt)); }
+  Mat<double, 4, kNumFilters> filter_bank() const { return filters_.physical(Filters::bank(state().filt)); }
   /// State estimate (3.17) with the current estimates (theta1hat carries theta and beta).
   Vec4<double> x_hat_estimated() const {
     const Mat<double, 4, kNumFilters> F = filter_bank();
@@ -438,8 +458,11 @@ class AdaptiveBackstepping {
   const Params& params() const { return p_; }
   const OutputFeedbackModel& model() const { return model_; }
   const Filters& filters() const { return filters_; }
-  const State& state() const { return s_; }
-  void set_state(const State& s) { s_ = s; }
+  const State& state() const { return s_[cur_]; }
+  void set_state(const State& s) {
+    cur() = s;
+    undo_ok_ = false;
+  }
   const Mat4<double>& P() const { return P_; }
   S cd1() const { return cd1_; }
   const Vec<double, kNumTheta0>& sigma0() const { return sigma0_d_; }
@@ -449,15 +472,39 @@ class AdaptiveBackstepping {
   /// Trapezoid rule on sampled derivatives (the thesis listings' rule), in half-step
   /// increments inc = x' dt/2: x += inc + inc_prev; Euler (x += 2 inc) on the first step.
   /// The result is projected onto the box [lo_i, hi_i] (stored scale).
-  void integrate(S* x, S* prev, const V19& inc, bool primed, const S* lo, const S* hi) const {
-    Eigen::Map<V19> X(x);
-    Eigen::Map<V19> Pv(prev);
+  /// x0, prev0: before the step; x1, prev1: after it (the other state buffer).
+  static void integrate(const S* x0, const S* prev0, S* x1, S* prev1, const V19& inc, bool primed, const S* lo,
+                        const S* hi) {
     for (int i = 0; i < kNumTheta0; ++i) {
-      const S d = primed ? S(inc(i) + Pv(i)) : S(inc(i) + inc(i));
-      X(i) = saturate(S(X(i) + d), lo[i], hi[i]);
+      const S d = primed ? S(inc(i) + prev0[i]) : S(inc(i) + inc(i));
+      x1[i] = saturate(S(x0[i] + d), lo[i], hi[i]);
+      prev1[i] = inc(i);
     }
-    Pv = inc;
   }
+
+  template <std::size_t N>
+  static void copy(const S (&from)[N], S (&to)[N]) {
+    for (std::size_t i = 0; i < N; ++i) to[i] = from[i];
+  }
+
+  /// fw::all_finite of an array, in storage order with four independent accumulators (the
+  /// same x * 0 test; a NaN or infinity anywhere makes the sum NaN).
+  template <std::size_t N>
+  static bool finite_all(const S (&x)[N]) {
+    if constexpr (std::is_floating_point_v<S>) {
+      S acc[4] = {S(0), S(0), S(0), S(0)};
+      std::size_t i = 0;
+      for (; i + 4 <= N; i += 4) {
+        for (std::size_t k = 0; k < 4; ++k) acc[k] += x[i + k] * S(0);
+      }
+      for (; i < N; ++i) acc[0] += x[i] * S(0);
+      return fw::isfinite(S(S(acc[0] + acc[1]) + S(acc[2] + acc[3])));
+    } else {
+      return all_finite(Eigen::Map<const Vec<S, static_cast<int>(N)>>(x));
+    }
+  }
+
+  State& cur() { return s_[cur_]; }
 
   /// 1 / (1 + nu w.w) of the normalised gradient law.
   S normaliser(const V19& w) const { return S(1) / (S(1) + nu_ * w.squaredNorm()); }
@@ -480,7 +527,9 @@ class AdaptiveBackstepping {
   Params p_{};
   OutputFeedbackModel model_{};
   Filters filters_{};
-  State s_{};
+  State s_[2]{};          ///< double buffer: s_[cur_] is the state, the other the step's target
+  unsigned cur_ = 0;
+  bool undo_ok_ = false;  ///< the other buffer holds the state before the last accepted step
   Vec<double, kNumTheta0> sigma0_d_;
   Vec<double, kNumTheta1> sigma1_d_;
   S nb_ = S(0), nb_p2_ = S(0), sig11_ = S(0), b2abs_ = S(0), p_s_ = S(0);

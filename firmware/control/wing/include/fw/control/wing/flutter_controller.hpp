@@ -104,14 +104,13 @@ class FlutterController {
       return o;
     }
     if (!fw::isfinite(in.beta) || !fw::isfinite(in.beta_dot)) return o;  // kBadInput
-    const typename Backstepping::State ab_before = ab_.state();  // the backstepping's rollback copy too
-    const typename Actuator::State act_before = act_.state();
+    const typename Actuator::State act_before = act_.state();  // the backstepping keeps its own
     const bool was_on_before = was_on_, saturated_before = saturated_;
     typename Backstepping::Input bi;
     bi.y = in.y;
     bi.u_beta = u2_ * in.beta;
     bi.adapt = in.control_on && !(p_.freeze_on_saturation && saturated_);
-    o.ab = ab_.step(bi, ab_before);
+    o.ab = ab_.step(bi);
     if (o.ab.status != StepStatus::kOk) {
       o.status = o.ab.status;
       return o;
@@ -128,7 +127,7 @@ class FlutterController {
     }
     was_on_ = in.control_on;
     if (!fw::isfinite(o.act.u)) {
-      ab_.set_state(ab_before);
+      ab_.undo_step();  // the backstepping's step was accepted: back to the state before it
       act_.set_state(act_before);
       was_on_ = was_on_before;
       saturated_ = saturated_before;
