@@ -248,6 +248,12 @@ class ScaledKFilterBank {
     const Mat4<double> m0 = g0s - g1s;  // coefficient of H_{k-1}; G1s multiplies H_k
     m0_ = m0.template cast<S>();
     m1_ = g1s.template cast<S>();
+    for (int col = 1; col < kNumFilters; ++col) {  // per single-entry column: M0, M1 at its input row
+      for (int r = 0; r < 4; ++r) {
+        mcol_[col - 1][r] = m0_(r, input_row(col));
+        mcol_[col - 1][4 + r] = m1_(r, input_row(col));
+      }
+    }
     // xi0: H(r, 0) = h p kb_r y  ->  the column update is (m0 a) y_prev + (m1 a) y
     Vec4<double> a;
     for (int r = 0; r < 4; ++r) a(r) = h * c[0] * d.k(r) / dd(r);
@@ -344,23 +350,27 @@ class ScaledKFilterBank {
     } else {
       const S* f = from.F;
       S* t = to.F;
+      // E in locals: the stores into `to` cannot alias them, so they are loaded once per step
+      S e[4][4];
+      for (int r = 0; r < 4; ++r)
+        for (int k = 0; k < 4; ++k) e[r][k] = phie_(r, k);
       {  // xi0: dense input (m0a y_prev + m1a y)
-        const S f0 = f[0], f1 = f[1], f2 = f[2], f3 = f[3];
+        const S fv[4] = {f[0], f[1], f[2], f[3]};
         const S yp = from.y_prev;
         for (int r = 0; r < 4; ++r) {
           const S in = S(m0a_(r) * yp + m1a_(r) * y);
-          t[r] = S(f[r] + unscale(S(edot(r, f0, f1, f2, f3) + in)));
+          t[r] = S(fv[r] + unscale(S(edot(e[r], fv[0], fv[1], fv[2], fv[3]) + in)));
         }
       }
-      for (int col = 1; col < kNumFilters; ++col) {
-        const int r0 = input_row(col);
+      const S* mc = mcol_[0];
+      for (int col = 1; col < kNumFilters; ++col, mc += 8) {
         const S hp = from.h_prev[col - 1], hk = hv[col - 1];
         const S* fc = f + 4 * col;
         S* tc = t + 4 * col;
-        const S f0 = fc[0], f1 = fc[1], f2 = fc[2], f3 = fc[3];
+        const S fv[4] = {fc[0], fc[1], fc[2], fc[3]};
         for (int r = 0; r < 4; ++r) {
-          const S in = S(m0_(r, r0) * hp + m1_(r, r0) * hk);
-          tc[r] = S(S(fc[r] + unscale(edot(r, f0, f1, f2, f3))) + in);
+          const S in = S(mc[r] * hp + mc[4 + r] * hk);  // m0_(r, row) H_{k-1} + m1_(r, row) H_k
+          tc[r] = S(S(fv[r] + unscale(edot(e[r], fv[0], fv[1], fv[2], fv[3]))) + in);
         }
       }
     }
@@ -425,8 +435,8 @@ class ScaledKFilterBank {
     ((hv[J] = s_[J].template apply_k<regressor_power(J)>(y)), ...);
   }
   /// Row r of E Fs for one column (E stored times kEScale in fixed point).
-  S edot(int r, S f0, S f1, S f2, S f3) const {
-    return S(S(S(phie_(r, 0) * f0 + phie_(r, 1) * f1) + phie_(r, 2) * f2) + phie_(r, 3) * f3);
+  static S edot(const S (&er)[4], S f0, S f1, S f2, S f3) {
+    return S(S(S(er[0] * f0 + er[1] * f1) + er[2] * f2) + er[3] * f3);
   }
   /// E Fs from its stored scale: 1 / kEScale in fixed point, nothing where E is stored unscaled.
   S unscale(S x) const {
@@ -443,6 +453,7 @@ class ScaledKFilterBank {
   Vec4<double> a_d_;
   Mat4<double> phis_d_, g0s_d_, g1s_d_;
   Mat4<S> phie_, m0_, m1_;
+  S mcol_[kSparse][8] = {};  ///< column col: M0(:, input_row(col)), M1(:, input_row(col))
   S e_unscale_ = S(1);
   Vec4<S> m0a_, m1a_;
   PowGain<S> s_[kSparse];
