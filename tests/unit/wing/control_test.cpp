@@ -5,6 +5,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <type_traits>
 
@@ -218,4 +220,90 @@ TEST(WingNode, SafeStateIsFlapNeutral) {
   pitch.s.value = 50000;
   rep = loop.run_once(5);
   EXPECT_FALSE(rep.safe);
+}
+
+// ScaledKFilterBank::step(from, to): advancing into a second buffer (as the double-buffered
+// AdaptiveBackstepping does) writes every field of `to` and gives the same bits as the in-place
+// step, whatever `to` held before.
+template <typename S>
+void filter_step_into_second_buffer_equals_in_place() {
+  using Bank = ScaledKFilterBank<S>;
+  double c[kNumFilters];
+  for (int i = 0; i < kNumFilters; ++i) c[i] = std::ldexp(1.0, (i % 7) - 3);  // 1/8 .. 8
+  Bank bank;
+  bank.configure(typename Bank::Design{}, c);
+  typename Bank::State in_place{}, buf[2]{};
+  int cur = 0;
+  for (int k = 0; k < 300; ++k) {
+    const S y = S(0.3 * std::sin(0.05 * k)), u = S(40.0 * std::cos(0.03 * k));
+    bank.step(in_place, y, u);
+    typename Bank::State& to = buf[cur ^ 1];
+    for (S& v : to.F) v = std::numeric_limits<S>::quiet_NaN();  // stale contents must not leak
+    for (S& v : to.h_prev) v = std::numeric_limits<S>::quiet_NaN();
+    to.y_prev = std::numeric_limits<S>::quiet_NaN();
+    to.primed = false;
+    bank.step(buf[cur], to, y, u);
+    cur ^= 1;
+    ASSERT_EQ(std::memcmp(in_place.F, buf[cur].F, sizeof in_place.F), 0) << k;
+    ASSERT_EQ(std::memcmp(in_place.h_prev, buf[cur].h_prev, sizeof in_place.h_prev), 0) << k;
+    ASSERT_EQ(std::memcmp(&in_place.y_prev, &buf[cur].y_prev, sizeof(S)), 0) << k;
+    ASSERT_EQ(in_place.primed, buf[cur].primed) << k;
+  }
+}
+TEST(WingKFilters, StepIntoSecondBufferEqualsInPlace) {
+  filter_step_into_second_buffer_equals_in_place<double>();
+  filter_step_into_second_buffer_equals_in_place<float>();
+}
+
+// The double-buffered backstepping: undo_step() right after an accepted step returns the
+// state to the bytes it had before the step, and only once.
+TEST(WingBackstepping, UndoStepReturnsToTheStateBeforeTheStep) {
+  AdaptiveBackstepping<double> a;
+  typename AdaptiveBackstepping<double>::Input in;
+  for (int k = 0; k < 40; ++k) {
+    in.y = 0.05 * std::sin(0.04 * k);
+    in.u_beta = 10.0 * std::cos(0.02 * k);
+    ASSERT_EQ(a.step(in).status, fw::StepStatus::kOk);
+  }
+  const AdaptiveBackstepping<double>::State before = a.state();
+  ASSERT_EQ(a.step(in).status, fw::StepStatus::kOk);
+  ASSERT_NE(std::memcmp(&before, &a.state(), sizeof before), 0);
+  EXPECT_TRUE(a.undo_step());
+  EXPECT_EQ(std::memcmp(&before, &a.state(), sizeof before), 0);
+  EXPECT_FALSE(a.undo_step()) << "a second undo must change nothing";
+  EXPECT_EQ(std::memcmp(&before, &a.state(), sizeof before), 0);
+  a.set_state(before);
+  EXPECT_FALSE(a.undo_step()) << "no undo after set_state";
+}
+
+// ScaledGain / PowGain apply a power-of-two-scaled constant as one multiply in float/double:
+// bit-identical to the mantissa-and-shift form the fixed-point build uses.
+TEST(WingScaledGain, OneMultiplyEqualsMantissaAndShiftInFloat) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ex(-20.0, 8.0), xs(-1.0, 1.0);
+  for (int i = 0; i < 20000; ++i) {
+    const double c = (i % 2 ? -1.0 : 1.0) * std::pow(10.0, ex(rng) / 4.0);
+    const auto g = ScaledGain<float>::make(c);
+    const float x = static_cast<float>(xs(rng) * 1e3);
+    const float ref = g.scaled ? (x * g.mant) * g.unscale : x * g.mant;
+    const float one = g.apply(x);
+    ASSERT_EQ(std::memcmp(&ref, &one, sizeof ref), 0) << c << " " << x;
+    for (unsigned k = 1; k <= 5; ++k) {
+      const auto p = PowGain<float>::make(c, k);
+      const float y = static_cast<float>(xs(rng) * 0.5);
+      float r = 0.0f;
+      if (p.large) {
+        const float v = p.g * y;
+        r = v;
+        for (unsigned j = 1; j < k; ++j) r = r * v;
+        if (p.negative) r = -r;
+      } else {
+        r = p.small.mant * y;
+        for (unsigned j = 1; j < k; ++j) r = r * y;
+        if (p.small.scaled) r = r * p.small.unscale;
+      }
+      const float got = p.apply(y);
+      ASSERT_EQ(std::memcmp(&r, &got, sizeof r), 0) << c << " k=" << k << " y=" << y;
+    }
+  }
 }
