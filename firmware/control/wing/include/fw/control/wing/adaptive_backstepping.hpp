@@ -298,8 +298,11 @@ class AdaptiveBackstepping {
     const S yd = yd_;
     filters_.step(a.filt, n.filt, in.y, in.u_beta);
     const Eigen::Map<const Bank> F(n.filt.F);
-    const V19 th0 = vmap(a.thb0) * inv_scale_;  // normalised estimates, O(1)
-    const V19 th1 = vmap(a.thb1) * inv_scale_;
+    V19 th0, th1;  // normalised estimates, O(1)
+    for (int i = 0; i < kNumTheta0; ++i) {
+      th0(i) = a.thb0[i] * inv_scale_;
+      th1(i) = a.thb1[i] * inv_scale_;
+    }
     // r1(col) = p Fs(1, col) = c_col F(1, col)
     Vec<S, kNumFilters> r1;
     for (int col = 0; col < kNumFilters; ++col) r1(col) = filters_.r1(F, col);
