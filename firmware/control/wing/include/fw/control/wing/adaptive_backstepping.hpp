@@ -298,11 +298,8 @@ class AdaptiveBackstepping {
     const S yd = yd_;
     filters_.step(a.filt, n.filt, in.y, in.u_beta);
     const Eigen::Map<const Bank> F(n.filt.F);
-    V19 th0, th1;  // normalised estimates, O(1)
-    for (int i = 0; i < kNumTheta0; ++i) {
-      th0(i) = a.thb0[i] * inv_scale_;
-      th1(i) = a.thb1[i] * inv_scale_;
-    }
+    const V19 th0 = vmap(a.thb0) * inv_scale_;  // normalised estimates, O(1)
+    const V19 th1 = vmap(a.thb1) * inv_scale_;
     // r1(col) = p Fs(1, col) = c_col F(1, col)
     Vec<S, kNumFilters> r1;
     for (int col = 0; col < kNumFilters; ++col) r1(col) = filters_.r1(F, col);
@@ -355,23 +352,14 @@ class AdaptiveBackstepping {
 
     // update law (3.41), normalised: thb1' = gamma2 e2 w2b (as half-step increments)
     if (adapt) {
-      if (normalised_) {
-        V19 inc0, inc1;
-        for (int i = 0; i < kNumTheta0; ++i) {
-          inc0(i) = g1h_.apply(we1(i));
-          inc1(i) = g2h_.apply(S(w2b(i) * e2));
-        }
-        inc1 *= normaliser(w2b);
-        for (int i = 0; i < kNumTheta0; ++i) {
-          integrate(a.thb0, a.thb0_dot, n.thb0, n.thb0_dot, inc0(i), i, a.adapt_primed, lo0_, hi0_);
-          integrate(a.thb1, a.thb1_dot, n.thb1, n.thb1_dot, inc1(i), i, a.adapt_primed, lo1_, hi1_);
-        }
-      } else {  // the same per estimate, in one pass (no increment vectors)
-        for (int i = 0; i < kNumTheta0; ++i) {
-          integrate(a.thb0, a.thb0_dot, n.thb0, n.thb0_dot, g1h_.apply(we1(i)), i, a.adapt_primed, lo0_, hi0_);
-          integrate(a.thb1, a.thb1_dot, n.thb1, n.thb1_dot, g2h_.apply(S(w2b(i) * e2)), i, a.adapt_primed, lo1_, hi1_);
-        }
+      V19 inc0, inc1;
+      for (int i = 0; i < kNumTheta0; ++i) {
+        inc0(i) = g1h_.apply(we1(i));
+        inc1(i) = g2h_.apply(S(w2b(i) * e2));
       }
+      if (normalised_) inc1 *= normaliser(w2b);
+      integrate(a.thb0, a.thb0_dot, n.thb0, n.thb0_dot, inc0, a.adapt_primed, lo0_, hi0_);
+      integrate(a.thb1, a.thb1_dot, n.thb1, n.thb1_dot, inc1, a.adapt_primed, lo1_, hi1_);
       n.adapt_primed = true;
     } else {
       copy(a.thb0, n.thb0);  // the estimates and the trapezoid's previous increments hold
@@ -484,15 +472,17 @@ class AdaptiveBackstepping {
   /// Trapezoid rule on sampled derivatives (the thesis listings' rule), in half-step
   /// increments inc = x' dt/2: x += inc + inc_prev; Euler (x += 2 inc) on the first step.
   /// The result is projected onto the box [lo_i, hi_i] (stored scale).
-  /// Estimate i; x0, prev0: before the step; x1, prev1: after it (the other state buffer).
-  static void integrate(const S* x0, const S* prev0, S* x1, S* prev1, S inc, int i, bool primed, const S* lo,
+  /// x0, prev0: before the step; x1, prev1: after it (the other state buffer).
+  static void integrate(const S* x0, const S* prev0, S* x1, S* prev1, const V19& inc, bool primed, const S* lo,
                         const S* hi) {
-    const S d = primed ? S(inc + prev0[i]) : S(inc + inc);
-    const S x = S(x0[i] + d);
-    // inside the box (every period but a projection's): two compares; otherwise, and for a
-    // NaN (both compares false), fw::saturate as before
-    x1[i] = (x >= lo[i] && x <= hi[i]) ? x : saturate(x, lo[i], hi[i]);
-    prev1[i] = inc;
+    for (int i = 0; i < kNumTheta0; ++i) {
+      const S d = primed ? S(inc(i) + prev0[i]) : S(inc(i) + inc(i));
+      const S x = S(x0[i] + d);
+      // inside the box (every period but a projection's): two compares; otherwise, and for a
+      // NaN (both compares false), fw::saturate as before
+      x1[i] = (x >= lo[i] && x <= hi[i]) ? x : saturate(x, lo[i], hi[i]);
+      prev1[i] = inc(i);
+    }
   }
 
   template <std::size_t N>

@@ -341,9 +341,7 @@ class ScaledKFilterBank {
   /// the product; where that scaling is exact (float/double) E is stored unscaled instead,
   /// which gives the same bits without the multiply.
   void step(const State& from, State& to, S y, S u_beta) const {
-    // this step's H: straight into `to` when it is a second buffer (from.h_prev is still read)
-    S local[kSparse];
-    S(&hv)[kSparse] = &to != &from ? to.h_prev : local;
+    S hv[kSparse];
     sparse_inputs(y, u_beta, hv);
     if (!from.primed) {
       if (&to != &from) {
@@ -376,9 +374,7 @@ class ScaledKFilterBank {
         }
       }
     }
-    if (&to == &from) {
-      for (int j = 0; j < kSparse; ++j) to.h_prev[j] = hv[j];
-    }
+    for (int j = 0; j < kSparse; ++j) to.h_prev[j] = hv[j];
     to.y_prev = y;
     to.primed = true;
   }
