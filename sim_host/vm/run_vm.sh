@@ -131,6 +131,15 @@ attempt() {
     if ! kill -0 "$QPID" 2>/dev/null; then
       wait "$QPID" && qrc=0 || qrc=$?
       QPID=
+      # A guest can announce itself, finish and power off between two polls: the console
+      # says how far it got, so read it before judging the exit.
+      if [ "$phase" = boot ] && grep -q VMGUEST-BOOT "$WORK/console.txt" 2>/dev/null; then
+        BOOT_S=$(since "$T0"); phase=ready
+        log "guest announced itself after $BOOT_S s under $acc (it had finished by then)"
+      fi
+      if [ "$phase" = ready ] && grep -q VMGUEST-READY "$WORK/console.txt" 2>/dev/null; then
+        READY_AT=$(since "$T0"); phase=run
+      fi
       if [ "$phase" = boot ]; then
         log "qemu exited ($qrc) before the guest announced itself: $(head -c 400 "$WORK/qemu.err" | tr '\n' ' ')"
         return 1

@@ -11,6 +11,8 @@
 #   2 auto again: the cached verdict skips KVM altogether.
 #   3 VM_ACCEL=kvm: fails within the bound, no fallback, says so.
 #   4 VM_ACCEL=tcg: never starts a KVM guest.
+#   4b a guest that announces itself, delivers its results and exits between two of the
+#      runner's polls: a finished run, not "exited before the guest announced itself".
 #   5 a guest that hangs under TCG too: fails within VM_BOOT_S + 3 s and names the wait.
 #   6 a bad VM_ACCEL value: refused with a message.
 set -eu
@@ -30,14 +32,18 @@ esac
 [ "${FAKE_TCG:-real}" = real ] && exec "$REAL_QEMU" "$@"
 [ "${FAKE_TCG}" = hang ] && exec sleep 3600
 # simulated guest: announce, get ready, deliver a result archive on the second serial port
+# (FAKE_TCG=late: all of it only after 0.3 s, then exit at once, i.e. between two of the
+# runner's 0.2 s polls, so the runner first sees a QEMU that has already exited)
 n=0; prev=
 for a in "$@"; do
   if [ "$prev" = -serial ]; then n=$((n + 1)); eval "S$n=\${a#file:}"; fi
   prev=$a
 done
 d=$(mktemp -d); echo "simulated guest" > "$d/guest.log"; echo "rc=0" >> "$d/guest.log"
-printf 'VMGUEST-BOOT\nVMGUEST-READY sim\n' > "$S1"
-{ echo "===VM-RESULTS-BEGIN==="; tar -C "$d" -czf - . | base64; echo "===VM-RESULTS-END==="; } > "$S2"
+printf 'VMGUEST-BOOT\nVMGUEST-READY sim\n' > "$d/console"
+{ echo "===VM-RESULTS-BEGIN==="; tar -C "$d" -czf - guest.log | base64; echo "===VM-RESULTS-END==="; } > "$d/results"
+[ "${FAKE_TCG}" = late ] && sleep 0.3
+cat "$d/results" > "$S2"; cat "$d/console" > "$S1"
 rm -rf "$d"
 FAKE
 chmod +x "$W/bin/qemu-system-x86_64"
@@ -88,6 +94,11 @@ VM_ACCEL=tcg FAKE_TCG=sim run c4
 [ "$RC" -eq 0 ] && ok "run succeeded" || bad "run failed (rc $RC)"
 [ "$(kvm_calls)" = "$before" ] && ok "no KVM guest started" || bad "VM_ACCEL=tcg started a KVM guest"
 [ "$(field "$W/c4" accel)" = tcg ] && ok "vm-accel.txt: accel tcg" || bad "vm-accel.txt does not say tcg"
+
+echo "== 4b: a guest that boots, delivers and exits between two polls"
+VM_ACCEL=tcg FAKE_TCG=late run c4b
+[ "$RC" -eq 0 ] && ok "run succeeded (wall $WALL s)" || bad "run failed (rc $RC): a finished guest taken for one that never booted"
+grep -q "simulated guest" "$W/c4b/guest.log" 2>/dev/null && ok "its results were unpacked" || bad "its results were not unpacked"
 
 echo "== 5: TCG guest that never boots"
 VM_ACCEL=tcg VM_BOOT_S=3 FAKE_TCG=hang run c5
