@@ -289,35 +289,39 @@ class RobustTracking {
   void set_state(const State& s) { st_ = s; }
   void reset() { st_ = State{}; }
 
-  /// One control period of Params::dt. The static law does not need dt; the prefilters
-  /// (tau_v, tau_w, tau_p > 0) integrate over it. A Params::dt that is not > 0 or not finite
-  /// is refused (kBadPeriod), as by the other cores. A refused step leaves the prefilter
-  /// state as it was.
-  Output step(const Input& in) {
-    if (!period_ok_) {
-      Output o;
-      o.status = StepStatus::kBadPeriod;
-      return o;
-    }
-    if ((p_.tau_v > S(0) || p_.tau_w > S(0) || p_.tau_p > S(0)) && input_finite(in)) {
-      const State before = st_;
-      Input f = in;
-      prefilter(f);
-      if constexpr (kScaledByDefault) {
-        Output o = step_scaled(f);
-        if (o.status != StepStatus::kOk) st_ = before;
-        return o;
-      } else {
-        Output o = step_reference(f);
-        if (o.status != StepStatus::kOk) st_ = before;
-        return o;
-      }
-    }
+  /// The zero-command output of a refused step.
+  static Output refused(StepStatus why) {
+    Output o;
+    o.status = why;
+    return o;
+  }
+  /// Any of the v, w, p prefilters is configured (tau > 0).
+  bool prefilters_on() const { return p_.tau_v > S(0) || p_.tau_w > S(0) || p_.tau_p > S(0); }
+  /// The law this scalar runs on physical inputs: the scaled formulation for fixed point,
+  /// the reference one for double, float and the flop-counting scalar.
+  Output step_law(const Input& in) {
     if constexpr (kScaledByDefault) {
       return step_scaled(in);
     } else {
       return step_reference(in);
     }
+  }
+
+  /// One control period of Params::dt. The static law does not need dt; the prefilters
+  /// (tau_v, tau_w, tau_p > 0) integrate over it. A Params::dt that is not > 0 or not finite
+  /// is refused (kBadPeriod), as by the other cores. A refused step leaves the prefilter
+  /// state as it was.
+  Output step(const Input& in) {
+    if (!period_ok_) return refused(StepStatus::kBadPeriod);
+    if (prefilters_on() && input_finite(in)) {
+      const State before = st_;
+      Input f = in;
+      prefilter(f);
+      Output o = step_law(f);
+      if (o.status != StepStatus::kOk) st_ = before;
+      return o;
+    }
+    return step_law(in);
   }
 
   /// Over dt = Params::dt: first-order low-pass of v and w (time constants tau_v, tau_w; backward Euler,
@@ -629,12 +633,8 @@ class RobustTracking {
   /// kBadPeriod, kBadInput (non-finite), kBadAttitude (|q_h| outside [kQ/2, 2 kQ]), kNonFinite;
   /// a refused step leaves the state as it was.
   Output step(const ScaledInput& in) {
-    if (!period_ok_) {
-      Output o;
-      o.status = StepStatus::kBadPeriod;
-      return o;
-    }
-    if ((p_.tau_v > S(0) || p_.tau_w > S(0) || p_.tau_p > S(0)) && scaled_finite(in)) {
+    if (!period_ok_) return refused(StepStatus::kBadPeriod);
+    if (prefilters_on() && scaled_finite(in)) {
       const State before = st_;
       ScaledInput f = in;
       const S qn2 = f.q_h.w * f.q_h.w + f.q_h.v.squaredNorm();
