@@ -478,8 +478,8 @@ class AdaptiveBackstepping {
     for (int i = 0; i < kNumTheta0; ++i) {
       const S d = primed ? S(inc(i) + prev0[i]) : S(inc(i) + inc(i));
       const S x = S(x0[i] + d);
-      // inside the box (every period but a projection's): two compares; otherwise, and for a
-      // NaN (both compares false), fw::saturate as before
+      // inside the box (every period but a projection's): two compares; outside it, and for
+      // a NaN (both compares false), fw::saturate projects it
       x1[i] = (x >= lo[i] && x <= hi[i]) ? x : saturate(x, lo[i], hi[i]);
       prev1[i] = inc(i);
     }
