@@ -51,9 +51,7 @@ bool node_of(const std::string& s, hal::can::Node& n) {
 Pattern pattern_of(hal::can::Node n) {
   Pattern p;
   p.node = n;
-  const hal::can::MessageDef* sync = nullptr;
-  for (const auto& m : hal::can::kMessages)
-    if (m.id == hal::can::make_id(n, hal::can::kMsgSync)) sync = &m;
+  const hal::can::MessageDef* sync = hal::can::find_message(hal::can::make_id(n, hal::can::kMsgSync));
   hal::can::Frame sync_frame{};
   for (const auto& m : hal::can::kMessages) {
     if ((m.id >> 5U) != static_cast<unsigned>(n) || m.cycle_us != sync->cycle_us) continue;
@@ -194,9 +192,7 @@ void lockstep_scheduling(bool realtime) {
 }
 
 std::uint32_t sync_period_us(hal::can::Node n) {
-  for (const auto& m : hal::can::kMessages)
-    if (m.id == hal::can::make_id(n, hal::can::kMsgSync)) return m.cycle_us;
-  return 1000;
+  return hal::can::find_message(hal::can::make_id(n, hal::can::kMsgSync))->cycle_us;  // every node has a SYNC
 }
 
 }  // namespace sim::can
