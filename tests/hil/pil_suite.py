@@ -237,8 +237,9 @@ def main():
             total = 0
         served = s.get("pil_node_periods", -1)
         if served != total - rejoin:
-            f.append("the restarted image served %s periods; the run had %s after its first answer in %s" %
-                     (served, total - rejoin, rejoin))
+            f.append("the restarted image served %s periods; the run had %s after its first answer in %s "
+                     "(%s late command frames, %s missing periods)" %
+                     (served, total - rejoin, rejoin, s.get("late_frames"), s.get("node_missing_periods")))
         if s.get("pil_node_safe") != 0.0:
             f.append("the restarted image was safe in %s periods" % s.get("pil_node_safe"))
         print("%s %s (%s) restart: %s" % ("PASS" if not f else "FAIL", scen, scalar, "; ".join(f) if f else

@@ -139,7 +139,7 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
   } else {
     const std::uint64_t now = now_ns();
     full_deadline = now + static_cast<std::uint64_t>(cfg_.reply_timeout_us) * std::uint64_t{1000};
-    short_wait = node_lost_ && cfg_.lost_reply_timeout_us < cfg_.reply_timeout_us;
+    short_wait = node_lost_ && !node_heard_ && cfg_.lost_reply_timeout_us < cfg_.reply_timeout_us;
     deadline = short_wait ? now + static_cast<std::uint64_t>(cfg_.lost_reply_timeout_us) * std::uint64_t{1000}
                           : full_deadline;
   }
@@ -181,9 +181,13 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
     if (short_wait && rx_ != rx_before) {  // the node is back (its boot-up STATUS): wait for it in full
       deadline = full_deadline;
       short_wait = false;
+      node_heard_ = true;
     }
     const std::uint64_t now = now_ns();
-    if (now >= deadline) break;
+    if (now >= deadline) {
+      if (rx_ == rx_before) node_heard_ = false;  // silent for a whole period: short waits again
+      break;
+    }
     Frame f;
     std::uint64_t ts = 0;
     const std::uint64_t left_us = (deadline - now) / 1000ULL;

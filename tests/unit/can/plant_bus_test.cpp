@@ -178,10 +178,17 @@ TEST(NodeWatch, NodeThatAnswersAgainRejoinsAndTheGapIsCounted) {
 // Defect: in lockstep a dead node cost the full reply timeout (2 s) in every remaining
 // period, so a run whose node never came back took hours. While the node is lost a period
 // waits lost_reply_timeout_us, and the full timeout again once a frame of the node arrives.
-TEST(PlantBus, LostNodeCostsTheShortWaitUntilItsFirstFrame) {
+//
+// Defect: the full wait lasted only for the period in which the restarted node's first
+// frame arrived; the next periods, the node still lost, waited the short time again, so a
+// restarted image whose first steps took longer than that (QEMU translating its code on a
+// loaded machine) answered them late, and the plant counted it rejoined periods after the
+// image had started serving. Once heard from, the node gets full waits until it answers or
+// a whole period passes without any frame of it.
+TEST(PlantBus, LostNodeCostsTheShortWaitUntilItsFirstFrameThenFullWaits) {
   QueuePort port;
   auto cfg = robot_config();
-  cfg.reply_timeout_us = 400000;
+  cfg.reply_timeout_us = 300000;
   cfg.lost_reply_timeout_us = 10000;
   sim::can::FaultInjector inj(sim::can::FaultSpec::parse(""));
   sim::can::CanLog log;
@@ -193,13 +200,23 @@ TEST(PlantBus, LostNodeCostsTheShortWaitUntilItsFirstFrame) {
     EXPECT_FALSE(bus.exchange(k, {}, cmd, got));
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  EXPECT_GE(timed(0), 0.35);  // the node answering normally: the full timeout
+  constexpr double kFull = 0.25, kShort = 0.15;
+  EXPECT_GE(timed(0), kFull) << "the node answering normally: the full timeout";
   bus.set_node_lost(true);
-  EXPECT_LT(timed(1), 0.2);
+  EXPECT_LT(timed(1), kShort) << "lost and silent";
   port.rx.push_back(encode(Node::kRobot, hal::can::kMsgStatus, {1, 1, 0, 0, 0, 0}, 0));  // a boot-up STATUS
-  EXPECT_GE(timed(2), 0.35);
+  EXPECT_GE(timed(2), kFull) << "the period of the restarted node's first frame";
+  EXPECT_GE(timed(3), kFull) << "still lost, but heard from in the period before";
+  EXPECT_LT(timed(4), kShort) << "period 3 passed without a frame of the node";
+  port.rx.push_back(encode(Node::kRobot, hal::can::kMsgCommand0, {1, 2}, 4));  // period 4's answer, late
+  EXPECT_GE(timed(5), kFull) << "a late answer is a frame of the node";
+  EXPECT_EQ(bus.late(), 1U);
+  EXPECT_GE(timed(6), kFull);
+  EXPECT_LT(timed(7), kShort);
   bus.set_node_lost(false);
-  EXPECT_GE(timed(3), 0.35);
+  EXPECT_GE(timed(8), kFull) << "answering again: the full timeout";
+  bus.set_node_lost(true);
+  EXPECT_LT(timed(9), kShort) << "a new loss starts with short waits";
 }
 
 TEST(SocketCanPort, SleepLongerThanASecond) {

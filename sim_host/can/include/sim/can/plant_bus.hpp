@@ -29,10 +29,11 @@ struct PlantBusConfig {
   int boot_timeout_us = 20000000;  ///< wait for the node's boot-up STATUS
   int down_period_us = 20000;      ///< wall time per period while the link is down (node free-runs)
   std::uint32_t hold_periods = 3;
-  /// lockstep, while the node is lost (set_node_lost): wait this long for a period's commands,
-  /// the full reply_timeout_us once any frame of the node arrives in it (a restarted node's
-  /// boot-up STATUS), so a dead node costs 10 ms per period and a new one rejoins at its
-  /// first SYNC.
+  /// lockstep, while the node is lost (set_node_lost): wait this long for a period's commands
+  /// until a frame of the node arrives (a restarted node's boot-up STATUS, a late answer);
+  /// from then on every period waits the full reply_timeout_us again until the node answers
+  /// or a whole period passes without any frame of it. A dead node costs 10 ms per period; a
+  /// restarted one rejoins at its first answered SYNC however slow its first periods are.
   int lost_reply_timeout_us = 10000;
   std::vector<std::uint8_t> command_msgs;  ///< command message numbers expected every period
 };
@@ -58,7 +59,10 @@ class PlantBus {
   /// End-of-run SYNC so the node exits.
   void finish(std::uint32_t k);
   /// The plant's drive watchdog declared the node lost (true) or answering again (false).
-  void set_node_lost(bool lost) { node_lost_ = lost; }
+  void set_node_lost(bool lost) {
+    if (lost != node_lost_) node_heard_ = false;
+    node_lost_ = lost;
+  }
 
   const NodeView& node() const { return view_; }
   /// CLOCK_MONOTONIC [ns] of period 0 (set by wait_boot; realtime periods start at t0 + k dt).
@@ -100,6 +104,7 @@ class PlantBus {
   std::uint32_t missed_ = 0, late_ = 0, bad_cmd_ = 0, status_frames_ = 0, bad_status_ = 0;
   bool link_is_down_ = false;
   bool node_lost_ = false;
+  bool node_heard_ = false;  ///< a frame of the lost node arrived: wait for it in full
 };
 
 /// The plant's drive watchdog over the node, one call per period: a missing command is held
