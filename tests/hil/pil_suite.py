@@ -102,6 +102,20 @@ def check_log(dbc, path):
     return n, probs
 
 
+def late_periods(path, late_frames):
+    """Periods answered late: the plant's late command frames over the command messages per period
+    (the distinct command ids on the bus)."""
+    ids = set()
+    try:
+        for line in open(path):
+            p = dbc_tool.parse_log_line(line)
+            if p is not None and 0x10 <= (p[2] & 0x1F) < 0x18:
+                ids.add(p[2])
+    except OSError:
+        return 0
+    return int(late_frames) // len(ids) if ids else 0
+
+
 def run(cmd, log, timeout):
     with open(log, "w") as f:
         return subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, timeout=timeout).returncode
@@ -236,10 +250,13 @@ def main():
             f.append("trace: %s" % e)
             total = 0
         served = s.get("pil_node_periods", -1)
-        if served != total - rejoin:
+        # The image runs a period for every SYNC it receives; the plant counts it rejoined at the
+        # first one answered in time. Periods it answered before that, too late, are on the bus
+        # as late command frames: they are the only allowed excess.
+        late = late_periods(os.path.join(d, "can.log"), s.get("late_frames", 0))
+        if not total - rejoin <= served <= total - rejoin + late:
             f.append("the restarted image served %s periods; the run had %s after its first answer in %s "
-                     "(%s late command frames, %s missing periods)" %
-                     (served, total - rejoin, rejoin, s.get("late_frames"), s.get("node_missing_periods")))
+                     "and %s answered late before it" % (served, total - rejoin, rejoin, late))
         if s.get("pil_node_safe") != 0.0:
             f.append("the restarted image was safe in %s periods" % s.get("pil_node_safe"))
         print("%s %s (%s) restart: %s" % ("PASS" if not f else "FAIL", scen, scalar, "; ".join(f) if f else
