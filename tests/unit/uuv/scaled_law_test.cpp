@@ -39,7 +39,9 @@ void note(Dev& d, double e, const char* what, long k) {
   }
 }
 
-Dev compare_run(const sim::uuv::TrackConfig& cfg, const Ctl::Params& p, const Ctl::Params& p_scaled) {
+/// coarse: the scaled law in its Coarse units on every state (step_scaled_coarse).
+Dev compare_run(const sim::uuv::TrackConfig& cfg, const Ctl::Params& p, const Ctl::Params& p_scaled,
+                bool coarse = false) {
   std::vector<sim::uuv::TrackRow> rows;
   sim::uuv::run_track(cfg, "", &rows);
   Ctl ref(p);
@@ -48,7 +50,7 @@ Dev compare_run(const sim::uuv::TrackConfig& cfg, const Ctl::Params& p, const Ct
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const Ctl::Input in = uuvtest::input_of(rows[k].x, rows[k].t);
     const Ctl::Output a = ref.step_reference(in);
-    const Ctl::Output b = sc.step_scaled(in);
+    const Ctl::Output b = coarse ? sc.step_scaled_coarse(in) : sc.step_scaled(in);
     if (a.status != b.status || a.sat_u1 != b.sat_u1 || a.sat_u2 != b.sat_u2) {
       note(d, 1e300, "ok/sat flags", static_cast<long>(k));
       continue;
@@ -123,6 +125,109 @@ TEST(UuvScaledLaw, EqualsReferenceInDoubleOffsetStartAndOtherRate) {
   std::printf("[uuv-scaled] 400 Hz, g2_max 1000, 20 s: worst relative difference %.3g (%s, period %ld)\n", d3.worst,
               d3.what, d3.period);
   EXPECT_LT(d3.worst, 1e-9) << d3.what << " at period " << d3.period;
+}
+
+// The Coarse units (the fixed-point law's for a step that saturates in Scale's units: the
+// approach from a large initial error) are the same law: in double, forced on every period,
+// they equal the reference over the offset start (where they are used) and the thesis run
+// and the shipped 400 Hz configuration (where they are not, checked all the same).
+TEST(UuvScaledLaw, CoarseUnitsEqualReferenceInDouble) {
+  auto c = thesis();
+  c.p0[0] = 0.5;
+  c.p0[1] = -0.3;
+  c.p0[2] = 0.2;
+  c.duration_s = 10.0;
+  const auto p = sim::uuv::controller_params<double>(c);
+  const Dev d = compare_run(c, p, p, true);
+  std::printf("[uuv-scaled] coarse units, offset start, 10 s: worst relative difference %.3g (%s, period %ld)\n",
+              d.worst, d.what, d.period);
+  EXPECT_GT(d.compared, 9900);
+  EXPECT_LT(d.worst, 1e-9) << d.what << " at period " << d.period;
+  auto c2 = thesis();
+  c2.duration_s = 20.0;
+  const auto p2 = sim::uuv::controller_params<double>(c2);
+  const Dev d2 = compare_run(c2, p2, p2, true);
+  std::printf("[uuv-scaled] coarse units, thesis run, 20 s: worst relative difference %.3g (%s, period %ld)\n",
+              d2.worst, d2.what, d2.period);
+  EXPECT_LT(d2.worst, 1e-9) << d2.what << " at period " << d2.period;
+  auto c3 = thesis();
+  c3.rate_hz = 400.0;
+  c3.g2_max = 1000.0;
+  c3.p0[0] = 0.5;
+  c3.p0[1] = -0.3;
+  c3.p0[2] = 0.2;
+  c3.duration_s = 10.0;
+  const auto p3 = sim::uuv::controller_params<double>(c3);
+  const Dev d3 = compare_run(c3, p3, p3, true);
+  std::printf("[uuv-scaled] coarse units, offset start 400 Hz, g2_max 1000, 10 s: worst relative difference %.3g "
+              "(%s, period %ld)\n",
+              d3.worst, d3.what, d3.period);
+  EXPECT_LT(d3.worst, 1e-9) << d3.what << " at period " << d3.period;
+  // The gate resolves a change in the coarse units too.
+  auto pk = p;
+  pk.kz *= 1.0 + 1e-7;
+  EXPECT_GT(compare_run(c, p, pk, true).worst, 1e-8);
+}
+
+// In fixed point the approach from the offset start (400 Hz, shipped gains) follows the law:
+// fed every period of the double closed-loop run (the scaled inputs rounded to Q18.13), the
+// applied torques of the fixed-point law are the double law's to within 60 kN m (the steady
+// chatter level of the input rounding), including the first 0.6 s, where u_bar1 (2e6 rad/s)
+// and u_bar1_dot (7e7 rad/s^2) exceed Q18.13 in Scale's units and the steps run in Coarse's.
+// (Clamping z at 4096 rad/s there instead gave torques of the wrong sign: 4e5 N m off.)
+TEST(UuvScaledLaw, FixedPointFollowsTheLawInTheOffsetApproach) {
+  using F = fw::UuvFixed;
+  using FCtl = fw::uuv::RobustTracking<F>;
+  auto c = thesis();
+  c.rate_hz = 400.0;
+  c.g2_max = 1000.0;
+  c.p0[0] = 0.5;
+  c.p0[1] = -0.3;
+  c.p0[2] = 0.2;
+  c.duration_s = 3.0;
+  std::vector<sim::uuv::TrackRow> rows;
+  sim::uuv::run_track(c, "", &rows);
+  Ctl dbl(sim::uuv::controller_params<double>(c));
+  FCtl fix(sim::uuv::controller_params<F>(c));
+  double worst = 0.0, worst_approach = 0.0;
+  long worst_k = -1, coarse_steps = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Ctl::Input in = uuvtest::input_of(rows[k].x, rows[k].t);
+    fw::Quat<double> q = in.q;
+    ASSERT_TRUE(q.normalize());
+    const Ctl::ScaledInput sd = Ctl::to_scaled(in, q);
+    FCtl::ScaledInput s;
+    for (int i = 0; i < 3; ++i) {
+      s.p_h(i) = F(sd.p_h(i));
+      s.v_h(i) = F(sd.v_h(i));
+      s.w(i) = F(sd.w(i));
+      s.q_h.v(i) = F(sd.q_h.v(i));
+      s.ref_h.pd(i) = F(sd.ref_h.pd(i));
+      s.ref_h.pd1(i) = F(sd.ref_h.pd1(i));
+      s.ref_h.pd2(i) = F(sd.ref_h.pd2(i));
+      s.ref_h.pd3(i) = F(sd.ref_h.pd3(i));
+    }
+    s.q_h.w = F(sd.q_h.w);
+    const Ctl::Output a = dbl.step_reference(in);
+    const std::uint32_t r0 = fw::fixed_saturation_count();
+    (void)fix.step_scaled_units<false>(s, s.q_h.w * s.q_h.w + s.q_h.v.squaredNorm());
+    if (fw::fixed_saturation_count() != r0) ++coarse_steps;
+    const FCtl::Output b = fix.step(s);
+    ASSERT_EQ(b.status, fw::StepStatus::kOk) << "period " << k;
+    double e = 0.0;
+    for (int i = 0; i < 3; ++i) e = std::max(e, std::fabs(static_cast<double>(b.u2(i)) - a.u2(i)));
+    if (e > worst) {
+      worst = e;
+      worst_k = static_cast<long>(k);
+    }
+    if (rows[k].t < 0.6) worst_approach = std::max(worst_approach, e);
+  }
+  std::printf("[uuv-scaled] fixed point, offset approach 400 Hz, 3 s: %ld of %zu periods in Coarse's units; max "
+              "|u2 fixed - u2 double| %.4g N m (period %ld), first 0.6 s %.4g N m\n",
+              coarse_steps, rows.size(), worst, worst_k, worst_approach);
+  EXPECT_GT(coarse_steps, 100) << "the run does not exercise the coarse units";
+  EXPECT_LT(worst, 6e4);
+  EXPECT_LT(worst_approach, 6e4);
 }
 
 // The comparison can fail: a 1e-7 relative change of kz or delta1 in the scaled controller is

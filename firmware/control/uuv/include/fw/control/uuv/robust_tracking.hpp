@@ -497,6 +497,21 @@ class RobustTracking {
     static constexpr double kUd = 64.0;
     static constexpr double kUbar = 8.0;  ///< the 1/(delta1 kSig) factor is kUbar/(delta1 kSig) * (1/kUbar)
   };
+  // Coarse units for a large error r (the approach from an offset start: |r| ~ 400, commanded
+  // rates u_bar1 ~ 2e6 rad/s, u_bar1_dot ~ 7e7 rad/s^2, torque demands ~ 1e9 N m, beyond
+  // Q18.13 in the units above). step_scaled() uses them for a step whose evaluation in Scale's
+  // units saturated; everything else as in Scale:
+  //   time-derivative seeds divided by kT (the Dual's derivative parts are d/dt / kT);
+  //   the rows and u_bar1 in kC units (thrust kC N, rates kC rad/s), u_bar1_dot in kC kT rad/s^2;
+  //   z in kC rad/s; u2 and its terms in kTau kC N m; rho2 in kTau kC N m (so that
+  //   rho2 kappa / (|z|_m + eta) is g2 / kTau directly); |r|_m from r / kRm.
+  // Resolution there: u2 8 N m, z 8e-3 rad/s, u_bar1_dot 0.5 rad/s^2 (J times it: 40 N m);
+  // range: u_bar1 to 1.6e7 rad/s, u_bar1_dot to 1e9 rad/s^2.
+  struct Coarse {
+    static constexpr double kC = 64.0;
+    static constexpr double kT = 64.0;
+    static constexpr double kRm = 256.0;
+  };
   // The scaled formulation is for fixed point only; every other scalar (double, float, and
   // wrappers of them such as fw::Counted<double>, which counts the float path's operations)
   // runs step_reference().
@@ -508,7 +523,11 @@ class RobustTracking {
 
   /// The u_bar1 chain in scaled units: ep, ev, r are kSig times the physical values,
   /// ubar1 physical (N, rad/s).
-  template <typename T>
+  ///
+  /// kCoarse (Coarse): the rows and u_bar1 in units of Coarse::kC (thrust kC N, rates kC rad/s),
+  /// and |r|_m and the robust gain's denominator formed from r / Coarse::kRm; the caller seeds
+  /// the time derivatives divided by Coarse::kT.
+  template <typename T, bool kCoarse = false>
   static Terms<T> ubar1_terms_scaled(const Params& P, const Quat<T>& q, const Vec3<T>& p_h, const Vec3<T>& v_h,
                                      const Vec3<T>& pd_h, const Vec3<T>& pd1_h, const Vec3<T>& pd2_h) {
     const S sig = S(Scale::kSig);
@@ -534,7 +553,18 @@ class RobustTracking {
     const S seps = fw::sqrt(eps_h);
     const T vs = fw::sqrt(v_h.squaredNorm() + eps_h);  // kSig |v|_s
     const T vm = vs - seps;
-    const T rm = fw::sqrt(o.r.squaredNorm() + eps_h) - seps;  // kSig |r|_m
+    // kSig |r|_m; coarse: kSig |r|_m / kRm, with r / kRm squared (|r_hat|^2 of the approach,
+    // 2e8, exceeds Q18.13) where |r_hat| > 128, else kRm = 1.
+    T rm;
+    S irm = S(1);
+    if constexpr (kCoarse) {
+      S rmax = S(0);
+      for (int i = 0; i < 3; ++i) rmax = fw::abs(value_of(o.r(i))) > rmax ? fw::abs(value_of(o.r(i))) : rmax;
+      if (rmax > S(128)) irm = S(1.0 / Coarse::kRm);
+      rm = fw::sqrt((o.r * irm).squaredNorm() + eps_h * irm * irm) - seps * irm;
+    } else {
+      rm = fw::sqrt(o.r.squaredNorm() + eps_h) - seps;
+    }
     // rho1(s) = c0 + c1 s + c2 s^2 with s = s_hat / kSig.
     const S c1 = P.rho1_c[1] * isig;
     const S c2 = P.rho1_c[2] * isig * isig;
@@ -543,17 +573,24 @@ class RobustTracking {
     // rho_s^2 / (rho_m |r|_m + eps1) = kSig rho_s^2 / (rho_m rm_hat + kSig eps1), capped at
     // g1_max; the cap is decided before the division (the uncapped quotient's time
     // derivative, e.g. 40 000 1/s changing at 1e3 per step, would not fit, and is unused).
-    const T den = rho_m * rm + sig * P.eps1;
+    // Coarse: den / kRm, and kSig / kRm in place of kSig (the same quotient).
+    const S sig_g = kCoarse ? sig * irm : sig;
+    const T den = rho_m * rm + sig_g * P.eps1;
     const S rho_sv = value_of(rho_s);
-    const bool capped = sig * rho_sv * rho_sv > P.g1_max * value_of(den);
-    const T robust_gain = capped ? T(P.g1_max) : (sig * rho_s) * (rho_s / den);
+    // Coarse: both sides of the cap test / 256 (kSig rho^2 exceeds Q18.13 for rho > 90 N).
+    const S cap_k = S(kCoarse ? 1.0 / 256.0 : 1.0);
+    const bool capped = kCoarse ? (sig_g * cap_k) * rho_sv * rho_sv > (P.g1_max * cap_k) * value_of(den)
+                                : sig_g * rho_sv * rho_sv > P.g1_max * value_of(den);
+    const T robust_gain = capped ? T(P.g1_max) : (sig_g * rho_s) * (rho_s / den);
     // The bracket of (4.21) row by row with a row factor f folded into every term before it
     // is multiplied by a gain: f = 1/kSig for the thrust row (its time-derivative part is the
     // thrust rate, 6.4e4 N/s at start-up), f = 1/kUbar for the rate rows. Then
     // Bd^-1: u1 = f0 b0 kSig = row 0; rates = -/+ (f b) * (kUbar / (delta1 kSig)).
+    // Coarse: every f divided by kC, so u_bar1 comes out in kC units.
+    constexpr double kc = kCoarse ? Coarse::kC : 1.0;
     Vec3<T> row;
     for (int i = 0; i < 3; ++i) {
-      const S f = i == 0 ? isig : S(1.0 / Scale::kUbar);
+      const S f = i == 0 ? S(1.0 / (Scale::kSig * kc)) : S(1.0 / (Scale::kUbar * kc));
       const S mu_m = P.mu / P.m[i];
       const S minv = S(1) / P.m[i];
       const T fv = v_h(i) * f;
@@ -659,22 +696,49 @@ class RobustTracking {
     return step_scaled(to_scaled(in, q));
   }
 
-  /// The scaled formulation on scaled inputs (no prefilter: step() applies it).
+  /// The scaled formulation on scaled inputs (no prefilter: step() applies it): in Scale's
+  /// units, and, in fixed point, again in Coarse's when that evaluation left the format (a
+  /// fixed-point operation saturated: fw::fixed_saturation_count() moved), as in the approach
+  /// from a large initial error, where u_bar1 and u_bar1_dot exceed Q18.13 in Scale's units.
   Output step_scaled(const ScaledInput& in) {
-    Output o;  // zero commands: the safe output
-    if (!scaled_finite(in)) {
-      o.status = StepStatus::kBadInput;
-      return o;
-    }
+    if (!scaled_finite(in)) return refused(StepStatus::kBadInput);
     const Quat<S>& qh = in.q_h;
     const S qn2 = qh.w * qh.w + qh.v.squaredNorm();
-    {
-      const S kq2 = S(Scale::kQ * Scale::kQ);
-      if (!(qn2 >= S(0.25) * kq2 && qn2 <= S(4) * kq2)) {
-        o.status = StepStatus::kBadAttitude;
-        return o;
-      }
+    const S kq2 = S(Scale::kQ * Scale::kQ);
+    if (!(qn2 >= S(0.25) * kq2 && qn2 <= S(4) * kq2)) return refused(StepStatus::kBadAttitude);
+    Output o;
+    if constexpr (kScaledByDefault) {
+      const std::uint32_t rails = fw::fixed_saturation_count();
+      o = step_scaled_units<false>(in, qn2);
+      if (fw::fixed_saturation_count() != rails) o = step_scaled_units<true>(in, qn2);
+    } else {
+      o = step_scaled_units<false>(in, qn2);
     }
+    if (o.status == StepStatus::kOk) ++st_.steps;
+    return o;
+  }
+
+  /// The law in Coarse's units on a physical Input, whatever the error (the proof runs both
+  /// unit sets on every state); refusals as step_scaled(const Input&); the state is not touched.
+  Output step_scaled_coarse(const Input& in) const {
+    Quat<S> q = in.q;
+    const StepStatus st = accept(in, q);
+    if (st != StepStatus::kOk) return refused(st);
+    const ScaledInput s = to_scaled(in, q);
+    return step_scaled_units<true>(s, s.q_h.w * s.q_h.w + s.q_h.v.squaredNorm());
+  }
+
+  /// One evaluation of the scaled law in Scale's units (kCoarse false) or Coarse's; the
+  /// state is not touched.
+  template <bool kCoarse>
+  Output step_scaled_units(const ScaledInput& in, S qn2) const {
+    Output o;  // zero commands: the safe output
+    const Quat<S>& qh = in.q_h;
+    // Coarse (see Coarse): kc = kC, kt = kT; Scale's units: both 1.
+    constexpr double kc = kCoarse ? Coarse::kC : 1.0;
+    constexpr double kt = kCoarse ? Coarse::kT : 1.0;
+    const S ikc = S(1.0 / kc);
+    const S ikt = S(1.0 / kt);
     const Params& P = p_;
     const S sig = S(Scale::kSig);
     const S isig = S(1.0 / Scale::kSig);
@@ -701,18 +765,32 @@ class RobustTracking {
     const Quat<S> qd = quat_rate(qh, in.w);
     const Vec3<S> pdot_h = div_by(Vec3<S>(rotation(qh) * v_h), qn2);
     Quat<D> qq;
-    qq.w = D::variable(qh.w, qd.w, 0);
     Vec3<D> pp, vv, r0, r1, r2;
-    for (int i = 0; i < 3; ++i) {
-      qq.v(i) = D::variable(qh.v(i), qd.v(i), 0);
-      pp(i) = D::variable(in.p_h(i), pdot_h(i), 0);
-      vv(i) = D::variable(v_h(i), vdot_h(i), 0);
-      r0(i) = D::variable(in.ref_h.pd(i), in.ref_h.pd1(i), 0);
-      r1(i) = D::variable(in.ref_h.pd1(i), in.ref_h.pd2(i), 0);
-      r2(i) = D::variable(in.ref_h.pd2(i), in.ref_h.pd3(i), 0);
+    if constexpr (kCoarse) {
+      // Derivative parts d/dt / kT (time seeds and the d/du1 seed alike).
+      qq.w = D::variable(qh.w, qd.w * ikt, 0);
+      for (int i = 0; i < 3; ++i) {
+        qq.v(i) = D::variable(qh.v(i), qd.v(i) * ikt, 0);
+        pp(i) = D::variable(in.p_h(i), pdot_h(i) * ikt, 0);
+        vv(i) = D::variable(v_h(i), vdot_h(i) * ikt, 0);
+        r0(i) = D::variable(in.ref_h.pd(i), in.ref_h.pd1(i) * ikt, 0);
+        r1(i) = D::variable(in.ref_h.pd1(i), in.ref_h.pd2(i) * ikt, 0);
+        r2(i) = D::variable(in.ref_h.pd2(i), in.ref_h.pd3(i) * ikt, 0);
+      }
+      vv(0).d[1] = (sig * ikt) / P.m[0];
+    } else {
+      qq.w = D::variable(qh.w, qd.w, 0);
+      for (int i = 0; i < 3; ++i) {
+        qq.v(i) = D::variable(qh.v(i), qd.v(i), 0);
+        pp(i) = D::variable(in.p_h(i), pdot_h(i), 0);
+        vv(i) = D::variable(v_h(i), vdot_h(i), 0);
+        r0(i) = D::variable(in.ref_h.pd(i), in.ref_h.pd1(i), 0);
+        r1(i) = D::variable(in.ref_h.pd1(i), in.ref_h.pd2(i), 0);
+        r2(i) = D::variable(in.ref_h.pd2(i), in.ref_h.pd3(i), 0);
+      }
+      vv(0).d[1] = sig / P.m[0];
     }
-    vv(0).d[1] = sig / P.m[0];
-    const Terms<D> td = ubar1_terms_scaled<D>(P, qq, pp, vv, r0, r1, r2);
+    const Terms<D> td = ubar1_terms_scaled<D, kCoarse>(P, qq, pp, vv, r0, r1, r2);
 
     Vec3<S> ep_h, r_h, ub, rate0, rate_u;
     for (int i = 0; i < 3; ++i) {
@@ -725,12 +803,23 @@ class RobustTracking {
       o.ev(i) = td.ev(i).a * isig;
       o.r(i) = r_h(i) * isig;
     }
-    o.ubar1 = ub;
-    o.u1_raw = ub(0);
-    o.u1 = fw::saturate(o.u1_raw, -P.u1_max, P.u1_max);
-    o.sat_u1 = !(o.u1 == o.u1_raw);
-    const S iud = S(1.0 / Scale::kUd);
-    const Vec3<S> ubd_k = rate0 * iud + rate_u * (o.u1 * iud);  // kUd rad/s^2 (N/s for the thrust)
+    Vec3<S> ubd_k;  // kUd rad/s^2 (N/s for the thrust); coarse: kC kT
+    if constexpr (kCoarse) {
+      // ub in kC units: the thrust is limited in them (u1_max / kC), then made physical.
+      o.ubar1 = report(ub, S(kc));
+      o.u1_raw = report(ub(0), S(kc));
+      const S u1_c = fw::saturate(ub(0), -(P.u1_max * ikc), P.u1_max * ikc);
+      o.sat_u1 = !(u1_c == ub(0));
+      o.u1 = u1_c * S(kc);
+      ubd_k = rate0 + rate_u * o.u1;
+    } else {
+      o.ubar1 = ub;
+      o.u1_raw = ub(0);
+      o.u1 = fw::saturate(o.u1_raw, -P.u1_max, P.u1_max);
+      o.sat_u1 = !(o.u1 == o.u1_raw);
+      const S iud = S(1.0 / Scale::kUd);
+      ubd_k = rate0 * iud + rate_u * (o.u1 * iud);
+    }
 
     const S eps = P.eps;
     const S seps = fw::sqrt(eps);
@@ -742,96 +831,150 @@ class RobustTracking {
       o.rho1 = P.rho1_c[0] + c1 * vs_h + c2 * vs_h * vs_h;
     }
 
-    // z = w - Bz u_bar1 (4.20), physical rad/s.
-    o.z = in.w;
-    o.z(1) -= ub(1);
-    o.z(2) -= ub(2);
+    // z = w - Bz u_bar1 (4.20), physical rad/s (coarse: kC rad/s).
+    Vec3<S> z = kCoarse ? Vec3<S>(in.w * ikc) : in.w;
+    z(1) -= ub(1);
+    z(2) -= ub(2);
     if constexpr (!std::is_floating_point_v<S>) {
       // Range guard (fixed point only): beyond 4096 rad/s of rate error (kz |z| > 12 u2_max)
-      // every torque is on its limit; clamping keeps (kz + g2) z inside the format.
-      for (int i = 0; i < 3; ++i) o.z(i) = fw::saturate(o.z(i), S(-4096), S(4096));
+      // every torque is on its limit; clamping keeps (kz + g2) z inside the format. Coarse:
+      // at 65536 kC rad/s, beyond the approach's 2e6 rad/s.
+      const S zlim = S(kCoarse ? 65536.0 : 4096.0);
+      for (int i = 0; i < 3; ++i) z(i) = fw::saturate(z(i), -zlim, zlim);
     }
-    // Y2 th2_hat in kTau N m.
+    // Y2 th2_hat in kTau N m (coarse: kTau kC).
     Vec3<S> jw, y2th;
     for (int i = 0; i < 3; ++i) jw(i) = (P.th2_hat[6 + i] * itau) * in.w(i);
     const Vec3<S> wjw = fw::skew(in.w) * jw;
+    // J u_bar1_dot: kUd units in, kTau out; coarse: kC kT in, kTau kC out.
+    const S c_jud = S(kCoarse ? kt : Scale::kUd);
     for (int i = 0; i < 3; ++i) {
       const S gi = -((P.th2_hat[2 * i] * itau) + (P.th2_hat[2 * i + 1] * itau) * fw::abs(in.w(i))) * in.w(i);
-      const S jud = i == 0 ? S(0) : ((P.th2_hat[6 + i] * itau) * S(Scale::kUd)) * ubd_k(i);
-      y2th(i) = gi - wjw(i) - jud;
+      const S jud = i == 0 ? S(0) : ((P.th2_hat[6 + i] * itau) * c_jud) * ubd_k(i);
+      y2th(i) = kCoarse ? (gi - wjw(i)) * ikc - jud : gi - wjw(i) - jud;
     }
     Vec3<S> mv;
     for (int i = 0; i < 3; ++i) mv(i) = P.m[i] * v(i);
-    const Vec3<S> svmv = (fw::skew(v) * mv) * itau;
-    // Bz' Bd' r = [0, -d1 r3, d1 r2], r = r_hat / kSig, in kTau N m.
+    Vec3<S> svmv = (fw::skew(v) * mv) * itau;
+    // Bz' Bd' r = [0, -d1 r3, d1 r2], r = r_hat / kSig, in kTau N m (coarse: kTau kC).
     const S c_cr = P.delta1 * isig;
     Vec3<S> cross_r;
     cross_r << S(0), -((c_cr * r_h(2)) * itau), (c_cr * r_h(1)) * itau;
-    // rho2 in kRho N m: c0 + c1 |w|_s + c2 |w|_s^2 + c3 |Bz u_bar1_dot|.
-    const S irho = S(1.0 / Scale::kRho);
-    const S ws = fw::sqrt(in.w.squaredNorm() + eps);
-    const S wm = ws - seps;
-    // |Bz u_bar1_dot| in kUd rad/s^2; beyond 256 kUd as 16 |x / 16| (no overflow of the squares).
-    S ud_k;
-    if (fw::abs(ubd_k(1)) > S(256) || fw::abs(ubd_k(2)) > S(256)) {
-      ud_k = S(16) * fw::sqrt(fw::square(ubd_k(1) * S(1.0 / 16.0)) + fw::square(ubd_k(2) * S(1.0 / 16.0)));
-    } else {
-      ud_k = fw::sqrt(fw::square(ubd_k(1)) + fw::square(ubd_k(2)));
+    if constexpr (kCoarse) {
+      svmv = svmv * ikc;
+      cross_r = cross_r * ikc;
     }
-    const S a0 = P.rho2_c[0] * irho;
-    const S a1 = P.rho2_c[1] * irho;
-    const S a2 = P.rho2_c[2] * irho;
-    const S a3 = (P.rho2_c[3] * irho) * S(Scale::kUd);
-    const S r2ud = rho2_ud_term(P, fw::sqrt(v.squaredNorm()), o.rho1, irho);
-    const S rho2_s = a0 + a1 * ws + a2 * ws * ws + a3 * ud_k + r2ud;
-    const S rho2_m = a0 + a1 * wm + a2 * wm * wm + a3 * ud_k + r2ud;
-    // g2 = rho2_s^2 / (rho2_m |z|_m + eps2) = rho2_s kappa / (|z|_m + eta), capped at g2_max,
-    // kappa = rho2_s / rho2_m, eta = eps2 / rho2_m. |z| <= 128 rad/s: in units of 1/kZ rad/s
-    // (zm_h = kZ |z|_m, eta_h = kZ eta; resolves the boundary layer); beyond (commanded rates
-    // of several 100 rad/s during the flips at 400 Hz): |z|_m = 16 |z/16|_m in rad/s.
-    const S kappa = rho2_s / rho2_m;
-    const S lhs = rho2_s * kappa;
-    const S zmax = o.z.cwiseAbs().maxCoeff();
-    S g2_t;  // g2 / kTau
-    if (zmax > S(64)) {
-      const S zk = zmax > S(1024) ? S(256) : S(16);  // |z / zk|^2 stays inside the format
-      const S zm = zk * fw::sqrt((o.z / zk).squaredNorm() + eps / (zk * zk)) - seps;
-      const S eta = (P.eps2 * irho) / rho2_m;
-      const S q2 = lhs / (zm + eta);  // g2 / kRho
-      g2_t = q2 >= P.g2_max * irho ? P.g2_max * itau : q2 * S(Scale::kRho / Scale::kTau);
-    } else {
-      const S zm_h = smooth_m_scaled(o.z.squaredNorm(), eps, seps, S(Scale::kZ));
-      // eta_h = kZ eps2 / (kRho rho2_m). For eps2 > 1 N m (the practical configuration's 40)
-      // kZ eps2 / rho2_m exceeds Q18.13 at rho2 ~ 5 N m: the 1/kRho factor comes first.
-      const S eta_h = P.eps2 > S(1) ? ((P.eps2 * irho) * S(Scale::kZ)) / rho2_m
-                                    : ((P.eps2 * S(Scale::kZ)) / rho2_m) * irho;
-      S den = zm_h + eta_h;
-      if (!(den > S(0))) den = Eigen::NumTraits<S>::epsilon();
-      // g2 = kRho kZ lhs / den is capped where den g2_max / (kRho kZ) <= lhs. The factor is
-      // formed in two steps: 1/(kRho kZ) = 2^-16 is below Q18.13's resolution (it would round
-      // to 0 and pin g2 at g2_max for every rho2 and eps2).
-      const S c_cap = (P.g2_max * irho) * S(1.0 / Scale::kZ);
-      if (c_cap * den <= lhs) {
-        g2_t = P.g2_max * itau;
+    // rho2, g2, u2 and V: Scale's units below (else), Coarse's first.
+    S rho2_s, g2_t, v_t;  // g2_t = g2 / kTau
+    Vec3<S> u2_t;
+    if constexpr (kCoarse) {
+      // rho2 in kTau kC N m: the w part in kRho N m as below, then / (kTau kC / kRho); the
+      // u_bar1_dot part c3 |Bz u_bar1_dot| with u_bar1_dot in kC kT: (c3 kT / kTau) ud.
+      const S irho = S(1.0 / Scale::kRho);
+      const S c_rho = S(Scale::kRho / (Scale::kTau * kc));
+      const S ws = fw::sqrt(in.w.squaredNorm() + eps);
+      const S wm = ws - seps;
+      // |Bz u_bar1_dot| as k |x / k|, k = 256 beyond 4096 units, 16 beyond 256 (squares in range).
+      const S udmax = fw::abs(ubd_k(1)) > fw::abs(ubd_k(2)) ? fw::abs(ubd_k(1)) : fw::abs(ubd_k(2));
+      const S uk = udmax > S(4096) ? S(256) : (udmax > S(256) ? S(16) : S(1));
+      const S ud = uk * fw::sqrt(fw::square(ubd_k(1) / uk) + fw::square(ubd_k(2) / uk));
+      const S a0 = P.rho2_c[0] * irho;
+      const S a1 = P.rho2_c[1] * irho;
+      const S a2 = P.rho2_c[2] * irho;
+      const S a3 = (P.rho2_c[3] * itau) * S(kt);
+      const S r2ud = rho2_ud_term(P, fw::sqrt(v.squaredNorm()), o.rho1, irho);
+      rho2_s = (a0 + a1 * ws + a2 * ws * ws + r2ud) * c_rho + a3 * ud;
+      S rho2_m = (a0 + a1 * wm + a2 * wm * wm + r2ud) * c_rho + a3 * ud;
+      // rho2_m >= c0 > 0 in exact arithmetic; below one LSB of these units it is one LSB.
+      if (!(rho2_m > S(0))) rho2_m = Eigen::NumTraits<S>::epsilon();
+      // g2 = rho2_s kappa / (|z|_m + eta) (as below) with z, |z|_m, eta in kC rad/s and rho2 in
+      // kTau kC N m: the quotient is g2 / kTau. eta = eps2 / rho2_m.
+      const S kappa = rho2_s / rho2_m;
+      const S lhs = rho2_s * kappa;
+      const S zmax = z.cwiseAbs().maxCoeff();
+      const S zk = zmax > S(1024) ? S(256) : (zmax > S(64) ? S(16) : S(1));  // |z / zk|^2 in range
+      const S zm = zk * fw::sqrt((z / zk).squaredNorm() + (eps * ikc * ikc) / (zk * zk)) - seps * ikc;
+      const S eta = (((P.eps2 * ikc) / rho2_m) * itau) * ikc;
+      const S den = zm + eta;
+      const S cap = P.g2_max * itau;
+      if (!(den > S(0))) {
+        g2_t = cap;
       } else {
-        constexpr double kG = Scale::kRho * Scale::kZ / Scale::kTau;  // 64
-        g2_t = lhs < S(1024) ? (lhs * S(kG)) / den : (lhs / den) * S(kG);
+        const S q2 = lhs / den;
+        g2_t = q2 >= cap ? cap : q2;
       }
+      u2_t = svmv - y2th - (P.kz * itau + g2_t) * z - cross_r;
+      // V's 1/2 z'Jz in 2^16 kTau kC^2 units (1e14 in the approach: reported clipped).
+      S jz = S(0);
+      for (int i = 0; i < 3; ++i) jz += ((P.j[i] * itau) * (z(i) * S(1.0 / 64.0))) * (z(i) * S(1.0 / 1024.0));
+      v_t = S(0.5) * jz;
+    } else {
+      // rho2 in kRho N m: c0 + c1 |w|_s + c2 |w|_s^2 + c3 |Bz u_bar1_dot|.
+      const S irho = S(1.0 / Scale::kRho);
+      const S ws = fw::sqrt(in.w.squaredNorm() + eps);
+      const S wm = ws - seps;
+      // |Bz u_bar1_dot| in kUd rad/s^2; beyond 256 kUd as 16 |x / 16| (no overflow of the squares).
+      S ud_k;
+      if (fw::abs(ubd_k(1)) > S(256) || fw::abs(ubd_k(2)) > S(256)) {
+        ud_k = S(16) * fw::sqrt(fw::square(ubd_k(1) * S(1.0 / 16.0)) + fw::square(ubd_k(2) * S(1.0 / 16.0)));
+      } else {
+        ud_k = fw::sqrt(fw::square(ubd_k(1)) + fw::square(ubd_k(2)));
+      }
+      const S a0 = P.rho2_c[0] * irho;
+      const S a1 = P.rho2_c[1] * irho;
+      const S a2 = P.rho2_c[2] * irho;
+      const S a3 = (P.rho2_c[3] * irho) * S(Scale::kUd);
+      const S r2ud = rho2_ud_term(P, fw::sqrt(v.squaredNorm()), o.rho1, irho);
+      rho2_s = a0 + a1 * ws + a2 * ws * ws + a3 * ud_k + r2ud;
+      const S rho2_m = a0 + a1 * wm + a2 * wm * wm + a3 * ud_k + r2ud;
+      // g2 = rho2_s^2 / (rho2_m |z|_m + eps2) = rho2_s kappa / (|z|_m + eta), capped at g2_max,
+      // kappa = rho2_s / rho2_m, eta = eps2 / rho2_m. |z| <= 128 rad/s: in units of 1/kZ rad/s
+      // (zm_h = kZ |z|_m, eta_h = kZ eta; resolves the boundary layer); beyond (commanded rates
+      // of several 100 rad/s during the flips at 400 Hz): |z|_m = 16 |z/16|_m in rad/s.
+      const S kappa = rho2_s / rho2_m;
+      const S lhs = rho2_s * kappa;
+      const S zmax = z.cwiseAbs().maxCoeff();
+          if (zmax > S(64)) {
+        const S zk = zmax > S(1024) ? S(256) : S(16);  // |z / zk|^2 stays inside the format
+        const S zm = zk * fw::sqrt((z / zk).squaredNorm() + eps / (zk * zk)) - seps;
+        const S eta = (P.eps2 * irho) / rho2_m;
+        const S q2 = lhs / (zm + eta);  // g2 / kRho
+        g2_t = q2 >= P.g2_max * irho ? P.g2_max * itau : q2 * S(Scale::kRho / Scale::kTau);
+      } else {
+        const S zm_h = smooth_m_scaled(z.squaredNorm(), eps, seps, S(Scale::kZ));
+        // eta_h = kZ eps2 / (kRho rho2_m). For eps2 > 1 N m (the practical configuration's 40)
+        // kZ eps2 / rho2_m exceeds Q18.13 at rho2 ~ 5 N m: the 1/kRho factor comes first.
+        const S eta_h = P.eps2 > S(1) ? ((P.eps2 * irho) * S(Scale::kZ)) / rho2_m
+                                      : ((P.eps2 * S(Scale::kZ)) / rho2_m) * irho;
+        S den = zm_h + eta_h;
+        if (!(den > S(0))) den = Eigen::NumTraits<S>::epsilon();
+        // g2 = kRho kZ lhs / den is capped where den g2_max / (kRho kZ) <= lhs. The factor is
+        // formed in two steps: 1/(kRho kZ) = 2^-16 is below Q18.13's resolution (it would round
+        // to 0 and pin g2 at g2_max for every rho2 and eps2).
+        const S c_cap = (P.g2_max * irho) * S(1.0 / Scale::kZ);
+        if (c_cap * den <= lhs) {
+          g2_t = P.g2_max * itau;
+        } else {
+          constexpr double kG = Scale::kRho * Scale::kZ / Scale::kTau;  // 64
+          g2_t = lhs < S(1024) ? (lhs * S(kG)) / den : (lhs / den) * S(kG);
+        }
+      }
+      u2_t = svmv - y2th - (P.kz * itau + g2_t) * z - cross_r;
+      // V (4.34): the 1/2 z'Jz part in 64 kTau units (2.5e5 at the 1 kHz start-up, more during
+      // the 400 Hz flips), the rest physical.
+      S jz = S(0);
+      for (int i = 0; i < 3; ++i) jz += ((P.j[i] * itau) * (z(i) * S(1.0 / 64.0))) * z(i);
+      v_t = S(0.5) * jz;
     }
-    const Vec3<S> u2_t = svmv - y2th - (P.kz * itau + g2_t) * o.z - cross_r;
+    // Torque limits in the units u2_t is in (1/(kTau kC) = 2^-15 is below Q18.13's LSB: two
+    // factors).
     Vec3<S> u2_t_sat;
     for (int i = 0; i < 3; ++i) {
-      const S lim = P.u2_max[i] * itau;
+      const S lim = kCoarse ? (P.u2_max[i] * itau) * ikc : P.u2_max[i] * itau;
       u2_t_sat(i) = fw::saturate(u2_t(i), -lim, lim);
     }
     o.sat_u2 = !(u2_t_sat == u2_t);
-    o.u2 = u2_t_sat * S(Scale::kTau);
-
-    // V (4.34): the 1/2 z'Jz part in 64 kTau units (2.5e5 at the 1 kHz start-up, more during
-    // the 400 Hz flips), the rest physical.
-    S jz = S(0);
-    for (int i = 0; i < 3; ++i) jz += ((P.j[i] * itau) * (o.z(i) * S(1.0 / 64.0))) * o.z(i);
-    const S v_t = S(0.5) * jz;
+    o.u2 = (u2_t_sat * S(Scale::kTau)) * S(kc);
     const S v_small = S(0.5) * (o.r.squaredNorm() + o.ep.squaredNorm());
 
     // Refusal on a non-finite result. In fixed point a rail is the format's "beyond range"
@@ -839,7 +982,7 @@ class RobustTracking {
     // (fw::saturate maps a rail to the limit), as a double law demanding 1e7 N m would be
     // clipped; only a railed thrust demand is refused. Rails are counted by
     // fw::fixed_saturation_count() (tests/closed_loop/uuv reports them).
-    bool finite_out = fw::isfinite(o.u1_raw);
+    bool finite_out = fw::isfinite(ub(0));
     if constexpr (std::is_floating_point_v<S>) {
       finite_out = finite_out && all_finite(u2_t) && all_finite(ubd_k) && fw::isfinite(v_t) && fw::isfinite(rho2_s);
     }
@@ -850,13 +993,24 @@ class RobustTracking {
     }
     // Diagnostics back in physical units (clipped to the scalar's range in fixed point:
     // u2_raw, rho2 and V of the thesis run's start-up exceed a Q18.13 format).
-    o.u2_raw = report(u2_t, S(Scale::kTau));
-    o.ubar1_dot = report(ubd_k, S(Scale::kUd));
-    o.rho2 = report(rho2_s, S(Scale::kRho));
+    if constexpr (kCoarse) {
+      o.z = report(z, S(kc));
+    } else {
+      o.z = z;
+    }
     o.g2 = report(g2_t, S(Scale::kTau));
-    o.V = report(v_t, S(64.0 * Scale::kTau)) + v_small;
+    if constexpr (kCoarse) {
+      o.u2_raw = report(u2_t, S(Scale::kTau * kc));
+      o.ubar1_dot = report(ubd_k, S(kc * kt));
+      o.rho2 = report(rho2_s, S(Scale::kTau * kc));
+      o.V = report3(v_t, S(64.0 * Scale::kTau), S(kc * kc), S(1024.0)) + v_small;
+    } else {
+      o.u2_raw = report(u2_t, S(Scale::kTau));
+      o.ubar1_dot = report(ubd_k, S(Scale::kUd));
+      o.rho2 = report(rho2_s, S(Scale::kRho));
+      o.V = report(v_t, S(64.0 * Scale::kTau)) + v_small;
+    }
     o.status = StepStatus::kOk;
-    ++st_.steps;
     return o;
   }
 
@@ -867,6 +1021,14 @@ class RobustTracking {
       x = fw::saturate(x, -lim, lim);
     }
     return x * k;
+  }
+  /// x * k1 * k2 * k3 (k1 k2 k3 beyond the format), clipped as report().
+  static S report3(S x, S k1, S k2, S k3) {
+    if constexpr (!std::is_floating_point_v<S>) {
+      const S lim = S(0.5) * (((Eigen::NumTraits<S>::highest() / k1) / k2) / k3);
+      x = fw::saturate(x, -lim, lim);
+    }
+    return ((x * k1) * k2) * k3;
   }
   static Vec3<S> report(const Vec3<S>& x, S k) {
     Vec3<S> r;
