@@ -224,10 +224,13 @@ TEST(UuvClosedLoop, FixedControllerTracks) {
 }
 
 // The offset start (0.62 m initial error) in fixed point at the shipped 400 Hz: no torque on
-// its limit once the ball is reached (through one Q18.13 scalar: 35 s of the steady minute)
-// and the same ball as double. The approach is longer on the limit than double's (0.86 s):
-// there the commanded rates (to 2e6 rad/s) and u_bar1_dot exceed the format even in the
-// scaled units, z is clamped and the torque's sign is not double's (docs/fixed/uuv.md).
+// its limit once the ball is reached (through one Q18.13 scalar: 35 s of the steady minute),
+// the same ball as double, and the approach as double's: in it the commanded rates (to 2e6
+// rad/s) and u_bar1_dot (7e7 rad/s^2) exceed Q18.13 in the scaled law's Scale units and the
+// steps run in its Coarse units (docs/fixed/uuv.md). Measured: 0.81 s on the limit, ball entry
+// 0.805 s (double 0.86 s, 0.805 s); with z clamped at 4096 rad/s instead, 5.13 s and 2.25 s.
+// The gate leaves 0.14 s (the figure moves by +-0.05 s with the coarse factors, the runs
+// differing by the fine units' resolution after the approach).
 TEST(UuvClosedLoop, FixedOffsetStartNoChatter) {
   TrackConfig c;
   c.rate_hz = 400.0;
@@ -247,7 +250,8 @@ TEST(UuvClosedLoop, FixedOffsetStartNoChatter) {
   EXPECT_LT(s.ss_max_ep, c.ball_m);
   EXPECT_LT(std::fabs(s.ss_max_ep - d.ss_max_ep), 0.05 * d.ss_max_ep);
   EXPECT_EQ(s.ss_sat_u2_s, 0.0);
-  EXPECT_LT(s.sat_u2_s, 6.0);
+  EXPECT_LT(s.sat_u2_s, 0.95);
+  EXPECT_LT(std::fabs(s.entry_s - d.entry_s), 0.05);
 }
 
 // Theorem 4: the ball shrinks with the gain; measured ~ 1/mu, as the bias predicts.
