@@ -934,7 +934,7 @@ class RobustTracking {
       const S kappa = rho2_s / rho2_m;
       const S lhs = rho2_s * kappa;
       const S zmax = z.cwiseAbs().maxCoeff();
-          if (zmax > S(64)) {
+      if (zmax > S(64)) {
         const S zk = zmax > S(1024) ? S(256) : S(16);  // |z / zk|^2 stays inside the format
         const S zm = zk * fw::sqrt((z / zk).squaredNorm() + eps / (zk * zk)) - seps;
         const S eta = (P.eps2 * irho) / rho2_m;
