@@ -178,7 +178,10 @@ inline std::int64_t atan_unit_w(std::int64_t t) {
 
 }  // namespace fixed_detail
 
-/// Number of saturations / domain errors since the last reset (sticky).
+/// Number of saturations / domain errors since the last reset (sticky). Its difference across
+/// one computation tells whether that computation left the format (the fixed-point UUV law
+/// evaluates a step again in coarse units when it did); that holds only while no other code,
+/// e.g. an interrupt handler, does fixed-point arithmetic in between.
 inline std::uint32_t fixed_saturation_count() { return fixed_detail::g_saturations; }
 inline void fixed_reset_saturation_count() { fixed_detail::g_saturations = 0; }
 /// Host profile (see FW_FIXED_PROFILE); zeros on the target.
