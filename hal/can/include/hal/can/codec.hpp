@@ -75,13 +75,24 @@ inline Result encode(const MessageDef& m, const std::int32_t* raw, std::uint8_t 
       return r;
     }
   }
+  // The fields are packed into the two payload words and the bytes written once (the
+  // same bytes as set_raw() of each signal into a zeroed frame, in table order).
   Frame f;
   f.id = m.id;
   f.dlc = m.dlc;
+  Words w;
   for (int i = 0; i < m.n_signals; ++i) {
     const std::int32_t v = i == m.counter ? static_cast<std::int32_t>(counter % kCounterModulo) : raw[i];
-    set_raw(f, m.signals[i], v);
+    const SignalDef& s = m.signals[i];
+    if (s.length > 32U) {  // no signal of the table: the general path
+      store_words(w, f.data);
+      set_raw(f, s, v);
+      w = load_words(f.data);
+    } else {
+      put_field(w, s.start, s.length, v);
+    }
   }
+  store_words(w, f.data);
   out = f;
   return r;
 }
@@ -117,8 +128,10 @@ inline Result check_frame(const Frame& f, Node rx_node, std::uint8_t rx_groups, 
     r.error = Error::kWrongDlc;
     return r;
   }
+  const Words w = load_words(f.data);  // once per frame, every signal is extracted from it
   for (int i = 0; i < m->n_signals; ++i) {
-    const std::int32_t v = get_raw(f, m->signals[i]);
+    const SignalDef& s = m->signals[i];
+    const std::int32_t v = get_field(w, s.start, s.length, s.is_signed);
     d.raw[i] = v;
     if (i == m->counter) {
       d.counter = static_cast<std::uint8_t>(v);
