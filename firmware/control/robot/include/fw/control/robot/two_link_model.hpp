@@ -53,6 +53,9 @@ void sin_cos(S x, S& s, S& c) {
   s = fw::sin(x);
   c = fw::cos(x);
 }
+/// float: one argument reduction for both (fw::sincos; on the Cortex-M4F bit-identical to
+/// sinf and cosf).
+inline void sin_cos(float x, float& s, float& c) { fw::sincos(x, s, c); }
 /// Fixed point: one argument reduction for both (fw::sincos, bit-identical to sin and cos).
 template <int F>
 void sin_cos(Fixed<F> x, Fixed<F>& s, Fixed<F>& c) {
