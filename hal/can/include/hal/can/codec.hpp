@@ -64,34 +64,38 @@ inline Error check_value(const SignalDef& s, std::int32_t raw) {
 /// counter slot is ignored) and the counter. Refuses (returns the error, frame untouched)
 /// any value out of range or N/A: an invalid command never reaches the bus.
 inline Result encode(const MessageDef& m, const std::int32_t* raw, std::uint8_t counter, Frame& out) {
+  // One pass over the signals: each value is checked, then packed into the two payload
+  // words (the same bytes as set_raw() of each signal into a zeroed frame, in table order);
+  // the frame is written only when every value passed.
   Result r;
   r.msg = &m;
-  for (int i = 0; i < m.n_signals; ++i) {
-    if (i == m.counter) continue;
-    const Error e = check_value(m.signals[i], raw[i]);
-    if (e != Error::kOk) {
-      r.error = e;
-      r.signal = static_cast<std::int8_t>(i);
-      return r;
-    }
-  }
-  // The fields are packed into the two payload words and the bytes written once (the
-  // same bytes as set_raw() of each signal into a zeroed frame, in table order).
-  Frame f;
-  f.id = m.id;
-  f.dlc = m.dlc;
   Words w;
   for (int i = 0; i < m.n_signals; ++i) {
-    const std::int32_t v = i == m.counter ? static_cast<std::int32_t>(counter % kCounterModulo) : raw[i];
     const SignalDef& s = m.signals[i];
+    std::int32_t v;
+    if (i == m.counter) {
+      v = static_cast<std::int32_t>(counter % kCounterModulo);
+    } else {
+      v = raw[i];
+      const Error e = check_value(s, v);
+      if (e != Error::kOk) {
+        r.error = e;
+        r.signal = static_cast<std::int8_t>(i);
+        return r;
+      }
+    }
     if (s.length > 32U) {  // no signal of the table: the general path
-      store_words(w, f.data);
-      set_raw(f, s, v);
-      w = load_words(f.data);
+      std::uint8_t d[8];
+      store_words(w, d);
+      set_raw(d, s.start, s.length, v);
+      w = load_words(d);
     } else {
       put_field(w, s.start, s.length, v);
     }
   }
+  Frame f;
+  f.id = m.id;
+  f.dlc = m.dlc;
   store_words(w, f.data);
   out = f;
   return r;

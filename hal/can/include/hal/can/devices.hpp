@@ -94,7 +94,9 @@ class CanFlapActuator final : public hal::FlapActuator {
 };
 
 /// Navigation solution spread over several frames: ok only if every frame of the period
-/// was accepted; the validity bits (valid, all of `valid_mask` required) refine it.
+/// was accepted; the validity bits (valid, all of `valid_mask` required) refine it. The
+/// status and age are the worst over the distinct messages of the signals (listed once in
+/// the constructor), then each value is read from its slot.
 class CanNavSensor final : public hal::NavSensor {
  public:
   CanNavSensor(NodeBus& b, const SignalRef (&p)[3], const SignalRef (&v)[3], const SignalRef (&w)[3],
@@ -104,19 +106,26 @@ class CanNavSensor final : public hal::NavSensor {
       p_[i] = p[i];
       v_[i] = v[i];
       w_[i] = w[i];
+      add_msg(p[i].msg);
+      add_msg(v[i].msg);
+      add_msg(w[i].msg);
     }
-    for (int i = 0; i < 4; ++i) q_[i] = q[i];
+    for (int i = 0; i < 4; ++i) {
+      q_[i] = q[i];
+      add_msg(q[i].msg);
+    }
+    add_msg(valid.msg);
   }
   hal::Sample<hal::NavState> read() override {
     hal::Sample<hal::NavState> r;
     hal::Status worst = hal::Status::kOk;
     std::uint32_t age = 0;
-    auto get = [&](const SignalRef& s) {
-      const SensorSlot& sl = b_.sensor(s.msg);
+    for (int i = 0; i < n_msgs_; ++i) {
+      const SensorSlot& sl = b_.sensor(msgs_[i]);
       if (static_cast<int>(sl.status) > static_cast<int>(worst)) worst = sl.status;
       if (sl.age > age) age = sl.age;
-      return sl.d.raw[s.sig];
-    };
+    }
+    auto get = [&](const SignalRef& s) { return b_.sensor(s.msg).d.raw[s.sig]; };
     for (int i = 0; i < 3; ++i) {
       r.value.p[i] = get(p_[i]);
       r.value.v[i] = get(v_[i]);
@@ -131,10 +140,18 @@ class CanNavSensor final : public hal::NavSensor {
   }
 
  private:
+  static constexpr int kMaxMsgs = 14;  ///< one per signal at most
+  void add_msg(std::uint8_t m) {
+    for (int i = 0; i < n_msgs_; ++i)
+      if (msgs_[i] == m) return;
+    msgs_[n_msgs_++] = m;
+  }
   NodeBus& b_;
   SignalRef p_[3], v_[3], w_[3], q_[4];
   SignalRef valid_;
   std::int32_t mask_;
+  std::uint8_t msgs_[kMaxMsgs] = {};
+  int n_msgs_ = 0;
 };
 
 /// Thrust + 3 torques into command signals.
