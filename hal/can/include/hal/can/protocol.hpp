@@ -224,22 +224,24 @@ inline constexpr int kNumMessages = HAL_CAN_N(kMessages);
 
 namespace detail {
 /// Every id of the table is below 256 (nodes 1..7): the table's index of each id is one
-/// byte of a constant 256-entry map, so a lookup is one load instead of a scan of the table.
+/// byte of a constant 256-entry map (kNoMessage: no message has that id), so a lookup is one
+/// load instead of a scan of the table.
 constexpr std::uint32_t kIdMapSize = 256U;
+constexpr std::uint8_t kNoMessage = 0xFFU;
 struct IdMap {
-  std::int8_t index[kIdMapSize];
+  std::uint8_t index[kIdMapSize];
 };
 constexpr bool ids_fit_map() {
-  if (kNumMessages > 127) return false;
+  if (kNumMessages >= kNoMessage) return false;
   for (const MessageDef& m : kMessages)
     if (m.id >= kIdMapSize) return false;
   return true;
 }
-static_assert(ids_fit_map(), "hal/can: the id map needs every id < 256 and at most 127 messages");
+static_assert(ids_fit_map(), "hal/can: the id map needs every id < 256 and at most 254 messages");
 constexpr IdMap make_id_map() {
   IdMap t{};
-  for (std::uint32_t i = 0; i < kIdMapSize; ++i) t.index[i] = -1;
-  for (int i = kNumMessages - 1; i >= 0; --i) t.index[kMessages[i].id] = static_cast<std::int8_t>(i);  // first wins
+  for (std::uint32_t i = 0; i < kIdMapSize; ++i) t.index[i] = kNoMessage;
+  for (int i = kNumMessages - 1; i >= 0; --i) t.index[kMessages[i].id] = static_cast<std::uint8_t>(i);  // first wins
   return t;
 }
 inline constexpr IdMap kIdMap = make_id_map();
@@ -248,8 +250,8 @@ inline constexpr IdMap kIdMap = make_id_map();
 /// The message with this id, or nullptr.
 inline const MessageDef* find_message(std::uint32_t id) {
   if (id >= detail::kIdMapSize) return nullptr;
-  const int i = detail::kIdMap.index[id];
-  return i < 0 ? nullptr : &kMessages[i];
+  const std::uint8_t i = detail::kIdMap.index[id];
+  return i == detail::kNoMessage ? nullptr : &kMessages[i];
 }
 
 inline int message_index(const MessageDef* m) { return static_cast<int>(m - kMessages); }

@@ -71,7 +71,6 @@ inline void store_words(const Words& w, std::uint8_t* data) {
 /// Raw field of `length` (1..64) bits starting at `start` (< 64) of the payload words,
 /// sign-extended if signed, as its low 32 bits (the int32 of the field).
 inline std::int32_t get_field(const Words& w, unsigned start, unsigned length, bool is_signed) {
-  if (length == 0U) return 0;
   std::uint32_t v;
   if (start >= 32U) {
     v = w.hi >> (start - 32U);
@@ -119,8 +118,7 @@ inline void set_raw(std::uint8_t* data, std::uint8_t start, std::uint8_t length,
     for (int i = 0; i < 8; ++i) data[i] = static_cast<std::uint8_t>((w >> (8U * static_cast<unsigned>(i))) & 0xFFU);
     return;
   }
-  if (length == 0U) return;
-  Words w = load_words(data);
+  Words w = load_words(data);  // length 0: mask 0, nothing changes
   put_field(w, start, length, raw);
   store_words(w, data);
 }
