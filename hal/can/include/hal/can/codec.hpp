@@ -64,24 +64,39 @@ inline Error check_value(const SignalDef& s, std::int32_t raw) {
 /// counter slot is ignored) and the counter. Refuses (returns the error, frame untouched)
 /// any value out of range or N/A: an invalid command never reaches the bus.
 inline Result encode(const MessageDef& m, const std::int32_t* raw, std::uint8_t counter, Frame& out) {
+  // One pass over the signals: each value is checked, then packed into the two payload
+  // words (the same bytes as set_raw() of each signal into a zeroed frame, in table order);
+  // the frame is written only when every value passed.
   Result r;
   r.msg = &m;
+  Words w;
   for (int i = 0; i < m.n_signals; ++i) {
-    if (i == m.counter) continue;
-    const Error e = check_value(m.signals[i], raw[i]);
-    if (e != Error::kOk) {
-      r.error = e;
-      r.signal = static_cast<std::int8_t>(i);
-      return r;
+    const SignalDef& s = m.signals[i];
+    std::int32_t v;
+    if (i == m.counter) {
+      v = static_cast<std::int32_t>(counter % kCounterModulo);
+    } else {
+      v = raw[i];
+      const Error e = check_value(s, v);
+      if (e != Error::kOk) {
+        r.error = e;
+        r.signal = static_cast<std::int8_t>(i);
+        return r;
+      }
+    }
+    if (s.length > 32U) {  // no signal of the table: the general path
+      std::uint8_t d[8];
+      store_words(w, d);
+      set_raw(d, s.start, s.length, v);
+      w = load_words(d);
+    } else {
+      put_field(w, s.start, s.length, v);
     }
   }
   Frame f;
   f.id = m.id;
   f.dlc = m.dlc;
-  for (int i = 0; i < m.n_signals; ++i) {
-    const std::int32_t v = i == m.counter ? static_cast<std::int32_t>(counter % kCounterModulo) : raw[i];
-    set_raw(f, m.signals[i], v);
-  }
+  store_words(w, f.data);
   out = f;
   return r;
 }
@@ -117,8 +132,10 @@ inline Result check_frame(const Frame& f, Node rx_node, std::uint8_t rx_groups, 
     r.error = Error::kWrongDlc;
     return r;
   }
+  const Words w = load_words(f.data);  // once per frame, every signal is extracted from it
   for (int i = 0; i < m->n_signals; ++i) {
-    const std::int32_t v = get_raw(f, m->signals[i]);
+    const SignalDef& s = m->signals[i];
+    const std::int32_t v = get_field(w, s.start, s.length, s.is_signed);
     d.raw[i] = v;
     if (i == m->counter) {
       d.counter = static_cast<std::uint8_t>(v);
