@@ -764,32 +764,24 @@ class RobustTracking {
     // q_h = kQ q (see ubar1_terms_scaled); p_dot_h = kSig R v = R(q_h) (kSig v) / |q_h|^2.
     const Quat<S> qd = quat_rate(qh, in.w);
     const Vec3<S> pdot_h = div_by(Vec3<S>(rotation(qh) * v_h), qn2);
+    // Derivative parts d/dt, in Coarse's units d/dt / kT (the time seeds and the d/du1 seed
+    // alike); Scale's units multiply by nothing.
+    auto per_kt = [&](S d) -> S {
+      if constexpr (kCoarse) return d * ikt;
+      return d;
+    };
     Quat<D> qq;
     Vec3<D> pp, vv, r0, r1, r2;
-    if constexpr (kCoarse) {
-      // Derivative parts d/dt / kT (time seeds and the d/du1 seed alike).
-      qq.w = D::variable(qh.w, qd.w * ikt, 0);
-      for (int i = 0; i < 3; ++i) {
-        qq.v(i) = D::variable(qh.v(i), qd.v(i) * ikt, 0);
-        pp(i) = D::variable(in.p_h(i), pdot_h(i) * ikt, 0);
-        vv(i) = D::variable(v_h(i), vdot_h(i) * ikt, 0);
-        r0(i) = D::variable(in.ref_h.pd(i), in.ref_h.pd1(i) * ikt, 0);
-        r1(i) = D::variable(in.ref_h.pd1(i), in.ref_h.pd2(i) * ikt, 0);
-        r2(i) = D::variable(in.ref_h.pd2(i), in.ref_h.pd3(i) * ikt, 0);
-      }
-      vv(0).d[1] = (sig * ikt) / P.m[0];
-    } else {
-      qq.w = D::variable(qh.w, qd.w, 0);
-      for (int i = 0; i < 3; ++i) {
-        qq.v(i) = D::variable(qh.v(i), qd.v(i), 0);
-        pp(i) = D::variable(in.p_h(i), pdot_h(i), 0);
-        vv(i) = D::variable(v_h(i), vdot_h(i), 0);
-        r0(i) = D::variable(in.ref_h.pd(i), in.ref_h.pd1(i), 0);
-        r1(i) = D::variable(in.ref_h.pd1(i), in.ref_h.pd2(i), 0);
-        r2(i) = D::variable(in.ref_h.pd2(i), in.ref_h.pd3(i), 0);
-      }
-      vv(0).d[1] = sig / P.m[0];
+    qq.w = D::variable(qh.w, per_kt(qd.w), 0);
+    for (int i = 0; i < 3; ++i) {
+      qq.v(i) = D::variable(qh.v(i), per_kt(qd.v(i)), 0);
+      pp(i) = D::variable(in.p_h(i), per_kt(pdot_h(i)), 0);
+      vv(i) = D::variable(v_h(i), per_kt(vdot_h(i)), 0);
+      r0(i) = D::variable(in.ref_h.pd(i), per_kt(in.ref_h.pd1(i)), 0);
+      r1(i) = D::variable(in.ref_h.pd1(i), per_kt(in.ref_h.pd2(i)), 0);
+      r2(i) = D::variable(in.ref_h.pd2(i), per_kt(in.ref_h.pd3(i)), 0);
     }
+    vv(0).d[1] = per_kt(sig) / P.m[0];
     const Terms<D> td = ubar1_terms_scaled<D, kCoarse>(P, qq, pp, vv, r0, r1, r2);
 
     Vec3<S> ep_h, r_h, ub, rate0, rate_u;
