@@ -84,14 +84,7 @@ inline Result encode(const MessageDef& m, const std::int32_t* raw, std::uint8_t 
         return r;
       }
     }
-    if (s.length > 32U) {  // no signal of the table: the general path
-      std::uint8_t d[8];
-      store_words(w, d);
-      set_raw(d, s.start, s.length, v);
-      w = load_words(d);
-    } else {
-      put_field(w, s.start, s.length, v);
-    }
+    put_field(w, s.start, s.length, v);  // every signal of the table is 1..32 bits (protocol.hpp)
   }
   Frame f;
   f.id = m.id;

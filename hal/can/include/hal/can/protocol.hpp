@@ -238,6 +238,14 @@ constexpr bool ids_fit_map() {
   return true;
 }
 static_assert(ids_fit_map(), "hal/can: the id map needs every id < 256 and at most 254 messages");
+/// encode() packs each signal with put_field(), which takes 1..32 bits (a raw value is an int32).
+constexpr bool signals_fit_words() {
+  for (const MessageDef& m : kMessages)
+    for (int i = 0; i < m.n_signals; ++i)
+      if (m.signals[i].length < 1U || m.signals[i].length > 32U) return false;
+  return true;
+}
+static_assert(signals_fit_words(), "hal/can: every signal must be 1..32 bits long");
 constexpr IdMap make_id_map() {
   IdMap t{};
   for (std::uint32_t i = 0; i < kIdMapSize; ++i) t.index[i] = kNoMessage;
