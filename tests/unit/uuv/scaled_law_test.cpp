@@ -81,6 +81,16 @@ sim::uuv::TrackConfig thesis() {
   return c;
 }
 
+// The offset start (0.5, -0.3, 0.2) m: the large transient, thrust saturated.
+sim::uuv::TrackConfig offset_start(double duration_s) {
+  auto c = thesis();
+  c.p0[0] = 0.5;
+  c.p0[1] = -0.3;
+  c.p0[2] = 0.2;
+  c.duration_s = duration_s;
+  return c;
+}
+
 }  // namespace
 
 // The thesis run (120 s, 120 000 periods) and the offset start (large transient, thrust
@@ -96,11 +106,7 @@ TEST(UuvScaledLaw, EqualsReferenceInDoubleOverThesisRun) {
 }
 
 TEST(UuvScaledLaw, EqualsReferenceInDoubleOffsetStartAndOtherRate) {
-  auto c = thesis();
-  c.p0[0] = 0.5;
-  c.p0[1] = -0.3;
-  c.p0[2] = 0.2;
-  c.duration_s = 10.0;
+  auto c = offset_start(10.0);
   const auto p = sim::uuv::controller_params<double>(c);
   const Dev d = compare_run(c, p, p);
   std::printf("[uuv-scaled] offset start, 10 s: worst relative difference %.3g (%s, period %ld)\n", d.worst,
@@ -132,11 +138,7 @@ TEST(UuvScaledLaw, EqualsReferenceInDoubleOffsetStartAndOtherRate) {
 // they equal the reference over the offset start (where they are used) and the thesis run
 // and the shipped 400 Hz configuration (where they are not, checked all the same).
 TEST(UuvScaledLaw, CoarseUnitsEqualReferenceInDouble) {
-  auto c = thesis();
-  c.p0[0] = 0.5;
-  c.p0[1] = -0.3;
-  c.p0[2] = 0.2;
-  c.duration_s = 10.0;
+  auto c = offset_start(10.0);
   const auto p = sim::uuv::controller_params<double>(c);
   const Dev d = compare_run(c, p, p, true);
   std::printf("[uuv-scaled] coarse units, offset start, 10 s: worst relative difference %.3g (%s, period %ld)\n",
@@ -150,13 +152,9 @@ TEST(UuvScaledLaw, CoarseUnitsEqualReferenceInDouble) {
   std::printf("[uuv-scaled] coarse units, thesis run, 20 s: worst relative difference %.3g (%s, period %ld)\n",
               d2.worst, d2.what, d2.period);
   EXPECT_LT(d2.worst, 1e-9) << d2.what << " at period " << d2.period;
-  auto c3 = thesis();
+  auto c3 = offset_start(10.0);
   c3.rate_hz = 400.0;
   c3.g2_max = 1000.0;
-  c3.p0[0] = 0.5;
-  c3.p0[1] = -0.3;
-  c3.p0[2] = 0.2;
-  c3.duration_s = 10.0;
   const auto p3 = sim::uuv::controller_params<double>(c3);
   const Dev d3 = compare_run(c3, p3, p3, true);
   std::printf("[uuv-scaled] coarse units, offset start 400 Hz, g2_max 1000, 10 s: worst relative difference %.3g "
@@ -178,13 +176,9 @@ TEST(UuvScaledLaw, CoarseUnitsEqualReferenceInDouble) {
 TEST(UuvScaledLaw, FixedPointFollowsTheLawInTheOffsetApproach) {
   using F = fw::UuvFixed;
   using FCtl = fw::uuv::RobustTracking<F>;
-  auto c = thesis();
+  auto c = offset_start(3.0);
   c.rate_hz = 400.0;
   c.g2_max = 1000.0;
-  c.p0[0] = 0.5;
-  c.p0[1] = -0.3;
-  c.p0[2] = 0.2;
-  c.duration_s = 3.0;
   std::vector<sim::uuv::TrackRow> rows;
   sim::uuv::run_track(c, "", &rows);
   Ctl dbl(sim::uuv::controller_params<double>(c));
@@ -308,11 +302,7 @@ TEST(UuvScaledLaw, CountedScalarRunsTheReferenceLaw) {
 // law's units) is the same law: in double, step(to_scaled(in)) equals step_reference(in)
 // over the offset start's transient to the gate of the whole-run proofs.
 TEST(UuvScaledLaw, ScaledInputEntryEqualsReferenceInDouble) {
-  sim::uuv::TrackConfig c = thesis();
-  c.p0[0] = 0.5;
-  c.p0[1] = -0.3;
-  c.p0[2] = 0.2;
-  c.duration_s = 2.0;
+  const sim::uuv::TrackConfig c = offset_start(2.0);
   std::vector<sim::uuv::TrackRow> rows;
   sim::uuv::run_track(c, "", &rows);
   Ctl ref{Ctl::Params{}};
