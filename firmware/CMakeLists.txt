@@ -1,7 +1,11 @@
-# firmware/: scalar-generic cores (header-only), control loop, timing, nodes.
+# firmware/: scalar-generic cores (headers; on the host compiled once per scalar), control loop, timing, nodes.
 add_library(fw_core INTERFACE)
 target_include_directories(fw_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
 target_link_libraries(fw_core INTERFACE fw_eigen)
+if(NOT FW_TARGET)
+  # The host compiles each controller core once per scalar (fw/core/core_instances.hpp).
+  target_compile_definitions(fw_core INTERFACE FW_CORES_EXPLICIT)
+endif()
 
 add_subdirectory(timing)
 

@@ -27,6 +27,7 @@
 #include "fw/control/robot/navigation_function.hpp"
 #include "fw/control/robot/status.hpp"
 #include "fw/control/robot/two_link_model.hpp"
+#include "fw/core/core_instances.hpp"
 #include "fw/core/eigen.hpp"
 
 namespace fw::robot {
@@ -81,93 +82,18 @@ class AdaptiveNavigation {
 
   explicit AdaptiveNavigation(const Params& p = Params{}) : p_(p), period_ok_(p.dt > S(0) && fw::isfinite(p.dt)) { reset(); }
 
-  void reset() {
-    for (int i = 0; i < 5; ++i) {
-      s_.theta[i] = p_.theta0[i];
-      s_.theta_dot_prev[i] = S(0);
-    }
-    s_.primed = false;
-  }
+  void reset();
 
-  static Status terms(const Params& p, const Vec2<S>& q, const Vec2<S>& qd, Terms& t) {
-    t.trig = arm_trig(q);
-    t.x = forward_kinematics(p.geometry, t.trig);
-    t.j = jacobian(p.geometry, t.trig);
-    if (!inverse2(t.j, t.jinv, p.min_abs_det)) return Status::kSingularJacobian;
-    NavValue<S> nv;
-    const Status st = navigation_function(p.world, t.x, nv);
-    t.phi = nv.phi;
-    t.clearance = nv.clearance;
-    if (st != Status::kOk) return st;
-    t.grad = nv.grad;
-    t.hess = nv.hess;
-    t.xd = t.j * qd;
-    t.eta = t.xd + t.grad;
-    const Mat2<S> jdot = jacobian_dot(p.geometry, t.trig, qd);
-    const Vec2<S> b = t.jinv * t.grad;
-    const Vec2<S> a = t.jinv * (t.hess * t.xd - jdot * b);
-    t.yq = regressor<S>(t.trig, qd, a, b, Vec2<S>(-qd));
-    return Status::kOk;
-  }
+  static Status terms(const Params& p, const Vec2<S>& q, const Vec2<S>& qd, Terms& t);
 
   /// One control period of Params::dt. Refused (zero torque, state unchanged): kBadPeriod if
   /// Params::dt is not > 0 or not finite, kBadInput for a non-finite q or q̇, and the field's,
   /// the Jacobian's and the result's reasons below.
-  Output step(const Input& in) {
-    Output out;
-    out.theta_hat = detail::to_vec(s_.theta);
-    if (!period_ok_) {
-      out.status = Status::kBadPeriod;
-      return out;
-    }
-    if (!all_finite(in.q) || !all_finite(in.qd)) {
-      out.status = Status::kBadInput;
-      return out;
-    }
-    Terms t;
-    const Status st = terms(p_, in.q, in.qd, t);
-    out.phi = t.phi;
-    out.clearance = t.clearance;
-    out.x = t.x;
-    if (st != Status::kOk) {
-      out.status = st;
-      return out;
-    }
-    const Regressor<S> ys = t.jinv.transpose() * t.yq;
-    Theta<S> thd = ys.transpose() * t.eta;
-    for (int i = 0; i < 5; ++i) thd(i) = p_.gamma[i] * thd(i);
-    State next = s_;
-    if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, p_.dt);
-    const Theta<S> th = detail::to_vec(next.theta);
-    const Vec2<S> tau_s = -t.eta * p_.k - ys * th;
-    const Vec2<S> tau = t.j.transpose() * tau_s;
-    if (!all_finite(tau) || !all_finite(th)) {
-      out.status = Status::kNonFinite;
-      return out;
-    }
-    s_ = next;
-    out.tau = tau;
-    out.tau_task = tau_s;
-    out.eta = t.eta;
-    out.grad = t.grad;
-    out.theta_hat = th;
-    out.status = Status::kOk;
-    return out;
-  }
+  Output step(const Input& in);
 
   /// V2 (2.36) at the true state for the true parameters (monitoring/tests). Negative if
   /// undefined (outside the free space or singular Jacobian).
-  S lyapunov(const Vec2<S>& q, const Vec2<S>& qd, const Theta<S>& theta_true) const {
-    Terms t;
-    if (terms(p_, q, qd, t) != Status::kOk) return S(-1);
-    const Mat2<S> mx = t.jinv.transpose() * mass_matrix(theta_true, t.trig) * t.jinv;
-    S inner = S(0.5) * t.eta.dot(mx * t.eta);
-    for (int i = 0; i < 5; ++i) {
-      const S e = theta_true(i) - s_.theta[i];
-      inner += S(0.5) * e * e / p_.gamma[i];
-    }
-    return t.phi + p_.lyap_gamma * inner;
-  }
+  S lyapunov(const Vec2<S>& q, const Vec2<S>& qd, const Theta<S>& theta_true) const;
 
   Theta<S> theta_hat() const { return detail::to_vec(s_.theta); }
   const State& state() const { return s_; }
@@ -179,5 +105,96 @@ class AdaptiveNavigation {
   State s_{};
   bool period_ok_;  ///< Params::dt > 0 and finite (checked once at construction)
 };
+
+// AdaptiveNavigation members, inline on the target and compiled once per scalar on the host
+// (fw/core/core_instances.hpp).
+template <typename S>
+FW_CORE_INLINE void AdaptiveNavigation<S>::reset() {
+  for (int i = 0; i < 5; ++i) {
+    s_.theta[i] = p_.theta0[i];
+    s_.theta_dot_prev[i] = S(0);
+  }
+  s_.primed = false;
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveNavigation<S>::terms(const Params& p, const Vec2<S>& q, const Vec2<S>& qd, Terms& t) -> Status {
+  t.trig = arm_trig(q);
+  t.x = forward_kinematics(p.geometry, t.trig);
+  t.j = jacobian(p.geometry, t.trig);
+  if (!inverse2(t.j, t.jinv, p.min_abs_det)) return Status::kSingularJacobian;
+  NavValue<S> nv;
+  const Status st = navigation_function(p.world, t.x, nv);
+  t.phi = nv.phi;
+  t.clearance = nv.clearance;
+  if (st != Status::kOk) return st;
+  t.grad = nv.grad;
+  t.hess = nv.hess;
+  t.xd = t.j * qd;
+  t.eta = t.xd + t.grad;
+  const Mat2<S> jdot = jacobian_dot(p.geometry, t.trig, qd);
+  const Vec2<S> b = t.jinv * t.grad;
+  const Vec2<S> a = t.jinv * (t.hess * t.xd - jdot * b);
+  t.yq = regressor<S>(t.trig, qd, a, b, Vec2<S>(-qd));
+  return Status::kOk;
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveNavigation<S>::step(const Input& in) -> Output {
+  Output out;
+  out.theta_hat = detail::to_vec(s_.theta);
+  if (!period_ok_) {
+    out.status = Status::kBadPeriod;
+    return out;
+  }
+  if (!all_finite(in.q) || !all_finite(in.qd)) {
+    out.status = Status::kBadInput;
+    return out;
+  }
+  Terms t;
+  const Status st = terms(p_, in.q, in.qd, t);
+  out.phi = t.phi;
+  out.clearance = t.clearance;
+  out.x = t.x;
+  if (st != Status::kOk) {
+    out.status = st;
+    return out;
+  }
+  const Regressor<S> ys = t.jinv.transpose() * t.yq;
+  Theta<S> thd = ys.transpose() * t.eta;
+  for (int i = 0; i < 5; ++i) thd(i) = p_.gamma[i] * thd(i);
+  State next = s_;
+  if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, p_.dt);
+  const Theta<S> th = detail::to_vec(next.theta);
+  const Vec2<S> tau_s = -t.eta * p_.k - ys * th;
+  const Vec2<S> tau = t.j.transpose() * tau_s;
+  if (!all_finite(tau) || !all_finite(th)) {
+    out.status = Status::kNonFinite;
+    return out;
+  }
+  s_ = next;
+  out.tau = tau;
+  out.tau_task = tau_s;
+  out.eta = t.eta;
+  out.grad = t.grad;
+  out.theta_hat = th;
+  out.status = Status::kOk;
+  return out;
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveNavigation<S>::lyapunov(const Vec2<S>& q, const Vec2<S>& qd, const Theta<S>& theta_true) const -> S {
+  Terms t;
+  if (terms(p_, q, qd, t) != Status::kOk) return S(-1);
+  const Mat2<S> mx = t.jinv.transpose() * mass_matrix(theta_true, t.trig) * t.jinv;
+  S inner = S(0.5) * t.eta.dot(mx * t.eta);
+  for (int i = 0; i < 5; ++i) {
+    const S e = theta_true(i) - s_.theta[i];
+    inner += S(0.5) * e * e / p_.gamma[i];
+  }
+  return t.phi + p_.lyap_gamma * inner;
+}
+
+FW_CORE_EXTERN_INSTANCES(AdaptiveNavigation, RobotFixed);
 
 }  // namespace fw::robot

@@ -29,6 +29,7 @@
 #include "fw/control/robot/status.hpp"
 #include "fw/control/robot/two_link_model.hpp"
 #include "fw/control/robot/velocity_field.hpp"
+#include "fw/core/core_instances.hpp"
 #include "fw/core/eigen.hpp"
 
 namespace fw::robot {
@@ -102,79 +103,19 @@ class AdaptiveVelocityField {
 
   explicit AdaptiveVelocityField(const Params& p = Params{}) : p_(p), period_ok_(p.dt > S(0) && fw::isfinite(p.dt)) { reset(); }
 
-  void reset() {
-    for (int i = 0; i < 5; ++i) {
-      s_.theta[i] = p_.theta0[i];
-      s_.theta_dot_prev[i] = S(0);
-    }
-    s_.primed = false;
-  }
+  void reset();
 
   /// One control period of Params::dt. Refused (zero torque, state unchanged): kBadPeriod if
   /// Params::dt is not > 0 or not finite, kBadInput for a non-finite q or q̇, and the field's,
   /// the Jacobian's and the result's reasons below.
-  Output step(const Input& in) {
-    Output out;
-    out.theta_hat = detail::to_vec(s_.theta);
-    if (!period_ok_) {
-      out.status = Status::kBadPeriod;
-      return out;
-    }
-    if (!all_finite(in.q) || !all_finite(in.qd)) {
-      out.status = Status::kBadInput;
-      return out;
-    }
-    JointField<S> jf;
-    const Status st = contour_field_joint(p_.geometry, p_.field, in.q, p_.min_abs_det, jf);
-    out.x = jf.x;
-    if (st != Status::kOk) {
-      out.status = st;
-      return out;
-    }
-    const Vec2<S> eta = in.qd - jf.v;
-    const Regressor<S> y = regressor<S>(jf.trig, in.qd, jf.dv_dq * in.qd, jf.v, in.qd);
-    Theta<S> thd = y.transpose() * eta;
-    for (int i = 0; i < 5; ++i) thd(i) = -p_.gamma[i] * thd(i);
-    State next = s_;
-    if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, p_.dt);
-    const Theta<S> th = detail::to_vec(next.theta);
-    const S extra = p_.rho * gradient_norm_sq(jf, in.q);
-    Vec2<S> tau = y * th;
-    tau(0) -= (p_.k1 + extra) * eta(0);
-    tau(1) -= (p_.k2 + extra) * eta(1);
-    if (!all_finite(tau) || !all_finite(th)) {
-      out.status = Status::kNonFinite;
-      return out;
-    }
-    s_ = next;
-    out.tau = tau;
-    out.eta = eta;
-    out.field = jf.v;
-    out.contour = jf.f;
-    out.theta_hat = th;
-    out.status = Status::kOk;
-    return out;
-  }
+  Output step(const Input& in);
 
   /// V1 (2.21) at the true state (q, q̇) for the true parameters θ (monitoring/tests only).
   /// Returns a negative value if the field is undefined at q.
-  S lyapunov(const Vec2<S>& q, const Vec2<S>& qd, const Theta<S>& theta_true) const {
-    JointField<S> jf;
-    if (contour_field_joint(p_.geometry, p_.field, q, p_.min_abs_det, jf) != Status::kOk) return S(-1);
-    const Vec2<S> eta = qd - jf.v;
-    S v = S(0.5) * eta.dot(mass_matrix(theta_true, jf.trig) * eta);
-    for (int i = 0; i < 5; ++i) {
-      const S e = theta_true(i) - s_.theta[i];
-      v += S(0.5) * e * e / p_.gamma[i];
-    }
-    return v;
-  }
+  S lyapunov(const Vec2<S>& q, const Vec2<S>& qd, const Theta<S>& theta_true) const;
 
   /// ‖∂V/∂q‖² of (2.9) for the configured V (jf: the field terms at q).
-  S gradient_norm_sq(const JointField<S>& jf, const Vec2<S>& q) const {
-    if (p_.gradient == GradientTerm::kTaskHalfNorm) return (jf.j.transpose() * jf.x).squaredNorm();
-    return S(4) * q.squaredNorm();
-  }
+  S gradient_norm_sq(const JointField<S>& jf, const Vec2<S>& q) const;
 
   Theta<S> theta_hat() const { return detail::to_vec(s_.theta); }
   const State& state() const { return s_; }
@@ -186,5 +127,81 @@ class AdaptiveVelocityField {
   State s_{};
   bool period_ok_;  ///< Params::dt > 0 and finite (checked once at construction)
 };
+
+// AdaptiveVelocityField members, inline on the target and compiled once per scalar on the host
+// (fw/core/core_instances.hpp).
+template <typename S>
+FW_CORE_INLINE void AdaptiveVelocityField<S>::reset() {
+  for (int i = 0; i < 5; ++i) {
+    s_.theta[i] = p_.theta0[i];
+    s_.theta_dot_prev[i] = S(0);
+  }
+  s_.primed = false;
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveVelocityField<S>::step(const Input& in) -> Output {
+  Output out;
+  out.theta_hat = detail::to_vec(s_.theta);
+  if (!period_ok_) {
+    out.status = Status::kBadPeriod;
+    return out;
+  }
+  if (!all_finite(in.q) || !all_finite(in.qd)) {
+    out.status = Status::kBadInput;
+    return out;
+  }
+  JointField<S> jf;
+  const Status st = contour_field_joint(p_.geometry, p_.field, in.q, p_.min_abs_det, jf);
+  out.x = jf.x;
+  if (st != Status::kOk) {
+    out.status = st;
+    return out;
+  }
+  const Vec2<S> eta = in.qd - jf.v;
+  const Regressor<S> y = regressor<S>(jf.trig, in.qd, jf.dv_dq * in.qd, jf.v, in.qd);
+  Theta<S> thd = y.transpose() * eta;
+  for (int i = 0; i < 5; ++i) thd(i) = -p_.gamma[i] * thd(i);
+  State next = s_;
+  if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, p_.dt);
+  const Theta<S> th = detail::to_vec(next.theta);
+  const S extra = p_.rho * gradient_norm_sq(jf, in.q);
+  Vec2<S> tau = y * th;
+  tau(0) -= (p_.k1 + extra) * eta(0);
+  tau(1) -= (p_.k2 + extra) * eta(1);
+  if (!all_finite(tau) || !all_finite(th)) {
+    out.status = Status::kNonFinite;
+    return out;
+  }
+  s_ = next;
+  out.tau = tau;
+  out.eta = eta;
+  out.field = jf.v;
+  out.contour = jf.f;
+  out.theta_hat = th;
+  out.status = Status::kOk;
+  return out;
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveVelocityField<S>::lyapunov(const Vec2<S>& q, const Vec2<S>& qd, const Theta<S>& theta_true) const -> S {
+  JointField<S> jf;
+  if (contour_field_joint(p_.geometry, p_.field, q, p_.min_abs_det, jf) != Status::kOk) return S(-1);
+  const Vec2<S> eta = qd - jf.v;
+  S v = S(0.5) * eta.dot(mass_matrix(theta_true, jf.trig) * eta);
+  for (int i = 0; i < 5; ++i) {
+    const S e = theta_true(i) - s_.theta[i];
+    v += S(0.5) * e * e / p_.gamma[i];
+  }
+  return v;
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveVelocityField<S>::gradient_norm_sq(const JointField<S>& jf, const Vec2<S>& q) const -> S {
+  if (p_.gradient == GradientTerm::kTaskHalfNorm) return (jf.j.transpose() * jf.x).squaredNorm();
+  return S(4) * q.squaredNorm();
+}
+
+FW_CORE_EXTERN_INSTANCES(AdaptiveVelocityField, RobotFixed);
 
 }  // namespace fw::robot

@@ -55,6 +55,7 @@
 
 #include "fw/control/uuv/dual.hpp"  // first: fw::sqrt etc. for Dual must precede the templates
 #include "fw/control/uuv/trajectory.hpp"
+#include "fw/core/core_instances.hpp"
 #include "fw/core/eigen.hpp"
 #include "fw/core/fixed_formats.hpp"  // fw::Fixed (declaration): the scaled formulation dispatch
 #include "fw/core/quaternion.hpp"
@@ -299,30 +300,13 @@ class RobustTracking {
   bool prefilters_on() const { return p_.tau_v > S(0) || p_.tau_w > S(0) || p_.tau_p > S(0); }
   /// The law this scalar runs on physical inputs: the scaled formulation for fixed point,
   /// the reference one for double, float and the flop-counting scalar.
-  Output step_law(const Input& in) {
-    if constexpr (kScaledByDefault) {
-      return step_scaled(in);
-    } else {
-      return step_reference(in);
-    }
-  }
+  Output step_law(const Input& in);
 
   /// One control period of Params::dt. The static law does not need dt; the prefilters
   /// (tau_v, tau_w, tau_p > 0) integrate over it. A Params::dt that is not > 0 or not finite
   /// is refused (kBadPeriod), as by the other cores. A refused step leaves the prefilter
   /// state as it was.
-  Output step(const Input& in) {
-    if (!period_ok_) return refused(StepStatus::kBadPeriod);
-    if (prefilters_on() && input_finite(in)) {
-      const State before = st_;
-      Input f = in;
-      prefilter(f);
-      Output o = step_law(f);
-      if (o.status != StepStatus::kOk) st_ = before;
-      return o;
-    }
-    return step_law(in);
-  }
+  Output step(const Input& in);
 
   /// Over dt = Params::dt: first-order low-pass of v and w (time constants tau_v, tau_w; backward Euler,
   /// x_f += dt / (tau + dt) (x - x_f)) and the complementary position filter (tau_p:
@@ -338,44 +322,7 @@ class RobustTracking {
   /// Input, kSig for ScaledInput; w is physical in both): the states stay kFilt times the
   /// physical values, the inputs are multiplied by kin = kFilt/c and the results by
   /// ikin = c/kFilt. q may be unnormalised: R(q) v_f is divided by qn2 = |q|^2 when qn2 != 1.
-  void prefilter_core(Vec3<S>& p_in, Vec3<S>& v_in, Vec3<S>& w_in, const Quat<S>& q, S qn2, S kin, S ikin) {
-    const S k = S(kFilt);
-    const S ik = S(1.0 / kFilt);
-    const S kdt = k * p_.dt;
-    Vec3<S> vf, wf, pf;
-    if (!st_.filt_init) {
-      vf = kin * v_in;
-      wf = k * w_in;
-      pf = kin * p_in;
-      st_.filt_init = true;
-    } else {
-      for (int i = 0; i < 3; ++i) {
-        vf(i) = st_.vf[i];
-        wf(i) = st_.wf[i];
-        pf(i) = st_.pf[i];
-      }
-      const S av = p_.tau_v > S(0) ? kdt / (k * p_.tau_v + kdt) : S(1);
-      const S aw = p_.tau_w > S(0) ? kdt / (k * p_.tau_w + kdt) : S(1);
-      vf = vf + av * (kin * v_in - vf);
-      wf = wf + aw * (k * w_in - wf);
-      if (p_.tau_p > S(0)) {
-        Vec3<S> rv = rotation(q) * vf;
-        if (!(qn2 == S(1))) rv = div_by(rv, qn2);
-        const Vec3<S> pred = pf + rv * (kdt * ik);
-        pf = pred + (kdt / (k * p_.tau_p + kdt)) * (kin * p_in - pred);
-      } else {
-        pf = kin * p_in;
-      }
-    }
-    for (int i = 0; i < 3; ++i) {
-      st_.vf[i] = vf(i);
-      st_.wf[i] = wf(i);
-      st_.pf[i] = pf(i);
-    }
-    p_in = pf * ikin;
-    v_in = vf * ikin;
-    w_in = wf * ik;
-  }
+  void prefilter_core(Vec3<S>& p_in, Vec3<S>& v_in, Vec3<S>& w_in, const Quat<S>& q, S qn2, S kin, S ikin);
 
   /// The u_bar1_dot mismatch part of rho2 (header) in units of 1/k N m (k = 1: physical;
   /// the scaled path passes 1/kRho so that no intermediate exceeds the fixed-point range).
@@ -402,76 +349,7 @@ class RobustTracking {
 
   /// The law as written in the thesis's physical units (the reference formulation; THE
   /// implementation for double and float).
-  Output step_reference(const Input& in) {
-    Output o;  // zero commands: the safe output
-    Quat<S> q = in.q;
-    o.status = accept(in, q);
-    if (o.status != StepStatus::kOk) return o;
-    const Params& P = p_;
-    const Vec3<S> drift = v_dot_drift_model(P, in.v, in.w);
-    const RateTerms rt = ubar1_with_rate(P, q, in.p, in.v, in.w, drift, in.ref);
-    o.ep = rt.t.ep;
-    o.ev = rt.t.ev;
-    o.r = rt.t.r;
-    o.ubar1 = rt.t.ubar1;
-    o.u1_raw = rt.t.ubar1(0);
-    o.u1 = fw::saturate(o.u1_raw, -P.u1_max, P.u1_max);
-    o.sat_u1 = !(o.u1 == o.u1_raw);
-    o.ubar1_dot = rt.rate0 + rt.rate_u * o.u1;
-
-    const S eps = P.eps;
-    const S seps = fw::sqrt(eps);
-    const S vs = fw::sqrt(in.v.squaredNorm() + eps);
-    o.rho1 = rho1(P, vs);
-
-    // z = w - Bz u_bar1 (4.20), z1 = w1.
-    o.z = in.w;
-    o.z(1) -= o.ubar1(1);
-    o.z(2) -= o.ubar1(2);
-    // Y2 th2_hat = g_hat(w) - S(w) J_hat w - J_hat Bz u_bar1_dot (4.27).
-    Vec3<S> jw, y2th;
-    for (int i = 0; i < 3; ++i) jw(i) = P.th2_hat[6 + i] * in.w(i);
-    const Vec3<S> wjw = fw::skew(in.w) * jw;
-    for (int i = 0; i < 3; ++i) {
-      const S gi = -(P.th2_hat[2 * i] + P.th2_hat[2 * i + 1] * fw::abs(in.w(i))) * in.w(i);
-      const S jud = i == 0 ? S(0) : P.th2_hat[6 + i] * o.ubar1_dot(i);
-      y2th(i) = gi - wjw(i) - jud;
-    }
-    Vec3<S> mv;
-    for (int i = 0; i < 3; ++i) mv(i) = P.m[i] * in.v(i);
-    const Vec3<S> svmv = fw::skew(in.v) * mv;
-    // Bz' Bd' r = [0, -d1 r3, d1 r2].
-    Vec3<S> cross_r;
-    cross_r << S(0), -P.delta1 * o.r(2), P.delta1 * o.r(1);
-    const S ws = fw::sqrt(in.w.squaredNorm() + eps);
-    const S wm = ws - seps;
-    const S ud = fw::sqrt(fw::square(o.ubar1_dot(1)) + fw::square(o.ubar1_dot(2)));
-    const S r2ud = rho2_ud_term(P, fw::sqrt(in.v.squaredNorm()), o.rho1, S(1));
-    const S rho2_s = rho2(P, ws, ud) + r2ud;
-    const S rho2_m = rho2(P, wm, ud) + r2ud;
-    o.rho2 = rho2_s;
-    const S zm = fw::sqrt(o.z.squaredNorm() + eps) - seps;
-    S g2 = rho2_s * rho2_s / (rho2_m * zm + P.eps2);
-    if (g2 > P.g2_max) g2 = P.g2_max;
-    o.g2 = g2;
-    o.u2_raw = svmv - y2th - P.kz * o.z - cross_r - g2 * o.z;
-    o.u2 = o.u2_raw;
-    for (int i = 0; i < 3; ++i) o.u2(i) = fw::saturate(o.u2_raw(i), -P.u2_max[i], P.u2_max[i]);
-    o.sat_u2 = !(o.u2 == o.u2_raw);
-
-    S jz = S(0);
-    for (int i = 0; i < 3; ++i) jz += P.j[i] * o.z(i) * o.z(i);
-    o.V = S(0.5) * (o.r.squaredNorm() + jz + o.ep.squaredNorm());
-
-    if (!(fw::isfinite(o.u1_raw) && all_finite(o.u2_raw) && all_finite(o.ubar1_dot) && fw::isfinite(o.V))) {
-      o = Output{};
-      o.status = StepStatus::kNonFinite;
-      return o;
-    }
-    o.status = StepStatus::kOk;
-    ++st_.steps;
-    return o;
-  }
+  Output step_reference(const Input& in);
 
 
   // ---- Scaled formulation (fixed point; docs/fixed/uuv.md) ---------------------
@@ -669,64 +547,21 @@ class RobustTracking {
   /// One control period on inputs in the scaled units, with the contract of step(const Input&):
   /// kBadPeriod, kBadInput (non-finite), kBadAttitude (|q_h| outside [kQ/2, 2 kQ]), kNonFinite;
   /// a refused step leaves the state as it was.
-  Output step(const ScaledInput& in) {
-    if (!period_ok_) return refused(StepStatus::kBadPeriod);
-    if (prefilters_on() && scaled_finite(in)) {
-      const State before = st_;
-      ScaledInput f = in;
-      const S qn2 = f.q_h.w * f.q_h.w + f.q_h.v.squaredNorm();
-      prefilter_core(f.p_h, f.v_h, f.w, f.q_h, qn2, S(kFilt / Scale::kSig), S(Scale::kSig / kFilt));
-      Output o = step_scaled(f);
-      if (o.status != StepStatus::kOk) st_ = before;
-      return o;
-    }
-    return step_scaled(in);
-  }
+  Output step(const ScaledInput& in);
 
   /// One step of the scaled formulation; inputs and outputs in the physical units of
   /// Input/Output (converted once at the boundary).
-  Output step_scaled(const Input& in) {
-    Quat<S> q = in.q;
-    const StepStatus st = accept(in, q);
-    if (st != StepStatus::kOk) {
-      Output o;  // zero commands: the safe output
-      o.status = st;
-      return o;
-    }
-    return step_scaled(to_scaled(in, q));
-  }
+  Output step_scaled(const Input& in);
 
   /// The scaled formulation on scaled inputs (no prefilter: step() applies it): in Scale's
   /// units, and, in fixed point, again in Coarse's when that evaluation left the format (a
   /// fixed-point operation saturated: fw::fixed_saturation_count() moved), as in the approach
   /// from a large initial error, where u_bar1 and u_bar1_dot exceed Q18.13 in Scale's units.
-  Output step_scaled(const ScaledInput& in) {
-    if (!scaled_finite(in)) return refused(StepStatus::kBadInput);
-    const Quat<S>& qh = in.q_h;
-    const S qn2 = qh.w * qh.w + qh.v.squaredNorm();
-    const S kq2 = S(Scale::kQ * Scale::kQ);
-    if (!(qn2 >= S(0.25) * kq2 && qn2 <= S(4) * kq2)) return refused(StepStatus::kBadAttitude);
-    Output o;
-    if constexpr (kScaledByDefault) {
-      const std::uint32_t rails = fw::fixed_saturation_count();
-      o = step_scaled_units<false>(in, qn2);
-      if (fw::fixed_saturation_count() != rails) o = step_scaled_units<true>(in, qn2);
-    } else {
-      o = step_scaled_units<false>(in, qn2);
-    }
-    if (o.status == StepStatus::kOk) ++st_.steps;
-    return o;
-  }
+  Output step_scaled(const ScaledInput& in);
 
   /// The law in Coarse's units on a physical Input, whatever the error (the proof runs both
   /// unit sets on every state); refusals as step_scaled(const Input&); the state is not touched.
-  Output step_scaled_coarse(const Input& in) const {
-    Quat<S> q = in.q;
-    const StepStatus st = accept(in, q);
-    if (st != StepStatus::kOk) return refused(st);
-    const ScaledInput s = to_scaled(in, q);
-    return step_scaled_units<true>(s, s.q_h.w * s.q_h.w + s.q_h.v.squaredNorm());
-  }
+  Output step_scaled_coarse(const Input& in) const;
 
   /// One evaluation of the scaled law in Scale's units (kCoarse false) or Coarse's; the
   /// state is not touched.
@@ -1043,5 +878,199 @@ class RobustTracking {
   bool period_ok_;  ///< Params::dt > 0 and finite (checked once at construction)
   S m_ratio_[3][2];  ///< m_{i+1}/m_i, m_{i+2}/m_i (indices mod 3): the scaled law's Coriolis rows
 };
+
+// RobustTracking members, inline on the target and compiled once per scalar on the host
+// (fw/core/core_instances.hpp).
+template <typename S>
+FW_CORE_INLINE auto RobustTracking<S>::step_law(const Input& in) -> Output {
+  if constexpr (kScaledByDefault) {
+    return step_scaled(in);
+  } else {
+    return step_reference(in);
+  }
+}
+
+template <typename S>
+FW_CORE_INLINE auto RobustTracking<S>::step(const Input& in) -> Output {
+  if (!period_ok_) return refused(StepStatus::kBadPeriod);
+  if (prefilters_on() && input_finite(in)) {
+    const State before = st_;
+    Input f = in;
+    prefilter(f);
+    Output o = step_law(f);
+    if (o.status != StepStatus::kOk) st_ = before;
+    return o;
+  }
+  return step_law(in);
+}
+
+template <typename S>
+FW_CORE_INLINE auto RobustTracking<S>::step(const ScaledInput& in) -> Output {
+  if (!period_ok_) return refused(StepStatus::kBadPeriod);
+  if (prefilters_on() && scaled_finite(in)) {
+    const State before = st_;
+    ScaledInput f = in;
+    const S qn2 = f.q_h.w * f.q_h.w + f.q_h.v.squaredNorm();
+    prefilter_core(f.p_h, f.v_h, f.w, f.q_h, qn2, S(kFilt / Scale::kSig), S(Scale::kSig / kFilt));
+    Output o = step_scaled(f);
+    if (o.status != StepStatus::kOk) st_ = before;
+    return o;
+  }
+  return step_scaled(in);
+}
+
+template <typename S>
+FW_CORE_INLINE auto RobustTracking<S>::step_reference(const Input& in) -> Output {
+  Output o;  // zero commands: the safe output
+  Quat<S> q = in.q;
+  o.status = accept(in, q);
+  if (o.status != StepStatus::kOk) return o;
+  const Params& P = p_;
+  const Vec3<S> drift = v_dot_drift_model(P, in.v, in.w);
+  const RateTerms rt = ubar1_with_rate(P, q, in.p, in.v, in.w, drift, in.ref);
+  o.ep = rt.t.ep;
+  o.ev = rt.t.ev;
+  o.r = rt.t.r;
+  o.ubar1 = rt.t.ubar1;
+  o.u1_raw = rt.t.ubar1(0);
+  o.u1 = fw::saturate(o.u1_raw, -P.u1_max, P.u1_max);
+  o.sat_u1 = !(o.u1 == o.u1_raw);
+  o.ubar1_dot = rt.rate0 + rt.rate_u * o.u1;
+
+  const S eps = P.eps;
+  const S seps = fw::sqrt(eps);
+  const S vs = fw::sqrt(in.v.squaredNorm() + eps);
+  o.rho1 = rho1(P, vs);
+
+  // z = w - Bz u_bar1 (4.20), z1 = w1.
+  o.z = in.w;
+  o.z(1) -= o.ubar1(1);
+  o.z(2) -= o.ubar1(2);
+  // Y2 th2_hat = g_hat(w) - S(w) J_hat w - J_hat Bz u_bar1_dot (4.27).
+  Vec3<S> jw, y2th;
+  for (int i = 0; i < 3; ++i) jw(i) = P.th2_hat[6 + i] * in.w(i);
+  const Vec3<S> wjw = fw::skew(in.w) * jw;
+  for (int i = 0; i < 3; ++i) {
+    const S gi = -(P.th2_hat[2 * i] + P.th2_hat[2 * i + 1] * fw::abs(in.w(i))) * in.w(i);
+    const S jud = i == 0 ? S(0) : P.th2_hat[6 + i] * o.ubar1_dot(i);
+    y2th(i) = gi - wjw(i) - jud;
+  }
+  Vec3<S> mv;
+  for (int i = 0; i < 3; ++i) mv(i) = P.m[i] * in.v(i);
+  const Vec3<S> svmv = fw::skew(in.v) * mv;
+  // Bz' Bd' r = [0, -d1 r3, d1 r2].
+  Vec3<S> cross_r;
+  cross_r << S(0), -P.delta1 * o.r(2), P.delta1 * o.r(1);
+  const S ws = fw::sqrt(in.w.squaredNorm() + eps);
+  const S wm = ws - seps;
+  const S ud = fw::sqrt(fw::square(o.ubar1_dot(1)) + fw::square(o.ubar1_dot(2)));
+  const S r2ud = rho2_ud_term(P, fw::sqrt(in.v.squaredNorm()), o.rho1, S(1));
+  const S rho2_s = rho2(P, ws, ud) + r2ud;
+  const S rho2_m = rho2(P, wm, ud) + r2ud;
+  o.rho2 = rho2_s;
+  const S zm = fw::sqrt(o.z.squaredNorm() + eps) - seps;
+  S g2 = rho2_s * rho2_s / (rho2_m * zm + P.eps2);
+  if (g2 > P.g2_max) g2 = P.g2_max;
+  o.g2 = g2;
+  o.u2_raw = svmv - y2th - P.kz * o.z - cross_r - g2 * o.z;
+  o.u2 = o.u2_raw;
+  for (int i = 0; i < 3; ++i) o.u2(i) = fw::saturate(o.u2_raw(i), -P.u2_max[i], P.u2_max[i]);
+  o.sat_u2 = !(o.u2 == o.u2_raw);
+
+  S jz = S(0);
+  for (int i = 0; i < 3; ++i) jz += P.j[i] * o.z(i) * o.z(i);
+  o.V = S(0.5) * (o.r.squaredNorm() + jz + o.ep.squaredNorm());
+
+  if (!(fw::isfinite(o.u1_raw) && all_finite(o.u2_raw) && all_finite(o.ubar1_dot) && fw::isfinite(o.V))) {
+    o = Output{};
+    o.status = StepStatus::kNonFinite;
+    return o;
+  }
+  o.status = StepStatus::kOk;
+  ++st_.steps;
+  return o;
+}
+
+template <typename S>
+FW_CORE_INLINE auto RobustTracking<S>::step_scaled(const Input& in) -> Output {
+  Quat<S> q = in.q;
+  const StepStatus st = accept(in, q);
+  if (st != StepStatus::kOk) {
+    Output o;  // zero commands: the safe output
+    o.status = st;
+    return o;
+  }
+  return step_scaled(to_scaled(in, q));
+}
+
+template <typename S>
+FW_CORE_INLINE auto RobustTracking<S>::step_scaled(const ScaledInput& in) -> Output {
+  if (!scaled_finite(in)) return refused(StepStatus::kBadInput);
+  const Quat<S>& qh = in.q_h;
+  const S qn2 = qh.w * qh.w + qh.v.squaredNorm();
+  const S kq2 = S(Scale::kQ * Scale::kQ);
+  if (!(qn2 >= S(0.25) * kq2 && qn2 <= S(4) * kq2)) return refused(StepStatus::kBadAttitude);
+  Output o;
+  if constexpr (kScaledByDefault) {
+    const std::uint32_t rails = fw::fixed_saturation_count();
+    o = step_scaled_units<false>(in, qn2);
+    if (fw::fixed_saturation_count() != rails) o = step_scaled_units<true>(in, qn2);
+  } else {
+    o = step_scaled_units<false>(in, qn2);
+  }
+  if (o.status == StepStatus::kOk) ++st_.steps;
+  return o;
+}
+
+template <typename S>
+FW_CORE_INLINE auto RobustTracking<S>::step_scaled_coarse(const Input& in) const -> Output {
+  Quat<S> q = in.q;
+  const StepStatus st = accept(in, q);
+  if (st != StepStatus::kOk) return refused(st);
+  const ScaledInput s = to_scaled(in, q);
+  return step_scaled_units<true>(s, s.q_h.w * s.q_h.w + s.q_h.v.squaredNorm());
+}
+
+template <typename S>
+FW_CORE_INLINE void RobustTracking<S>::prefilter_core(Vec3<S>& p_in, Vec3<S>& v_in, Vec3<S>& w_in, const Quat<S>& q, S qn2, S kin, S ikin) {
+  const S k = S(kFilt);
+  const S ik = S(1.0 / kFilt);
+  const S kdt = k * p_.dt;
+  Vec3<S> vf, wf, pf;
+  if (!st_.filt_init) {
+    vf = kin * v_in;
+    wf = k * w_in;
+    pf = kin * p_in;
+    st_.filt_init = true;
+  } else {
+    for (int i = 0; i < 3; ++i) {
+      vf(i) = st_.vf[i];
+      wf(i) = st_.wf[i];
+      pf(i) = st_.pf[i];
+    }
+    const S av = p_.tau_v > S(0) ? kdt / (k * p_.tau_v + kdt) : S(1);
+    const S aw = p_.tau_w > S(0) ? kdt / (k * p_.tau_w + kdt) : S(1);
+    vf = vf + av * (kin * v_in - vf);
+    wf = wf + aw * (k * w_in - wf);
+    if (p_.tau_p > S(0)) {
+      Vec3<S> rv = rotation(q) * vf;
+      if (!(qn2 == S(1))) rv = div_by(rv, qn2);
+      const Vec3<S> pred = pf + rv * (kdt * ik);
+      pf = pred + (kdt / (k * p_.tau_p + kdt)) * (kin * p_in - pred);
+    } else {
+      pf = kin * p_in;
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    st_.vf[i] = vf(i);
+    st_.wf[i] = wf(i);
+    st_.pf[i] = pf(i);
+  }
+  p_in = pf * ikin;
+  v_in = vf * ikin;
+  w_in = wf * ik;
+}
+
+FW_CORE_EXTERN_INSTANCES(RobustTracking, UuvFixed);
 
 }  // namespace fw::uuv

@@ -41,6 +41,7 @@
 #include "fw/control/wing/k_filters.hpp"
 #include "fw/control/wing/output_feedback_model.hpp"
 #include "fw/control/wing/scaled_gain.hpp"
+#include "fw/core/core_instances.hpp"
 #include "fw/core/eigen.hpp"
 #include "fw/core/saturation.hpp"
 #include "fw/core/step_status.hpp"
@@ -182,100 +183,22 @@ class AdaptiveBackstepping {
   AdaptiveBackstepping() { configure(Params{}); }
   explicit AdaptiveBackstepping(const Params& p) { configure(p); }
 
-  void configure(const Params& p) {
-    p_ = p;
-    period_ok_ = p.dt > 0.0 && fw::isfinite(p.dt) && S(p.dt) > S(0);
-    model_ = derive_output_feedback(p.wing, p.U);
-    typename Filters::Design fd;
-    fd.k = kfilter_gain_for_pole(p.filter_pole);
-    fd.dt = p.dt;
-    const Vec<double, kNumTheta0> t0 = model_.theta0();
-    const Vec<double, kNumTheta1> t1 = model_.theta1();
-    for (int i = 0; i < kNumTheta0; ++i) {
-      sigma0_d_(i) = t0(i) < 0.0 ? -t0(i) : t0(i);
-      sigma1_d_(i) = t1(i) < 0.0 ? -t1(i) : t1(i);
-      if (sigma0_d_(i) < 1e-12) sigma0_d_(i) = 1.0;
-      if (sigma1_d_(i) < 1e-12) sigma1_d_(i) = 1.0;
-    }
-    for (int i = 0; i < kNumTheta0; ++i) {
-      set_box(lo0_[i], hi0_[i], t0(i), p);
-      set_box(lo1_[i], hi1_[i], t1(i), p);
-    }
-    P_ = lyapunov_p(kfilter_a0(fd.k));
-    if (!period_ok_) {  // nothing to discretise for: step() refuses every period
-      reset();
-      return;
-    }
-    double c[kNumFilters];
-    c[0] = 1.0;
-    for (int i = 0; i < kNumTheta1; ++i) c[1 + i] = sigma1_d_(i);
-    filters_.configure(fd, c, p.U);
-    const double pp = filters_.pole_scale();
-    const double b2abs = sigma1_d_(kNumTheta);
-    const double nb = 1.0 / b2abs;
-    nb_ = S(nb);
-    nb_p2_ = S(nb * pp * pp);
-    sig11_ = S(sigma1_d_(0));
-    b2abs_ = S(b2abs);
-    p_s_ = S(pp);
-    sign_b2_ = model_.beta2() < 0.0 ? S(-1) : S(1);
-    cd1_ = S(p.c11 + p.d11);
-    c22_ = S(p.c22);
-    d22_ = S(p.d22);
-    k2_over_p2_ = S(fd.k(1) / (pp * pp));
-    const double g1s = model_.beta2() < 0.0 ? -p.gamma1 : p.gamma1;
-    g1u_ = ScaledGain<S>::make(g1s);
-    g1h_ = ScaledGain<S>::make(g1s * kThetaScale * 0.5 * p.dt);
-    g2h_ = ScaledGain<S>::make(p.gamma2 * kThetaScale * 0.5 * p.dt);
-    inv_scale_ = S(1.0 / kThetaScale);
-    bound_ = S(p.theta_bar_max * kThetaScale);
-    normalised_ = p.law == UpdateLaw::kNormalisedGradient;
-    nu_ = S(p.nu);
-    yd_ = S(p.yd);
-    gate_e2_ = p.adapt_e2_max > 0.0;
-    adapt_e2_ = S(p.adapt_e2_max);
-    reset();
-  }
+  void configure(const Params& p);
 
   /// Params::dt is > 0 and finite (in double and in S): the controller can step.
   bool period_ok() const { return period_ok_; }
 
   /// Filters to zero; estimates to initial_fraction x nominal (normalised: +-fraction).
-  void reset() {
-    State& s = cur();
-    s = State{};
-    const Vec<double, kNumTheta0> t0 = model_.theta0();
-    const Vec<double, kNumTheta1> t1 = model_.theta1();
-    for (int i = 0; i < kNumTheta0; ++i) {
-      s.thb0[i] = S(kThetaScale * (p_.initial_fraction * t0(i) / sigma0_d_(i)));
-      s.thb1[i] = S(kThetaScale * (p_.initial_fraction * t1(i) / sigma1_d_(i)));
-      if (p_.theta_bar_min >= 0.0) {  // known-sign box: the initial estimate is projected onto it
-        s.thb0[i] = saturate(s.thb0[i], lo0_[i], hi0_[i]);
-        s.thb1[i] = saturate(s.thb1[i], lo1_[i], hi1_[i]);
-      }
-    }
-    undo_ok_ = false;
-  }
+  void reset();
 
   /// Restart the filters only (after a sensor outage); estimates are kept.
-  void reset_filters() {
-    cur().filt = typename Filters::State{};
-    undo_ok_ = false;
-  }
+  void reset_filters();
 
   /// After a safe period (WingNode::on_recover): the filters restart, the trapezoid rule
   /// restarts with an Euler step (its previous derivative is from before the gap), and
   /// estimates that are not finite (a state set from outside; step() never commits one)
   /// restart from their initial values, so the controller can always resume.
-  void recover() {
-    reset_filters();
-    State& s = cur();
-    s.adapt_primed = false;
-    if (!(all_finite(vmap(s.thb0)) && all_finite(vmap(s.thb1)) && all_finite(vmap(s.thb0_dot)) &&
-          all_finite(vmap(s.thb1_dot)))) {
-      reset();
-    }
-  }
+  void recover();
 
   /// One control period of Params::dt: filters to y_k, control law (3.39), update laws
   /// (3.30), (3.41). Refused: kBadPeriod (Params::dt not > 0 or not finite), kBadInput (a
@@ -286,174 +209,32 @@ class AdaptiveBackstepping {
   /// the other one (what it does not change, it copies) and commits by switching buffers, so
   /// nothing is copied for the rollback and the state before the step stays available to
   /// undo_step().
-  Output step(const Input& in) {
-    Output o;
-    if (!period_ok_) {
-      o.status = StepStatus::kBadPeriod;
-      return o;
-    }
-    if (!fw::isfinite(in.y) || !fw::isfinite(in.u_beta)) return o;  // kBadInput
-    const State& a = s_[cur_];
-    State& n = s_[cur_ ^ 1U];
-    const S yd = yd_;
-    filters_.step(a.filt, n.filt, in.y, in.u_beta);
-    const Eigen::Map<const Bank> F(n.filt.F);
-    const V19 th0 = vmap(a.thb0) * inv_scale_;  // normalised estimates, O(1)
-    const V19 th1 = vmap(a.thb1) * inv_scale_;
-    // r1(col) = p Fs(1, col) = c_col F(1, col)
-    Vec<S, kNumFilters> r1;
-    for (int col = 0; col < kNumFilters; ++col) r1(col) = filters_.r1(F, col);
-    const S e1 = in.y - yd;
-    const S sy = sig11_ * in.y;  // sigma1_1 W_1(y)_1: the only regressor with a first-row entry
-    // w1b / nb
-    V19 w1s;
-    w1s(0) = cd1_ * e1 + r1(0);
-    for (int j = 0; j < kNumTheta; ++j) w1s(1 + j) = r1(Filters::kXi + j);
-    w1s(1) += sy;
-    w1s(kNumTheta + 1) = r1(Filters::kV2 + 1);
-    w1s(kNumTheta + 2) = r1(Filters::kV2 + 2);
-    const V19 w1b = w1s * nb_;
-    const S a2d = -w1b.dot(th0);
-    const S gy = -nb_ * (cd1_ * th0(0) + sig11_ * th0(1));
-    const S v22 = nb_ * r1(Filters::kV2);
-    const S e2 = v22 - a2d;
-
-    const bool adapt = in.adapt && (!gate_e2_ || fw::abs(e2) < adapt_e2_);
-    // update law (3.30), normalised: thb0' = sign(b2) gamma1 e1 w1b. Stored as the trapezoid
-    // half-step increment kThetaScale thb0' dt/2 (the scaled derivative itself reaches ~1e5)
-    V19 we1;
-    for (int i = 0; i < kNumTheta0; ++i) we1(i) = w1b(i) * e1;
-    if (normalised_) we1 *= normaliser(w1b);
-
-    // measurable part of a2d' (3.35)
-    const Vec<S, kNumFilters> d1 = filters_.row1_rate(F, in.y, in.u_beta);
-    S sum = th0(0) * d1(Filters::kXi0);
-    for (int j = 0; j < kNumTheta; ++j) sum += th0(1 + j) * d1(Filters::kXi + j);
-    sum += th0(kNumTheta + 1) * d1(Filters::kV2 + 1) + th0(kNumTheta + 2) * d1(Filters::kV2 + 2);
-    S a2d_dot_m = gy * r1(0) - nb_ * sum;
-    if (adapt) {
-      // (da2d/dtheta0hat) . theta0hat' = -w1b . thb0' = -w1b . (sign(b2) gamma1 e1 w1b)
-      V19 thb0_dot;
-      for (int i = 0; i < kNumTheta0; ++i) thb0_dot(i) = g1u_.apply(we1(i));
-      a2d_dot_m -= w1b.dot(thb0_dot);
-    }
-
-    // regressor (3.38), times sigma1
-    V19 w2b;
-    for (int j = 0; j < kNumTheta; ++j) w2b(j) = -gy * r1(Filters::kXi + j);
-    w2b(0) += -gy * sy;
-    w2b(kNumTheta) = -gy * r1(Filters::kV2) + b2abs_ * e1;
-    w2b(kNumTheta + 1) = -gy * r1(Filters::kV2 + 1);
-    w2b(kNumTheta + 2) = -gy * r1(Filters::kV2 + 2);
-
-    // control (3.39): -v_23 + k2 v_21 = nb p^2 (k2/p^2 Fs(0,17) - Fs(2,17))
-    const S u = -c22_ * e2 - d22_ * gy * gy * e2 +
-                nb_p2_ * (k2_over_p2_ * filters_.value(F, 0, Filters::kV2) - filters_.value(F, 2, Filters::kV2)) + a2d_dot_m - w2b.dot(th1);
-
-    // update law (3.41), normalised: thb1' = gamma2 e2 w2b (as half-step increments)
-    if (adapt) {
-      V19 inc0, inc1;
-      for (int i = 0; i < kNumTheta0; ++i) {
-        inc0(i) = g1h_.apply(we1(i));
-        inc1(i) = g2h_.apply(S(w2b(i) * e2));
-      }
-      if (normalised_) inc1 *= normaliser(w2b);
-      integrate(a.thb0, a.thb0_dot, n.thb0, n.thb0_dot, inc0, a.adapt_primed, lo0_, hi0_);
-      integrate(a.thb1, a.thb1_dot, n.thb1, n.thb1_dot, inc1, a.adapt_primed, lo1_, hi1_);
-      n.adapt_primed = true;
-    } else {
-      copy(a.thb0, n.thb0);  // the estimates and the trapezoid's previous increments hold
-      copy(a.thb1, n.thb1);
-      copy(a.thb0_dot, n.thb0_dot);
-      copy(a.thb1_dot, n.thb1_dot);
-      n.adapt_primed = false;  // a later switch-on starts with an Euler step
-    }
-
-    o.u_beta = u;
-    o.e1 = e1;
-    o.e2 = e2;
-    o.a2d = a2d;
-    o.da2d_dy = gy;
-    o.a2d_dot_m = a2d_dot_m;
-    const bool finite = fw::isfinite(u) && finite_all(n.thb0) && finite_all(n.thb1) && finite_all(n.thb0_dot) &&
-                        finite_all(n.thb1_dot) && finite_all(n.filt.F);
-    if (!finite) {  // commit nothing of a refused step: the current buffer is untouched
-      o = Output{};
-      o.status = StepStatus::kNonFinite;
-      return o;
-    }
-    cur_ ^= 1U;  // commit
-    undo_ok_ = true;
-    o.status = StepStatus::kOk;
-    return o;
-  }
+  Output step(const Input& in);
 
   /// Undo the last accepted step: the state returns to the one before it (still held in the
   /// other buffer). FlutterController does this when its actuator extension fails after the
   /// backstepping's step was accepted. Only right after an accepted step (no reset, recover
   /// or set_state in between); returns false and changes nothing otherwise.
-  bool undo_step() {
-    if (!undo_ok_) return false;
-    cur_ ^= 1U;
-    undo_ok_ = false;
-    return true;
-  }
+  bool undo_step();
 
   // --- monitoring (double, not in the step) ---------------------------------------------------
   /// Normalised estimates theta_bar (unscaled).
-  Vec<double, kNumTheta0> theta_bar0() const { return vmap(state().thb0).template cast<double>() / kThetaScale; }
-  Vec<double, kNumTheta1> theta_bar1() const { return vmap(state().thb1).template cast<double>() / kThetaScale; }
+  Vec<double, kNumTheta0> theta_bar0() const;
+  Vec<double, kNumTheta1> theta_bar1() const;
 
   /// V2 of (3.42) for given truth, evaluated (in double) at the current state.
-  double lyapunov_v2(const Truth& t, double e1, double e2) const {
-    const Vec<double, kNumTheta0> th0 = theta0_hat();
-    const Vec<double, kNumTheta1> th1 = theta1_hat();
-    double v = 0.5 * e1 * e1 + 0.5 * e2 * e2;
-    const double b2abs = model_.beta2() < 0.0 ? -model_.beta2() : model_.beta2();
-    for (int i = 0; i < kNumTheta0; ++i) {
-      const double d0 = t.theta0(i) - th0(i);
-      v += 0.5 * b2abs * d0 * d0 / (p_.gamma1 * sigma0_d_(i) * sigma0_d_(i));
-      const double d1 = t.theta1(i) - th1(i);
-      v += 0.5 * d1 * d1 / (p_.gamma2 * sigma1_d_(i) * sigma1_d_(i));
-    }
-    v += (1.0 / p_.d11 + 1.0 / p_.d22) * t.x_tilde.dot(P_ * t.x_tilde);
-    return v;
-  }
+  double lyapunov_v2(const Truth& t, double e1, double e2) const;
 
   /// Raw parameter estimates.
-  Vec<double, kNumTheta0> theta0_hat() const { return theta_bar0().cwiseProduct(sigma0_d_); }
-  Vec<double, kNumTheta1> theta1_hat() const { return theta_bar1().cwiseProduct(sigma1_d_); }
+  Vec<double, kNumTheta0> theta0_hat() const;
+  Vec<double, kNumTheta1> theta1_hat() const;
   /// The K-filter bank in the physical coordinates of (3.13)-(3.16) (column-major 4x20).
-  Mat<double, 4, kNumFilters> filter_bank() const { return filters_.physical(Filters::bank(state().filt)); }
+  Mat<double, 4, kNumFilters> filter_bank() const;
   /// State estimate (3.17) with the current estimates (theta1hat carries theta and beta).
-  Vec4<double> x_hat_estimated() const {
-    const Mat<double, 4, kNumFilters> F = filter_bank();
-    const Vec<double, kNumTheta1> th1 = theta1_hat();
-    Vec4<double> x = F.col(0);
-    for (int i = 0; i < kNumTheta1; ++i) x += th1(i) * F.col(1 + i);
-    return x;
-  }
+  Vec4<double> x_hat_estimated() const;
 
   /// P of P A0 + A0^T P = -I (Kronecker form, 16x16 solve in double, init time only).
-  static Mat4<double> lyapunov_p(const Mat4<double>& A0) {
-    Mat<double, 16, 16> K = Mat<double, 16, 16>::Zero();
-    // vec(P A0 + A0^T P) = (A0^T kron I + I kron A0^T) vec(P), column-major vec
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j)
-        for (int l = 0; l < 4; ++l) {
-          // (P A0)(i,j) = sum_l P(i,l) A0(l,j);  (A0^T P)(i,j) = sum_l A0(l,i) P(l,j)
-          K(i + 4 * j, i + 4 * l) += A0(l, j);
-          K(i + 4 * j, l + 4 * j) += A0(l, i);
-        }
-    Vec<double, 16> rhs;
-    for (int j = 0; j < 4; ++j)
-      for (int i = 0; i < 4; ++i) rhs(i + 4 * j) = i == j ? -1.0 : 0.0;
-    const Vec<double, 16> vp = K.partialPivLu().solve(rhs);
-    Mat4<double> P;
-    for (int j = 0; j < 4; ++j)
-      for (int i = 0; i < 4; ++i) P(i, j) = vp(i + 4 * j);
-    return P;
-  }
+  static Mat4<double> lyapunov_p(const Mat4<double>& A0);
 
   const Params& params() const { return p_; }
   const OutputFeedbackModel& model() const { return model_; }
@@ -546,5 +327,281 @@ class AdaptiveBackstepping {
   ScaledGain<S> g1u_{}, g1h_{}, g2h_{};
   Mat4<double> P_;
 };
+
+// AdaptiveBackstepping members, inline on the target and compiled once per scalar on the host
+// (fw/core/core_instances.hpp).
+template <typename S>
+FW_CORE_INLINE void AdaptiveBackstepping<S>::configure(const Params& p) {
+  p_ = p;
+  period_ok_ = p.dt > 0.0 && fw::isfinite(p.dt) && S(p.dt) > S(0);
+  model_ = derive_output_feedback(p.wing, p.U);
+  typename Filters::Design fd;
+  fd.k = kfilter_gain_for_pole(p.filter_pole);
+  fd.dt = p.dt;
+  const Vec<double, kNumTheta0> t0 = model_.theta0();
+  const Vec<double, kNumTheta1> t1 = model_.theta1();
+  for (int i = 0; i < kNumTheta0; ++i) {
+    sigma0_d_(i) = t0(i) < 0.0 ? -t0(i) : t0(i);
+    sigma1_d_(i) = t1(i) < 0.0 ? -t1(i) : t1(i);
+    if (sigma0_d_(i) < 1e-12) sigma0_d_(i) = 1.0;
+    if (sigma1_d_(i) < 1e-12) sigma1_d_(i) = 1.0;
+  }
+  for (int i = 0; i < kNumTheta0; ++i) {
+    set_box(lo0_[i], hi0_[i], t0(i), p);
+    set_box(lo1_[i], hi1_[i], t1(i), p);
+  }
+  P_ = lyapunov_p(kfilter_a0(fd.k));
+  if (!period_ok_) {  // nothing to discretise for: step() refuses every period
+    reset();
+    return;
+  }
+  double c[kNumFilters];
+  c[0] = 1.0;
+  for (int i = 0; i < kNumTheta1; ++i) c[1 + i] = sigma1_d_(i);
+  filters_.configure(fd, c, p.U);
+  const double pp = filters_.pole_scale();
+  const double b2abs = sigma1_d_(kNumTheta);
+  const double nb = 1.0 / b2abs;
+  nb_ = S(nb);
+  nb_p2_ = S(nb * pp * pp);
+  sig11_ = S(sigma1_d_(0));
+  b2abs_ = S(b2abs);
+  p_s_ = S(pp);
+  sign_b2_ = model_.beta2() < 0.0 ? S(-1) : S(1);
+  cd1_ = S(p.c11 + p.d11);
+  c22_ = S(p.c22);
+  d22_ = S(p.d22);
+  k2_over_p2_ = S(fd.k(1) / (pp * pp));
+  const double g1s = model_.beta2() < 0.0 ? -p.gamma1 : p.gamma1;
+  g1u_ = ScaledGain<S>::make(g1s);
+  g1h_ = ScaledGain<S>::make(g1s * kThetaScale * 0.5 * p.dt);
+  g2h_ = ScaledGain<S>::make(p.gamma2 * kThetaScale * 0.5 * p.dt);
+  inv_scale_ = S(1.0 / kThetaScale);
+  bound_ = S(p.theta_bar_max * kThetaScale);
+  normalised_ = p.law == UpdateLaw::kNormalisedGradient;
+  nu_ = S(p.nu);
+  yd_ = S(p.yd);
+  gate_e2_ = p.adapt_e2_max > 0.0;
+  adapt_e2_ = S(p.adapt_e2_max);
+  reset();
+}
+
+template <typename S>
+FW_CORE_INLINE void AdaptiveBackstepping<S>::reset() {
+  State& s = cur();
+  s = State{};
+  const Vec<double, kNumTheta0> t0 = model_.theta0();
+  const Vec<double, kNumTheta1> t1 = model_.theta1();
+  for (int i = 0; i < kNumTheta0; ++i) {
+    s.thb0[i] = S(kThetaScale * (p_.initial_fraction * t0(i) / sigma0_d_(i)));
+    s.thb1[i] = S(kThetaScale * (p_.initial_fraction * t1(i) / sigma1_d_(i)));
+    if (p_.theta_bar_min >= 0.0) {  // known-sign box: the initial estimate is projected onto it
+      s.thb0[i] = saturate(s.thb0[i], lo0_[i], hi0_[i]);
+      s.thb1[i] = saturate(s.thb1[i], lo1_[i], hi1_[i]);
+    }
+  }
+  undo_ok_ = false;
+}
+
+template <typename S>
+FW_CORE_INLINE void AdaptiveBackstepping<S>::reset_filters() {
+  cur().filt = typename Filters::State{};
+  undo_ok_ = false;
+}
+
+template <typename S>
+FW_CORE_INLINE void AdaptiveBackstepping<S>::recover() {
+  reset_filters();
+  State& s = cur();
+  s.adapt_primed = false;
+  if (!(all_finite(vmap(s.thb0)) && all_finite(vmap(s.thb1)) && all_finite(vmap(s.thb0_dot)) &&
+        all_finite(vmap(s.thb1_dot)))) {
+    reset();
+  }
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveBackstepping<S>::step(const Input& in) -> Output {
+  Output o;
+  if (!period_ok_) {
+    o.status = StepStatus::kBadPeriod;
+    return o;
+  }
+  if (!fw::isfinite(in.y) || !fw::isfinite(in.u_beta)) return o;  // kBadInput
+  const State& a = s_[cur_];
+  State& n = s_[cur_ ^ 1U];
+  const S yd = yd_;
+  filters_.step(a.filt, n.filt, in.y, in.u_beta);
+  const Eigen::Map<const Bank> F(n.filt.F);
+  const V19 th0 = vmap(a.thb0) * inv_scale_;  // normalised estimates, O(1)
+  const V19 th1 = vmap(a.thb1) * inv_scale_;
+  // r1(col) = p Fs(1, col) = c_col F(1, col)
+  Vec<S, kNumFilters> r1;
+  for (int col = 0; col < kNumFilters; ++col) r1(col) = filters_.r1(F, col);
+  const S e1 = in.y - yd;
+  const S sy = sig11_ * in.y;  // sigma1_1 W_1(y)_1: the only regressor with a first-row entry
+  // w1b / nb
+  V19 w1s;
+  w1s(0) = cd1_ * e1 + r1(0);
+  for (int j = 0; j < kNumTheta; ++j) w1s(1 + j) = r1(Filters::kXi + j);
+  w1s(1) += sy;
+  w1s(kNumTheta + 1) = r1(Filters::kV2 + 1);
+  w1s(kNumTheta + 2) = r1(Filters::kV2 + 2);
+  const V19 w1b = w1s * nb_;
+  const S a2d = -w1b.dot(th0);
+  const S gy = -nb_ * (cd1_ * th0(0) + sig11_ * th0(1));
+  const S v22 = nb_ * r1(Filters::kV2);
+  const S e2 = v22 - a2d;
+
+  const bool adapt = in.adapt && (!gate_e2_ || fw::abs(e2) < adapt_e2_);
+  // update law (3.30), normalised: thb0' = sign(b2) gamma1 e1 w1b. Stored as the trapezoid
+  // half-step increment kThetaScale thb0' dt/2 (the scaled derivative itself reaches ~1e5)
+  V19 we1;
+  for (int i = 0; i < kNumTheta0; ++i) we1(i) = w1b(i) * e1;
+  if (normalised_) we1 *= normaliser(w1b);
+
+  // measurable part of a2d' (3.35)
+  const Vec<S, kNumFilters> d1 = filters_.row1_rate(F, in.y, in.u_beta);
+  S sum = th0(0) * d1(Filters::kXi0);
+  for (int j = 0; j < kNumTheta; ++j) sum += th0(1 + j) * d1(Filters::kXi + j);
+  sum += th0(kNumTheta + 1) * d1(Filters::kV2 + 1) + th0(kNumTheta + 2) * d1(Filters::kV2 + 2);
+  S a2d_dot_m = gy * r1(0) - nb_ * sum;
+  if (adapt) {
+    // (da2d/dtheta0hat) . theta0hat' = -w1b . thb0' = -w1b . (sign(b2) gamma1 e1 w1b)
+    V19 thb0_dot;
+    for (int i = 0; i < kNumTheta0; ++i) thb0_dot(i) = g1u_.apply(we1(i));
+    a2d_dot_m -= w1b.dot(thb0_dot);
+  }
+
+  // regressor (3.38), times sigma1
+  V19 w2b;
+  for (int j = 0; j < kNumTheta; ++j) w2b(j) = -gy * r1(Filters::kXi + j);
+  w2b(0) += -gy * sy;
+  w2b(kNumTheta) = -gy * r1(Filters::kV2) + b2abs_ * e1;
+  w2b(kNumTheta + 1) = -gy * r1(Filters::kV2 + 1);
+  w2b(kNumTheta + 2) = -gy * r1(Filters::kV2 + 2);
+
+  // control (3.39): -v_23 + k2 v_21 = nb p^2 (k2/p^2 Fs(0,17) - Fs(2,17))
+  const S u = -c22_ * e2 - d22_ * gy * gy * e2 +
+              nb_p2_ * (k2_over_p2_ * filters_.value(F, 0, Filters::kV2) - filters_.value(F, 2, Filters::kV2)) + a2d_dot_m - w2b.dot(th1);
+
+  // update law (3.41), normalised: thb1' = gamma2 e2 w2b (as half-step increments)
+  if (adapt) {
+    V19 inc0, inc1;
+    for (int i = 0; i < kNumTheta0; ++i) {
+      inc0(i) = g1h_.apply(we1(i));
+      inc1(i) = g2h_.apply(S(w2b(i) * e2));
+    }
+    if (normalised_) inc1 *= normaliser(w2b);
+    integrate(a.thb0, a.thb0_dot, n.thb0, n.thb0_dot, inc0, a.adapt_primed, lo0_, hi0_);
+    integrate(a.thb1, a.thb1_dot, n.thb1, n.thb1_dot, inc1, a.adapt_primed, lo1_, hi1_);
+    n.adapt_primed = true;
+  } else {
+    copy(a.thb0, n.thb0);  // the estimates and the trapezoid's previous increments hold
+    copy(a.thb1, n.thb1);
+    copy(a.thb0_dot, n.thb0_dot);
+    copy(a.thb1_dot, n.thb1_dot);
+    n.adapt_primed = false;  // a later switch-on starts with an Euler step
+  }
+
+  o.u_beta = u;
+  o.e1 = e1;
+  o.e2 = e2;
+  o.a2d = a2d;
+  o.da2d_dy = gy;
+  o.a2d_dot_m = a2d_dot_m;
+  const bool finite = fw::isfinite(u) && finite_all(n.thb0) && finite_all(n.thb1) && finite_all(n.thb0_dot) &&
+                      finite_all(n.thb1_dot) && finite_all(n.filt.F);
+  if (!finite) {  // commit nothing of a refused step: the current buffer is untouched
+    o = Output{};
+    o.status = StepStatus::kNonFinite;
+    return o;
+  }
+  cur_ ^= 1U;  // commit
+  undo_ok_ = true;
+  o.status = StepStatus::kOk;
+  return o;
+}
+
+template <typename S>
+FW_CORE_INLINE bool AdaptiveBackstepping<S>::undo_step() {
+  if (!undo_ok_) return false;
+  cur_ ^= 1U;
+  undo_ok_ = false;
+  return true;
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveBackstepping<S>::theta_bar0() const -> Vec<double, kNumTheta0> {
+  return vmap(state().thb0).template cast<double>() / kThetaScale;
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveBackstepping<S>::theta_bar1() const -> Vec<double, kNumTheta1> {
+  return vmap(state().thb1).template cast<double>() / kThetaScale;
+}
+
+template <typename S>
+FW_CORE_INLINE double AdaptiveBackstepping<S>::lyapunov_v2(const Truth& t, double e1, double e2) const {
+  const Vec<double, kNumTheta0> th0 = theta0_hat();
+  const Vec<double, kNumTheta1> th1 = theta1_hat();
+  double v = 0.5 * e1 * e1 + 0.5 * e2 * e2;
+  const double b2abs = model_.beta2() < 0.0 ? -model_.beta2() : model_.beta2();
+  for (int i = 0; i < kNumTheta0; ++i) {
+    const double d0 = t.theta0(i) - th0(i);
+    v += 0.5 * b2abs * d0 * d0 / (p_.gamma1 * sigma0_d_(i) * sigma0_d_(i));
+    const double d1 = t.theta1(i) - th1(i);
+    v += 0.5 * d1 * d1 / (p_.gamma2 * sigma1_d_(i) * sigma1_d_(i));
+  }
+  v += (1.0 / p_.d11 + 1.0 / p_.d22) * t.x_tilde.dot(P_ * t.x_tilde);
+  return v;
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveBackstepping<S>::theta0_hat() const -> Vec<double, kNumTheta0> {
+  return theta_bar0().cwiseProduct(sigma0_d_);
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveBackstepping<S>::theta1_hat() const -> Vec<double, kNumTheta1> {
+  return theta_bar1().cwiseProduct(sigma1_d_);
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveBackstepping<S>::filter_bank() const -> Mat<double, 4, kNumFilters> {
+  return filters_.physical(Filters::bank(state().filt));
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveBackstepping<S>::x_hat_estimated() const -> Vec4<double> {
+  const Mat<double, 4, kNumFilters> F = filter_bank();
+  const Vec<double, kNumTheta1> th1 = theta1_hat();
+  Vec4<double> x = F.col(0);
+  for (int i = 0; i < kNumTheta1; ++i) x += th1(i) * F.col(1 + i);
+  return x;
+}
+
+template <typename S>
+FW_CORE_INLINE auto AdaptiveBackstepping<S>::lyapunov_p(const Mat4<double>& A0) -> Mat4<double> {
+  Mat<double, 16, 16> K = Mat<double, 16, 16>::Zero();
+  // vec(P A0 + A0^T P) = (A0^T kron I + I kron A0^T) vec(P), column-major vec
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int l = 0; l < 4; ++l) {
+        // (P A0)(i,j) = sum_l P(i,l) A0(l,j);  (A0^T P)(i,j) = sum_l A0(l,i) P(l,j)
+        K(i + 4 * j, i + 4 * l) += A0(l, j);
+        K(i + 4 * j, l + 4 * j) += A0(l, i);
+      }
+  Vec<double, 16> rhs;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) rhs(i + 4 * j) = i == j ? -1.0 : 0.0;
+  const Vec<double, 16> vp = K.partialPivLu().solve(rhs);
+  Mat4<double> P;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) P(i, j) = vp(i + 4 * j);
+  return P;
+}
+
+FW_CORE_EXTERN_INSTANCES(AdaptiveBackstepping, WingFixed);
 
 }  // namespace fw::wing

@@ -9,6 +9,7 @@
 
 #include "fw/control/wing/adaptive_backstepping.hpp"
 #include "fw/control/wing/flap_actuator.hpp"
+#include "fw/core/core_instances.hpp"
 #include "fw/core/saturation.hpp"
 #include "fw/core/step_status.hpp"
 
@@ -60,36 +61,14 @@ class FlutterController {
   FlutterController() { configure(Params{}); }
   explicit FlutterController(const Params& p) { configure(p); }
 
-  void configure(Params p) {
-    p.act.U = p.ab.U;
-    p.act.dt = p.ab.dt;
-    p.act.travel = p.travel;
-    p_ = p;
-    ab_.configure(p.ab);
-    if (ab_.period_ok()) act_.configure(p.act);  // else step() refuses every period (kBadPeriod)
-    u2_ = S(p.ab.U * p.ab.U);
-    inv_u2_ = ScaledGain<S>::make(1.0 / (p.ab.U * p.ab.U));
-    travel_ = S(p.travel);
-    flap_plausible_ = S(p.flap_plausible);
-    pitch_plausible_ = S(p.pitch_plausible);
-    was_on_ = false;
-  }
+  void configure(Params p);
 
-  void reset() {
-    ab_.reset();
-    act_.reset(S(0));
-    was_on_ = false;
-    saturated_ = false;
-  }
+  void reset();
 
   /// After a safe period (WingNode::on_recover): the backstepping recovers (filters, and
   /// estimates if not finite), and the actuator extension restarts from the measured flap
   /// angle at the next step (as at a switch-on).
-  void recover() {
-    ab_.recover();
-    was_on_ = false;
-    saturated_ = false;
-  }
+  void recover();
 
   /// One control period of Params::ab.dt (the actuator extension is discretised for the same
   /// period). A refused step (status != kOk) commits nothing: kBadPeriod if Params::ab.dt is
@@ -97,46 +76,7 @@ class FlutterController {
   /// commits only a finite step (its status is passed on), and if the actuator extension's
   /// output is not finite (kNonFinite) the backstepping, the actuator extension and the flags
   /// are restored.
-  Output step(const Input& in) {
-    Output o;
-    if (!ab_.period_ok()) {
-      o.status = StepStatus::kBadPeriod;
-      return o;
-    }
-    if (!fw::isfinite(in.beta) || !fw::isfinite(in.beta_dot)) return o;  // kBadInput
-    const typename Actuator::State act_before = act_.state();  // the backstepping keeps its own
-    const bool was_on_before = was_on_, saturated_before = saturated_;
-    typename Backstepping::Input bi;
-    bi.y = in.y;
-    bi.u_beta = u2_ * in.beta;
-    bi.adapt = in.control_on && !(p_.freeze_on_saturation && saturated_);
-    o.ab = ab_.step(bi);
-    if (o.ab.status != StepStatus::kOk) {
-      o.status = o.ab.status;
-      return o;
-    }
-    if (in.control_on) {
-      if (!was_on_) act_.reset(in.beta);
-      o.beta_d = inv_u2_.apply(o.ab.u_beta);
-      o.act = act_.step(o.beta_d, in.beta, in.beta_dot, o.ab.e2);
-      o.flap_cmd = saturate(o.act.u, travel_);
-      saturated_ = !(fw::abs(o.act.u) < travel_) || !(fw::abs(o.beta_d) < travel_);
-    } else {
-      o.flap_cmd = S(0);
-      saturated_ = false;
-    }
-    was_on_ = in.control_on;
-    if (!fw::isfinite(o.act.u)) {
-      ab_.undo_step();  // the backstepping's step was accepted: back to the state before it
-      act_.set_state(act_before);
-      was_on_ = was_on_before;
-      saturated_ = saturated_before;
-      o.status = StepStatus::kNonFinite;
-      return o;
-    }
-    o.status = StepStatus::kOk;
-    return o;
-  }
+  Output step(const Input& in);
 
   /// Plausibility limits of the node's measurements and the flap travel, in S (converted
   /// once in configure()).
@@ -166,5 +106,82 @@ class FlutterController {
   bool was_on_ = false;
   bool saturated_ = false;
 };
+
+// FlutterController members, inline on the target and compiled once per scalar on the host
+// (fw/core/core_instances.hpp).
+template <typename S>
+FW_CORE_INLINE void FlutterController<S>::configure(Params p) {
+  p.act.U = p.ab.U;
+  p.act.dt = p.ab.dt;
+  p.act.travel = p.travel;
+  p_ = p;
+  ab_.configure(p.ab);
+  if (ab_.period_ok()) act_.configure(p.act);  // else step() refuses every period (kBadPeriod)
+  u2_ = S(p.ab.U * p.ab.U);
+  inv_u2_ = ScaledGain<S>::make(1.0 / (p.ab.U * p.ab.U));
+  travel_ = S(p.travel);
+  flap_plausible_ = S(p.flap_plausible);
+  pitch_plausible_ = S(p.pitch_plausible);
+  was_on_ = false;
+}
+
+template <typename S>
+FW_CORE_INLINE void FlutterController<S>::reset() {
+  ab_.reset();
+  act_.reset(S(0));
+  was_on_ = false;
+  saturated_ = false;
+}
+
+template <typename S>
+FW_CORE_INLINE void FlutterController<S>::recover() {
+  ab_.recover();
+  was_on_ = false;
+  saturated_ = false;
+}
+
+template <typename S>
+FW_CORE_INLINE auto FlutterController<S>::step(const Input& in) -> Output {
+  Output o;
+  if (!ab_.period_ok()) {
+    o.status = StepStatus::kBadPeriod;
+    return o;
+  }
+  if (!fw::isfinite(in.beta) || !fw::isfinite(in.beta_dot)) return o;  // kBadInput
+  const typename Actuator::State act_before = act_.state();  // the backstepping keeps its own
+  const bool was_on_before = was_on_, saturated_before = saturated_;
+  typename Backstepping::Input bi;
+  bi.y = in.y;
+  bi.u_beta = u2_ * in.beta;
+  bi.adapt = in.control_on && !(p_.freeze_on_saturation && saturated_);
+  o.ab = ab_.step(bi);
+  if (o.ab.status != StepStatus::kOk) {
+    o.status = o.ab.status;
+    return o;
+  }
+  if (in.control_on) {
+    if (!was_on_) act_.reset(in.beta);
+    o.beta_d = inv_u2_.apply(o.ab.u_beta);
+    o.act = act_.step(o.beta_d, in.beta, in.beta_dot, o.ab.e2);
+    o.flap_cmd = saturate(o.act.u, travel_);
+    saturated_ = !(fw::abs(o.act.u) < travel_) || !(fw::abs(o.beta_d) < travel_);
+  } else {
+    o.flap_cmd = S(0);
+    saturated_ = false;
+  }
+  was_on_ = in.control_on;
+  if (!fw::isfinite(o.act.u)) {
+    ab_.undo_step();  // the backstepping's step was accepted: back to the state before it
+    act_.set_state(act_before);
+    was_on_ = was_on_before;
+    saturated_ = saturated_before;
+    o.status = StepStatus::kNonFinite;
+    return o;
+  }
+  o.status = StepStatus::kOk;
+  return o;
+}
+
+FW_CORE_EXTERN_INSTANCES(FlutterController, WingFixed);
 
 }  // namespace fw::wing
