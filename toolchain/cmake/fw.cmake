@@ -13,6 +13,21 @@ endif()
 add_library(fw_warnings INTERFACE)
 target_compile_options(fw_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:${FW_WARNINGS}>)
 
+# A controller core (firmware/control/<sys>): scalar-generic headers in include/. On the target an
+# INTERFACE library, the node's unit compiles the core inline; on the host a static library of
+# its instantiations for the host's scalars, src/instances.cpp (fw/core/core_instances.hpp).
+function(fw_add_core name)
+  if(FW_TARGET)
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(${name} INTERFACE fw_core)
+  else()
+    add_library(${name} STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/instances.cpp)
+    target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(${name} PUBLIC fw_core PRIVATE fw_warnings)
+  endif()
+endfunction()
+
 # Eigen configuration shared by everything (see firmware/core/include/fw/core/eigen.hpp).
 add_library(fw_eigen INTERFACE)
 target_link_libraries(fw_eigen INTERFACE Eigen3::Eigen)
