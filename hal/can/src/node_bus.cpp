@@ -1,6 +1,25 @@
 #include "hal/can/node_bus.hpp"
 
 namespace hal::can {
+namespace {
+
+/// flush() sends 0 in every command field not staged in the period: 0 must pass the codec's
+/// range and N/A check of every command signal, so every frame it sends is one encode()
+/// accepts.
+constexpr bool zero_is_valid_command() {
+  for (const MessageDef& m : kMessages) {
+    if (msg_of(m.id) < kMsgCommand0 || msg_of(m.id) >= kMsgStatus) continue;
+    for (int i = 0; i < m.n_signals; ++i) {
+      if (i == m.counter) continue;
+      const SignalDef& s = m.signals[i];
+      if ((s.na && na_raw(s) == 0) || s.min_raw > 0 || s.max_raw < 0) return false;
+    }
+  }
+  return true;
+}
+static_assert(zero_is_valid_command(), "hal/can: 0 must be a valid value of every command signal");
+
+}  // namespace
 
 using hal::can::Decoded;
 using hal::can::Error;
@@ -8,13 +27,16 @@ using hal::can::Frame;
 
 NodeBus::NodeBus(Port& port, const NodeBusConfig& cfg)
     : port_(port), cfg_(cfg), dec_(cfg.node, hal::can::kRxSync | hal::can::kRxSensor) {
-  for (auto& row : cmd_raw_)
-    for (auto& v : row) v = 0;
   // This node's messages, once: the period's work runs over them, not over the whole table.
   for (const hal::can::MessageDef& m : hal::can::kMessages) {
     if (hal::can::node_of(m.id) != static_cast<std::uint8_t>(cfg_.node)) continue;
     const std::uint8_t msg = hal::can::msg_of(m.id);
-    if (hal::can::group_of(m.id) == hal::can::kRxCommand && n_cmd_ < kCmdSlots) cmd_defs_[n_cmd_++] = &m;
+    if (hal::can::group_of(m.id) == hal::can::kRxCommand && n_cmd_ < kCmdSlots) {
+      const std::uint8_t c = static_cast<std::uint8_t>((msg - hal::can::kMsgCommand0) & 0x07);
+      cmd_slot_def_[c] = &m;
+      cmd_slot_[n_cmd_] = c;
+      cmd_defs_[n_cmd_++] = &m;
+    }
     if (hal::can::group_of(m.id) == hal::can::kRxSensor && n_sens_ < kSlots) sens_msgs_[n_sens_++] = msg & 0x0F;
   }
 }
@@ -168,15 +190,14 @@ bool NodeBus::wait(std::uint32_t& period) {
 }
 
 hal::Status NodeBus::stage(std::uint8_t msg, int sig, std::int32_t raw) {
-  const int c = (msg - hal::can::kMsgCommand0) & 0x07;
-  const hal::can::MessageDef* m = hal::can::find_message(hal::can::make_id(cfg_.node, msg));
-  if (m == nullptr || sig < 0 || sig >= m->n_signals) return hal::Status::kFault;
-  if (hal::can::check_value(m->signals[sig], raw) != Error::kOk) {
+  const hal::can::MessageDef* m = cmd_slot_def_[(msg - hal::can::kMsgCommand0) & 0x07];
+  if (m == nullptr || hal::can::msg_of(m->id) != msg || sig < 0 || sig >= m->n_signals) return hal::Status::kFault;
+  const hal::can::SignalDef& s = m->signals[sig];
+  if (hal::can::check_value(s, raw) != Error::kOk) {
     ++cmd_reject_;
     return hal::Status::kInvalid;  // never staged: the safe (zero) value stays
   }
-  cmd_raw_[c][sig] = raw;
-  cmd_staged_[c] = true;
+  hal::can::put_field(cmd_words_[(msg - hal::can::kMsgCommand0) & 0x07], s.start, s.length, raw);
   return down_ ? hal::Status::kFault : hal::Status::kOk;
 }
 
@@ -192,23 +213,23 @@ hal::Status NodeBus::send(const Frame& f) {
 }
 
 hal::Status NodeBus::flush(std::uint32_t period) {
-  // Every command message of this node goes out every period: staged values, zero (the safe
-  // value) for anything not staged or refused by stage().
+  // Every command message of this node goes out every period: the staged values, zero (the
+  // safe value) in every field not staged or refused by stage(). The values were checked
+  // when staged, so the payload words are the frame: only the counter goes in here.
   hal::Status worst = hal::Status::kOk;
+  const std::int32_t ctr = static_cast<std::int32_t>(period % hal::can::kCounterModulo);
   for (int i = 0; i < n_cmd_; ++i) {
     const hal::can::MessageDef& m = *cmd_defs_[i];
-    const int c = (hal::can::msg_of(m.id) - hal::can::kMsgCommand0) & 0x07;
+    hal::can::Words& w = cmd_words_[cmd_slot_[i]];
+    const hal::can::SignalDef& cs = m.signals[m.counter];
+    hal::can::put_field(w, cs.start, cs.length, ctr);
     Frame f;
-    const hal::can::Result r = hal::can::encode(m, cmd_raw_[c], static_cast<std::uint8_t>(period % 16U), f);
-    if (!r.ok()) {  // cannot happen (stage() checked); never send it
-      ++cmd_reject_;
-      worst = hal::Status::kInvalid;
-    } else {
-      const hal::Status s = send(f);
-      if (s != hal::Status::kOk) worst = s;
-    }
-    cmd_staged_[c] = false;
-    for (auto& v : cmd_raw_[c]) v = 0;
+    f.id = m.id;
+    f.dlc = m.dlc;
+    hal::can::store_words(w, f.data);
+    w = hal::can::Words{};
+    const hal::Status s = send(f);
+    if (s != hal::Status::kOk) worst = s;
   }
   return worst;
 }

@@ -108,8 +108,13 @@ class NodeBus final : public hal::Tick, public hal::CommandLink {
   NodeBusConfig cfg_;
   hal::can::Decoder dec_;
   SensorSlot slots_[kSlots];
-  std::int32_t cmd_raw_[kCmdSlots][hal::can::kMaxSignals] = {};
-  bool cmd_staged_[kCmdSlots] = {};
+  /// The payload of each command message of this node (index msg - kMsgCommand0) as it is
+  /// staged: stage() checks a value and inserts it into its field, flush() inserts the
+  /// counter, sends the words and zeroes them. A field not staged in a period stays 0, a
+  /// valid value of every command signal (node_bus.cpp), so the frame is the one encode()
+  /// makes of the staged values with 0 for the rest.
+  hal::can::Words cmd_words_[kCmdSlots];
+  const hal::can::MessageDef* cmd_slot_def_[kCmdSlots] = {};  ///< by slot, nullptr: not this node's
   std::uint32_t period_ = 0;
   bool started_ = false;
   bool down_ = false;
@@ -130,6 +135,7 @@ class NodeBus final : public hal::Tick, public hal::CommandLink {
   std::uint64_t last_sync_us_ = 0;  ///< port clock at the last accepted SYNC (or the first wait)
   std::uint64_t next_free_us_ = 0;  ///< when the next free-run tick is due
   const hal::can::MessageDef* cmd_defs_[kCmdSlots] = {};  ///< this node's command messages
+  std::uint8_t cmd_slot_[kCmdSlots] = {};                   ///< slot of cmd_defs_[i]
   int n_cmd_ = 0;
   std::uint8_t sens_msgs_[kSlots] = {};  ///< slot indices of this node's sensor messages
   int n_sens_ = 0;
