@@ -19,6 +19,32 @@ constexpr bool zero_is_valid_command() {
 }
 static_assert(zero_is_valid_command(), "hal/can: 0 must be a valid value of every command signal");
 
+/// stage() checks a command value against [min_raw, max_raw] alone: that is check_value()
+/// only if the N/A raw value of every command signal lies outside the range (below it: it
+/// is the field's most negative value), and the range is not empty.
+constexpr bool command_range_is_check() {
+  for (const MessageDef& m : kMessages) {
+    if (msg_of(m.id) < kMsgCommand0 || msg_of(m.id) >= kMsgStatus) continue;
+    for (int i = 0; i < m.n_signals; ++i) {
+      const SignalDef& s = m.signals[i];
+      if (s.min_raw > s.max_raw || (s.na && na_raw(s) >= s.min_raw && na_raw(s) <= s.max_raw)) return false;
+    }
+  }
+  return true;
+}
+static_assert(command_range_is_check(), "hal/can: a command signal's N/A value must lie outside its range");
+
+/// The command signals of every node are at most `limit` (NodeBus::kCmdFields).
+constexpr bool command_fields_fit(int limit) {
+  for (unsigned node = 0; node < 64U; ++node) {
+    int n = 0;
+    for (const MessageDef& m : kMessages)
+      if (node_of(m.id) == node && msg_of(m.id) >= kMsgCommand0 && msg_of(m.id) < kMsgStatus) n += m.n_signals;
+    if (n > limit) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 using hal::can::Decoded;
@@ -27,15 +53,29 @@ using hal::can::Frame;
 
 NodeBus::NodeBus(Port& port, const NodeBusConfig& cfg)
     : port_(port), cfg_(cfg), dec_(cfg.node, hal::can::kRxSync | hal::can::kRxSensor) {
+  static_assert(command_fields_fit(kCmdFields), "hal/can: a node has more command signals than NodeBus::kCmdFields");
   // This node's messages, once: the period's work runs over them, not over the whole table.
+  int n_fields = 0;
   for (const hal::can::MessageDef& m : hal::can::kMessages) {
     if (hal::can::node_of(m.id) != static_cast<std::uint8_t>(cfg_.node)) continue;
     const std::uint8_t msg = hal::can::msg_of(m.id);
     if (hal::can::group_of(m.id) == hal::can::kRxCommand && n_cmd_ < kCmdSlots) {
       const std::uint8_t c = static_cast<std::uint8_t>((msg - hal::can::kMsgCommand0) & 0x07);
-      cmd_slot_def_[c] = &m;
-      cmd_slot_[n_cmd_] = c;
-      cmd_defs_[n_cmd_++] = &m;
+      cmd_msg_[c] = msg;
+      cmd_n_sig_[c] = m.n_signals;
+      cmd_field_base_[c] = static_cast<std::uint8_t>(n_fields);
+      for (int i = 0; i < m.n_signals; ++i, ++n_fields) {  // fits: command_fields_fit()
+        const hal::can::SignalDef& sd = m.signals[i];
+        CmdField& f = cmd_field_[n_fields];
+        f.min_raw = sd.min_raw;
+        f.span = static_cast<std::uint32_t>(sd.max_raw) - static_cast<std::uint32_t>(sd.min_raw);
+        f.start = sd.start;
+        f.length = sd.length;
+      }
+      cmd_frame_[c].id = m.id;
+      cmd_frame_[c].dlc = m.dlc;
+      cmd_ctr_start_[c] = m.signals[m.counter].start;
+      cmd_slot_[n_cmd_++] = c;
     }
     if (hal::can::group_of(m.id) == hal::can::kRxSensor && n_sens_ < kSlots) sens_msgs_[n_sens_++] = msg & 0x0F;
   }
@@ -190,14 +230,15 @@ bool NodeBus::wait(std::uint32_t& period) {
 }
 
 hal::Status NodeBus::stage(std::uint8_t msg, int sig, std::int32_t raw) {
-  const hal::can::MessageDef* m = cmd_slot_def_[(msg - hal::can::kMsgCommand0) & 0x07];
-  if (m == nullptr || hal::can::msg_of(m->id) != msg || sig < 0 || sig >= m->n_signals) return hal::Status::kFault;
-  const hal::can::SignalDef& s = m->signals[sig];
-  if (hal::can::check_value(s, raw) != Error::kOk) {
+  const unsigned c = static_cast<unsigned>(msg - hal::can::kMsgCommand0) & 0x07U;
+  if (cmd_msg_[c] != msg || sig < 0 || sig >= cmd_n_sig_[c]) return hal::Status::kFault;
+  const CmdField& f = cmd_field_[cmd_field_base_[c] + sig];
+  // min_raw <= raw <= max_raw, the codec's check_value() of a command signal (node_bus.cpp).
+  if (static_cast<std::uint32_t>(raw) - static_cast<std::uint32_t>(f.min_raw) > f.span) {
     ++cmd_reject_;
     return hal::Status::kInvalid;  // never staged: the safe (zero) value stays
   }
-  hal::can::put_field(cmd_words_[(msg - hal::can::kMsgCommand0) & 0x07], s.start, s.length, raw);
+  hal::can::put_field(cmd_words_[c], f.start, f.length, raw);
   return down_ ? hal::Status::kFault : hal::Status::kOk;
 }
 
@@ -219,13 +260,10 @@ hal::Status NodeBus::flush(std::uint32_t period) {
   hal::Status worst = hal::Status::kOk;
   const std::int32_t ctr = static_cast<std::int32_t>(period % hal::can::kCounterModulo);
   for (int i = 0; i < n_cmd_; ++i) {
-    const hal::can::MessageDef& m = *cmd_defs_[i];
-    hal::can::Words& w = cmd_words_[cmd_slot_[i]];
-    const hal::can::SignalDef& cs = m.signals[m.counter];
-    hal::can::put_field(w, cs.start, cs.length, ctr);
-    Frame f;
-    f.id = m.id;
-    f.dlc = m.dlc;
+    const std::uint8_t c = cmd_slot_[i];
+    hal::can::Words& w = cmd_words_[c];
+    hal::can::put_field(w, cmd_ctr_start_[c], 4U, ctr);  // the counter is 4 bits (codec.cpp table_ok)
+    Frame& f = cmd_frame_[c];
     hal::can::store_words(w, f.data);
     w = hal::can::Words{};
     const hal::Status s = send(f);

@@ -129,7 +129,8 @@ class ControlLoop {
         cfg_(cfg),
         stats_{timing::Stats(cfg.step_budget_ns), timing::Stats(cfg.step_budget_ns),
                timing::Stats(cfg.period_ns / 4U), timing::Stats(cfg.period_ns)},
-        hold_(node.safe_command()) {}
+        hold_(node.safe_command()),
+        budget_ticks_(budget_in_ticks(clock, cfg.step_budget_ns)) {}
 
   /// One period. Call after the tick for `period` has arrived.
   LoopReport run_once(std::uint32_t period) {
@@ -189,8 +190,8 @@ class ControlLoop {
       }
     }
     const std::uint32_t t2 = clock_.now();
-    const std::uint32_t compute_ns = clock_.to_ns(t2 - t0);
-    if (cfg_.enforce_budget && reason == SafeReason::kNone && compute_ns > cfg_.step_budget_ns) {
+    // to_ns(t2 - t0) > step_budget_ns, compared in ticks (budget_in_ticks()).
+    if (cfg_.enforce_budget && reason == SafeReason::kNone && t2 - t0 > budget_ticks_) {
       reason = SafeReason::kOverrun;
     }
     if (reason != SafeReason::kNone) cmd = node_.safe_command();
@@ -241,6 +242,25 @@ class ControlLoop {
   }
 
   const timing::Stats& stats(Phase p) const { return stats_[p]; }
+
+  /// The largest tick count d with clock.to_ns(d) <= budget_ns. to_ns is non-decreasing in
+  /// its argument and the clock's rate is a constant of the clock, so to_ns(d) > budget_ns
+  /// exactly when d > budget_in_ticks(clock, budget_ns): the loop checks the budget on the
+  /// tick difference, without converting it in the period (a virtual call and two divisions
+  /// on Cortex-M). Binary search, once at construction.
+  static std::uint32_t budget_in_ticks(const timing::Clock& clock, std::uint32_t budget_ns) {
+    std::uint32_t lo = 0U, hi = 0xFFFFFFFFU;  // to_ns(0) == 0 <= budget_ns
+    if (clock.to_ns(hi) <= budget_ns) return hi;
+    while (hi - lo > 1U) {  // to_ns(lo) <= budget_ns < to_ns(hi)
+      const std::uint32_t mid = lo + (hi - lo) / 2U;
+      if (clock.to_ns(mid) <= budget_ns) {
+        lo = mid;
+      } else {
+        hi = mid;
+      }
+    }
+    return lo;
+  }
   const LoopReport& last() const { return last_; }
   std::uint32_t safe_periods() const { return safe_periods_; }
   const LoopConfig& config() const { return cfg_; }
@@ -269,6 +289,7 @@ class ControlLoop {
   std::uint32_t safe_periods_ = 0;
   bool safe_ = true;
   bool ever_valid_ = false;
+  std::uint32_t budget_ticks_;  ///< step_budget_ns in ticks of clock_ (budget_in_ticks())
 };
 
 }  // namespace fw::app

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "fw/app/in_place.hpp"
 #include "fw/control/uuv/robust_tracking.hpp"
 #include "fw/control/uuv/trajectory.hpp"
 #include "fw/core/lsb.hpp"
@@ -83,7 +84,7 @@ class UuvNode {
                          fw::from_lsb<S>(m.nav.q[2], hal::units::kQuatPerLsb),
                          fw::from_lsb<S>(m.nav.q[3], hal::units::kQuatPerLsb));
     in.ref = traj_.at(time_of_period_(static_cast<std::int32_t>(m.period)));  // S(k) * dt for float/double
-    out_ = ctl_.step(in);
+    fw::app::construct_in_place(out_, [&] { return ctl_.step(in); });  // no temporary Output
     if (out_.status != StepStatus::kOk) return false;
     cmd.thrust_dN = fw::to_lsb<S>(out_.u1, hal::units::kThrustPerLsb);
     for (int i = 0; i < 3; ++i) cmd.torque_cNm[i] = fw::to_lsb<S>(out_.u2(i), hal::units::kBodyTorquePerLsb);
@@ -108,7 +109,7 @@ class UuvNode {
       in.ref_h.pd2(i) = c.ref(ref.pd2(i).raw());
       in.ref_h.pd3(i) = c.ref(ref.pd3(i).raw());
     }
-    out_ = ctl_.step(in);
+    fw::app::construct_in_place(out_, [&] { return ctl_.step(in); });  // no temporary Output
     if (out_.status != StepStatus::kOk) return false;
     cmd.thrust_dN = fw::to_lsb<S>(out_.u1, hal::units::kThrustPerLsb);
     for (int i = 0; i < 3; ++i) cmd.torque_cNm[i] = fw::to_lsb<S>(out_.u2(i), hal::units::kBodyTorquePerLsb);

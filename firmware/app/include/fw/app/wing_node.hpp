@@ -15,6 +15,7 @@
 
 #include <cstdint>
 
+#include "fw/app/in_place.hpp"
 #include "fw/control/wing/flutter_controller.hpp"
 #include "fw/core/lsb.hpp"
 #include "fw/core/saturation.hpp"
@@ -65,7 +66,9 @@ class WingNode {
     in.beta = beta;
     in.beta_dot = beta_dot;
     in.control_on = control_on_;
-    last_ = ctl_.step(in);
+    // The step's Output is built in last_ itself: `last_ = ctl_.step(in)` would build it in a
+    // temporary and copy it (fw/app/in_place.hpp).
+    fw::app::construct_in_place(last_, [&] { return ctl_.step(in); });
     status_ = last_.status;
     if (status_ != StepStatus::kOk) return false;
     const S u = saturate(last_.flap_cmd, ctl_.travel());

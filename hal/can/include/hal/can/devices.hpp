@@ -51,33 +51,35 @@ class CanMotorDac final : public hal::MotorDac {
   SignalRef c_;
 };
 
-/// Pitch angle from `value`; `valid` (same message) is the sensor's validity flag.
+/// Pitch angle from `value`; `valid` (same message) is the sensor's validity flag. The slot
+/// is the bus's for its whole life: resolved once here, read() only loads.
 class CanPitchSensor final : public hal::PitchSensor {
  public:
-  CanPitchSensor(NodeBus& b, SignalRef value, SignalRef valid) : b_(b), v_(value), valid_(valid.sig) {}
+  CanPitchSensor(NodeBus& b, SignalRef value, SignalRef valid) : s_(&b.sensor(value.msg)), v_(value.sig), valid_(valid.sig) {}
   hal::Sample<std::int32_t> read() override {
-    const SensorSlot& s = b_.sensor(v_.msg);
+    const SensorSlot& s = *s_;
     hal::Sample<std::int32_t> r;
-    r.value = s.d.raw[v_.sig];
+    r.value = s.d.raw[v_];
     r.status = device_status(s, -1, valid_);
     r.age = s.age;
     return r;
   }
 
  private:
-  NodeBus& b_;
-  SignalRef v_;
+  const SensorSlot* s_;
+  int v_;
   int valid_;
 };
 
-/// Flap servo: command into `cmd`, angle/rate/validity read from one message.
+/// Flap servo: command into `cmd`, angle/rate/validity read from one message (its slot
+/// resolved once, as above).
 class CanFlapActuator final : public hal::FlapActuator {
  public:
   CanFlapActuator(NodeBus& b, SignalRef angle, SignalRef rate, SignalRef valid, SignalRef cmd)
-      : b_(b), msg_(angle.msg), a_(angle.sig), r_(rate.sig), v_(valid.sig), c_(cmd) {}
+      : b_(b), s_(&b.sensor(angle.msg)), a_(angle.sig), r_(rate.sig), v_(valid.sig), c_(cmd) {}
   hal::Status command(std::int32_t angle_urad) override { return b_.stage(c_.msg, c_.sig, angle_urad); }
   hal::Sample<hal::FlapState> read() override {
-    const SensorSlot& s = b_.sensor(msg_);
+    const SensorSlot& s = *s_;
     hal::Sample<hal::FlapState> r;
     r.value.angle_urad = s.d.raw[a_];
     r.value.rate_10urad_s = s.d.raw[r_];
@@ -88,7 +90,7 @@ class CanFlapActuator final : public hal::FlapActuator {
 
  private:
   NodeBus& b_;
-  std::uint8_t msg_;
+  const SensorSlot* s_;
   int a_, r_, v_;
   SignalRef c_;
 };
@@ -96,43 +98,44 @@ class CanFlapActuator final : public hal::FlapActuator {
 /// Navigation solution spread over several frames: ok only if every frame of the period
 /// was accepted; the validity bits (valid, all of `valid_mask` required) refine it. The
 /// status and age are the worst over the distinct messages of the signals (listed once in
-/// the constructor), then each value is read from its slot.
+/// the constructor), then each value is read from its slot. The slots are the bus's for its
+/// whole life, so the constructor resolves every signal to the address of its raw value and
+/// every message to its slot once; read() only loads.
 class CanNavSensor final : public hal::NavSensor {
  public:
   CanNavSensor(NodeBus& b, const SignalRef (&p)[3], const SignalRef (&v)[3], const SignalRef (&w)[3],
                const SignalRef (&q)[4], SignalRef valid, std::int32_t valid_mask)
-      : b_(b), valid_(valid), mask_(valid_mask) {
+      : valid_(raw_of(b, valid)), mask_(valid_mask) {
     for (int i = 0; i < 3; ++i) {
-      p_[i] = p[i];
-      v_[i] = v[i];
-      w_[i] = w[i];
-      add_msg(p[i].msg);
-      add_msg(v[i].msg);
-      add_msg(w[i].msg);
+      p_[i] = raw_of(b, p[i]);
+      v_[i] = raw_of(b, v[i]);
+      w_[i] = raw_of(b, w[i]);
+      add_msg(b, p[i].msg);
+      add_msg(b, v[i].msg);
+      add_msg(b, w[i].msg);
     }
     for (int i = 0; i < 4; ++i) {
-      q_[i] = q[i];
-      add_msg(q[i].msg);
+      q_[i] = raw_of(b, q[i]);
+      add_msg(b, q[i].msg);
     }
-    add_msg(valid.msg);
+    add_msg(b, valid.msg);
   }
   hal::Sample<hal::NavState> read() override {
     hal::Sample<hal::NavState> r;
     hal::Status worst = hal::Status::kOk;
     std::uint32_t age = 0;
     for (int i = 0; i < n_msgs_; ++i) {
-      const SensorSlot& sl = b_.sensor(msgs_[i]);
+      const SensorSlot& sl = *slots_[i];
       if (static_cast<int>(sl.status) > static_cast<int>(worst)) worst = sl.status;
       if (sl.age > age) age = sl.age;
     }
-    auto get = [&](const SignalRef& s) { return b_.sensor(s.msg).d.raw[s.sig]; };
     for (int i = 0; i < 3; ++i) {
-      r.value.p[i] = get(p_[i]);
-      r.value.v[i] = get(v_[i]);
-      r.value.w[i] = get(w_[i]);
+      r.value.p[i] = *p_[i];
+      r.value.v[i] = *v_[i];
+      r.value.w[i] = *w_[i];
     }
-    for (int i = 0; i < 4; ++i) r.value.q[i] = get(q_[i]);
-    const std::int32_t valid = get(valid_);
+    for (int i = 0; i < 4; ++i) r.value.q[i] = *q_[i];
+    const std::int32_t valid = *valid_;
     if (worst == hal::Status::kOk && (valid & mask_) != mask_) worst = hal::Status::kInvalid;
     r.status = worst;
     r.age = age;
@@ -141,16 +144,20 @@ class CanNavSensor final : public hal::NavSensor {
 
  private:
   static constexpr int kMaxMsgs = 14;  ///< one per signal at most
-  void add_msg(std::uint8_t m) {
+  static const std::int32_t* raw_of(const NodeBus& b, const SignalRef& s) { return &b.sensor(s.msg).d.raw[s.sig]; }
+  void add_msg(const NodeBus& b, std::uint8_t m) {
+    const SensorSlot* sl = &b.sensor(m);
     for (int i = 0; i < n_msgs_; ++i)
-      if (msgs_[i] == m) return;
-    msgs_[n_msgs_++] = m;
+      if (slots_[i] == sl) return;
+    slots_[n_msgs_++] = sl;
   }
-  NodeBus& b_;
-  SignalRef p_[3], v_[3], w_[3], q_[4];
-  SignalRef valid_;
+  const std::int32_t* p_[3];
+  const std::int32_t* v_[3];
+  const std::int32_t* w_[3];
+  const std::int32_t* q_[4];
+  const std::int32_t* valid_;
   std::int32_t mask_;
-  std::uint8_t msgs_[kMaxMsgs] = {};
+  const SensorSlot* slots_[kMaxMsgs] = {};
   int n_msgs_ = 0;
 };
 

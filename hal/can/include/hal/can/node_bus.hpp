@@ -114,7 +114,22 @@ class NodeBus final : public hal::Tick, public hal::CommandLink {
   /// valid value of every command signal (node_bus.cpp), so the frame is the one encode()
   /// makes of the staged values with 0 for the rest.
   hal::can::Words cmd_words_[kCmdSlots];
-  const hal::can::MessageDef* cmd_slot_def_[kCmdSlots] = {};  ///< by slot, nullptr: not this node's
+  /// A command signal as stage() checks and inserts it, resolved from the protocol table once
+  /// in the constructor: the accepted raw range as its low end and span (one unsigned compare;
+  /// the N/A value of every command signal lies below its range, node_bus.cpp), the field.
+  struct CmdField {
+    std::int32_t min_raw = 0;
+    std::uint32_t span = 0;  ///< max_raw - min_raw
+    std::uint8_t start = 0;
+    std::uint8_t length = 0;
+  };
+  static constexpr int kCmdFields = 16;  ///< signals of one node's command messages (node_bus.cpp)
+  CmdField cmd_field_[kCmdFields];
+  std::uint8_t cmd_msg_[kCmdSlots] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF};  ///< by slot: msg, 0xFF none
+  std::uint8_t cmd_n_sig_[kCmdSlots] = {};       ///< by slot: signals of the message
+  std::uint8_t cmd_field_base_[kCmdSlots] = {};  ///< by slot: index of its signal 0 in cmd_field_
+  hal::can::Frame cmd_frame_[kCmdSlots];        ///< by slot: the id and DLC set once, the payload by flush()
+  std::uint8_t cmd_ctr_start_[kCmdSlots] = {};  ///< by slot: first bit of the 4-bit counter
   std::uint32_t period_ = 0;
   bool started_ = false;
   bool down_ = false;
@@ -134,8 +149,7 @@ class NodeBus final : public hal::Tick, public hal::CommandLink {
   bool clock_set_ = false;
   std::uint64_t last_sync_us_ = 0;  ///< port clock at the last accepted SYNC (or the first wait)
   std::uint64_t next_free_us_ = 0;  ///< when the next free-run tick is due
-  const hal::can::MessageDef* cmd_defs_[kCmdSlots] = {};  ///< this node's command messages
-  std::uint8_t cmd_slot_[kCmdSlots] = {};                   ///< slot of cmd_defs_[i]
+  std::uint8_t cmd_slot_[kCmdSlots] = {};  ///< the slots of this node's command messages, in table order
   int n_cmd_ = 0;
   std::uint8_t sens_msgs_[kSlots] = {};  ///< slot indices of this node's sensor messages
   int n_sens_ = 0;
