@@ -1,8 +1,10 @@
 // hal/can codec: packing, every rejection the codec names (and which signal), counters,
-// the N/A value, the worst-case frame length of the bus-load report. Dual test: the same
-// source runs as GoogleTest on host and under QEMU on the Cortex-M boards.
+// the N/A value, the worst-case frame length of the bus-load report, and NodeBus's command
+// frames (staged, then flushed) against encode(). Dual test: the same source runs as
+// GoogleTest on host and under QEMU on the Cortex-M boards.
 #include "fwtest/fwtest.hpp"
 #include "hal/can/codec.hpp"
+#include "hal/can/node_bus.hpp"
 #include "hal/units.hpp"
 
 using namespace hal::can;
@@ -169,5 +171,88 @@ TEST(CanCodec, EveryMessageEndsWithItsCounterAndFitsItsDlc) {
     const MessageDef& m = kMessages[i];
     EXPECT_EQ(m.signals[m.counter].start + 4, m.dlc * 8);
     for (int s = 0; s < m.n_signals; ++s) EXPECT_LE(m.signals[s].start + m.signals[s].length, m.dlc * 8);
+  }
+}
+
+namespace {
+/// A port that keeps the frames sent (the command path of NodeBus; nothing is received).
+class CapturePort final : public Port {
+ public:
+  Io send(const Frame& f, int) override {
+    if (n < 8) out[n++] = f;
+    return Io::kOk;
+  }
+  Io recv(Frame&, int, std::uint64_t*) override { return Io::kTimeout; }
+  bool link_up() const override { return true; }
+  std::uint64_t now_us() const override { return 0U; }
+  void sleep_us(int) override {}
+  Frame out[8];
+  int n = 0;
+};
+bool is_command_of(const MessageDef& m, Node node) {
+  return node_of(m.id) == static_cast<std::uint8_t>(node) && group_of(m.id) == kRxCommand;
+}
+}  // namespace
+
+// NodeBus's command path (stage() per signal, flush() in the loop's write phase) sends for
+// every command message of the node, in table order, the frame encode() makes of the values
+// staged in the period with the period's counter: 0 where nothing (or a refused value) was
+// staged, bytes outside the fields 0.
+TEST(CanCodec, StagedCommandFramesAreTheEncodedOnes) {
+  const Node nodes[4] = {Node::kRobot, Node::kWing, Node::kUuv, Node::kFixture};
+  std::uint32_t x = 12345U;  // LCG: the same values on host and target
+  for (const Node node : nodes) {
+    CapturePort port;
+    NodeBusConfig cfg;
+    cfg.node = node;
+    NodeBus bus(port, cfg);
+    for (std::uint32_t k = 0; k < 48U; ++k) {
+      std::int32_t want[8][kMaxSignals] = {};
+      for (const MessageDef& m : kMessages) {
+        if (!is_command_of(m, node)) continue;
+        const int c = msg_of(m.id) - kMsgCommand0;
+        for (int s = 0; s < m.n_signals; ++s) {
+          if (s == m.counter) continue;
+          const SignalDef& sd = m.signals[s];
+          x = x * 1664525U + 1013904223U;
+          const std::uint32_t pick = x >> 28U;
+          if (pick < 2U) continue;  // not staged
+          const std::uint32_t span = static_cast<std::uint32_t>(sd.max_raw) - static_cast<std::uint32_t>(sd.min_raw);
+          std::int32_t v;
+          if (pick == 2U) {
+            v = sd.min_raw;
+          } else if (pick == 3U) {
+            v = sd.max_raw;
+          } else if (pick == 4U) {
+            v = sd.max_raw + 1;  // refused
+          } else if (pick == 5U) {
+            v = sd.min_raw - 1;  // refused (the N/A value where min_raw is one above it)
+          } else {
+            v = static_cast<std::int32_t>(static_cast<std::uint32_t>(sd.min_raw) + (x >> 4U) % (span + 1U));
+          }
+          const hal::Status st = bus.stage(msg_of(m.id), s, v);
+          if (pick == 4U || pick == 5U) {
+            EXPECT_TRUE(st == hal::Status::kInvalid);
+          } else {
+            EXPECT_TRUE(st == hal::Status::kOk);
+            want[c][s] = v;
+          }
+        }
+      }
+      port.n = 0;
+      EXPECT_TRUE(bus.flush(k) == hal::Status::kOk);
+      int j = 0;
+      for (const MessageDef& m : kMessages) {
+        if (!is_command_of(m, node)) continue;
+        Frame f;
+        EXPECT_TRUE(encode(m, want[msg_of(m.id) - kMsgCommand0], static_cast<std::uint8_t>(k % kCounterModulo), f).ok());
+        ASSERT_LT(j, port.n);
+        EXPECT_TRUE(port.out[j] == f);
+        ++j;
+      }
+      EXPECT_EQ(port.n, j);
+    }
+    EXPECT_TRUE(bus.stage(kMsgSensor0, 0, 0) == hal::Status::kFault);  // not a command message
+    EXPECT_TRUE(bus.stage(kMsgCommand0, 7, 0) == hal::Status::kFault);  // no such signal
   }
 }
