@@ -1,6 +1,51 @@
 #include "hal/can/node_bus.hpp"
 
 namespace hal::can {
+namespace {
+
+/// flush() sends 0 in every command field not staged in the period: 0 must pass the codec's
+/// range and N/A check of every command signal, so every frame it sends is one encode()
+/// accepts.
+constexpr bool zero_is_valid_command() {
+  for (const MessageDef& m : kMessages) {
+    if (msg_of(m.id) < kMsgCommand0 || msg_of(m.id) >= kMsgStatus) continue;
+    for (int i = 0; i < m.n_signals; ++i) {
+      if (i == m.counter) continue;
+      const SignalDef& s = m.signals[i];
+      if ((s.na && na_raw(s) == 0) || s.min_raw > 0 || s.max_raw < 0) return false;
+    }
+  }
+  return true;
+}
+static_assert(zero_is_valid_command(), "hal/can: 0 must be a valid value of every command signal");
+
+/// stage() checks a command value against [min_raw, max_raw] alone: that is check_value()
+/// only if the N/A raw value of every command signal lies outside the range (below it: it
+/// is the field's most negative value), and the range is not empty.
+constexpr bool command_range_is_check() {
+  for (const MessageDef& m : kMessages) {
+    if (msg_of(m.id) < kMsgCommand0 || msg_of(m.id) >= kMsgStatus) continue;
+    for (int i = 0; i < m.n_signals; ++i) {
+      const SignalDef& s = m.signals[i];
+      if (s.min_raw > s.max_raw || (s.na && na_raw(s) >= s.min_raw && na_raw(s) <= s.max_raw)) return false;
+    }
+  }
+  return true;
+}
+static_assert(command_range_is_check(), "hal/can: a command signal's N/A value must lie outside its range");
+
+/// The command signals of every node are at most `limit` (NodeBus::kCmdFields).
+constexpr bool command_fields_fit(int limit) {
+  for (unsigned node = 0; node < 64U; ++node) {
+    int n = 0;
+    for (const MessageDef& m : kMessages)
+      if (node_of(m.id) == node && msg_of(m.id) >= kMsgCommand0 && msg_of(m.id) < kMsgStatus) n += m.n_signals;
+    if (n > limit) return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 using hal::can::Decoded;
 using hal::can::Error;
@@ -8,13 +53,30 @@ using hal::can::Frame;
 
 NodeBus::NodeBus(Port& port, const NodeBusConfig& cfg)
     : port_(port), cfg_(cfg), dec_(cfg.node, hal::can::kRxSync | hal::can::kRxSensor) {
-  for (auto& row : cmd_raw_)
-    for (auto& v : row) v = 0;
+  static_assert(command_fields_fit(kCmdFields), "hal/can: a node has more command signals than NodeBus::kCmdFields");
   // This node's messages, once: the period's work runs over them, not over the whole table.
+  int n_fields = 0;
   for (const hal::can::MessageDef& m : hal::can::kMessages) {
     if (hal::can::node_of(m.id) != static_cast<std::uint8_t>(cfg_.node)) continue;
     const std::uint8_t msg = hal::can::msg_of(m.id);
-    if (hal::can::group_of(m.id) == hal::can::kRxCommand && n_cmd_ < kCmdSlots) cmd_defs_[n_cmd_++] = &m;
+    if (hal::can::group_of(m.id) == hal::can::kRxCommand && n_cmd_ < kCmdSlots) {
+      const std::uint8_t c = static_cast<std::uint8_t>((msg - hal::can::kMsgCommand0) & 0x07);
+      cmd_msg_[c] = msg;
+      cmd_n_sig_[c] = m.n_signals;
+      cmd_field_base_[c] = static_cast<std::uint8_t>(n_fields);
+      for (int i = 0; i < m.n_signals; ++i, ++n_fields) {  // fits: command_fields_fit()
+        const hal::can::SignalDef& sd = m.signals[i];
+        CmdField& f = cmd_field_[n_fields];
+        f.min_raw = sd.min_raw;
+        f.span = static_cast<std::uint32_t>(sd.max_raw) - static_cast<std::uint32_t>(sd.min_raw);
+        f.start = sd.start;
+        f.length = sd.length;
+      }
+      cmd_frame_[c].id = m.id;
+      cmd_frame_[c].dlc = m.dlc;
+      cmd_ctr_start_[c] = m.signals[m.counter].start;
+      cmd_slot_[n_cmd_++] = c;
+    }
     if (hal::can::group_of(m.id) == hal::can::kRxSensor && n_sens_ < kSlots) sens_msgs_[n_sens_++] = msg & 0x0F;
   }
 }
@@ -168,15 +230,15 @@ bool NodeBus::wait(std::uint32_t& period) {
 }
 
 hal::Status NodeBus::stage(std::uint8_t msg, int sig, std::int32_t raw) {
-  const int c = (msg - hal::can::kMsgCommand0) & 0x07;
-  const hal::can::MessageDef* m = hal::can::find_message(hal::can::make_id(cfg_.node, msg));
-  if (m == nullptr || sig < 0 || sig >= m->n_signals) return hal::Status::kFault;
-  if (hal::can::check_value(m->signals[sig], raw) != Error::kOk) {
+  const unsigned c = static_cast<unsigned>(msg - hal::can::kMsgCommand0) & 0x07U;
+  if (cmd_msg_[c] != msg || sig < 0 || sig >= cmd_n_sig_[c]) return hal::Status::kFault;
+  const CmdField& f = cmd_field_[cmd_field_base_[c] + sig];
+  // min_raw <= raw <= max_raw, the codec's check_value() of a command signal (node_bus.cpp).
+  if (static_cast<std::uint32_t>(raw) - static_cast<std::uint32_t>(f.min_raw) > f.span) {
     ++cmd_reject_;
     return hal::Status::kInvalid;  // never staged: the safe (zero) value stays
   }
-  cmd_raw_[c][sig] = raw;
-  cmd_staged_[c] = true;
+  hal::can::put_field(cmd_words_[c], f.start, f.length, raw);
   return down_ ? hal::Status::kFault : hal::Status::kOk;
 }
 
@@ -192,23 +254,20 @@ hal::Status NodeBus::send(const Frame& f) {
 }
 
 hal::Status NodeBus::flush(std::uint32_t period) {
-  // Every command message of this node goes out every period: staged values, zero (the safe
-  // value) for anything not staged or refused by stage().
+  // Every command message of this node goes out every period: the staged values, zero (the
+  // safe value) in every field not staged or refused by stage(). The values were checked
+  // when staged, so the payload words are the frame: only the counter goes in here.
   hal::Status worst = hal::Status::kOk;
+  const std::int32_t ctr = static_cast<std::int32_t>(period % hal::can::kCounterModulo);
   for (int i = 0; i < n_cmd_; ++i) {
-    const hal::can::MessageDef& m = *cmd_defs_[i];
-    const int c = (hal::can::msg_of(m.id) - hal::can::kMsgCommand0) & 0x07;
-    Frame f;
-    const hal::can::Result r = hal::can::encode(m, cmd_raw_[c], static_cast<std::uint8_t>(period % 16U), f);
-    if (!r.ok()) {  // cannot happen (stage() checked); never send it
-      ++cmd_reject_;
-      worst = hal::Status::kInvalid;
-    } else {
-      const hal::Status s = send(f);
-      if (s != hal::Status::kOk) worst = s;
-    }
-    cmd_staged_[c] = false;
-    for (auto& v : cmd_raw_[c]) v = 0;
+    const std::uint8_t c = cmd_slot_[i];
+    hal::can::Words& w = cmd_words_[c];
+    hal::can::put_field(w, cmd_ctr_start_[c], 4U, ctr);  // the counter is 4 bits (codec.cpp table_ok)
+    Frame& f = cmd_frame_[c];
+    hal::can::store_words(w, f.data);
+    w = hal::can::Words{};
+    const hal::Status s = send(f);
+    if (s != hal::Status::kOk) worst = s;
   }
   return worst;
 }
