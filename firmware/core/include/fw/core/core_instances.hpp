@@ -38,5 +38,4 @@
   template class CORE<FIXED>
 #else
 #define FW_CORE_EXTERN_INSTANCES(CORE, FIXED) static_assert(true, "")
-#define FW_CORE_INSTANCES(CORE, FIXED) static_assert(true, "")
 #endif
