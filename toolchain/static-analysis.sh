@@ -35,6 +35,9 @@ for s in $(find firmware hal -name '*.cpp' -not -path 'hal/board/*' -not -path '
   c="$checks"
   case "$s" in hal/linux/*) c="$checks,-cppcoreguidelines-pro-type-reinterpret-cast" ;; esac
   extra=()
+  # A core's instances.cpp is built only by the host tree, where fw_core defines
+  # FW_CORES_EXPLICIT (fw/core/core_instances.hpp): analyse it as it is compiled.
+  case "$s" in firmware/control/*/src/instances.cpp) extra=(-DFW_CORES_EXPLICIT) ;; esac
   out=$(clang-tidy --quiet --checks="$c" --warnings-as-errors='*' \
         --header-filter="^$src/(firmware|hal)/" "$s" -- "${flags[@]}" "${extra[@]}" 2>&1)
   rc=$?

@@ -27,6 +27,9 @@
 #endif
 
 #if defined(FW_CORES_EXPLICIT)
+// CORE names a class template and FIXED a type in a template argument list: neither can be
+// parenthesised there.
+// NOLINTBEGIN(bugprone-macro-parentheses)
 /// The host's scalars of a core whose fixed-point format is FIXED (fw::RobotFixed, ...).
 #define FW_CORE_EXTERN_INSTANCES(CORE, FIXED) \
   extern template class CORE<double>;         \
@@ -36,6 +39,7 @@
   template class CORE<double>;         \
   template class CORE<float>;          \
   template class CORE<FIXED>
+// NOLINTEND(bugprone-macro-parentheses)
 #else
 #define FW_CORE_EXTERN_INSTANCES(CORE, FIXED) static_assert(true, "")
 #endif
