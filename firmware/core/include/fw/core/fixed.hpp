@@ -387,6 +387,47 @@ class Fixed {
   Raw raw_;
 };
 
+/// True for fw::Fixed<F> (selects the integer code paths of a core).
+template <typename S>
+struct is_fixed : std::false_type {};
+template <int F>
+struct is_fixed<Fixed<F>> : std::true_type {};
+template <typename S>
+inline constexpr bool kIsFixed = is_fixed<S>::value;
+
+/// Exact multiply-accumulate (a DSP's wide accumulator): the sum of raw products a_i b_i, scale
+/// 2^-2F, held in int64 and rounded once, when it is read. Nothing in between rounds or
+/// saturates, so a dot product costs one SMLAL per term on the M3 instead of a rounded,
+/// range-checked product and a checked add per term, and it is more accurate (one rounding
+/// instead of one per operation).
+/// The int64 cannot overflow exactly when the caller has proven sum_i |a_i raw| |b_i raw| plus
+/// the rounding constant < 2^63; the usual proof is "bounded coefficients times any int32":
+/// sum_i |coefficient_i raw| < 2^32. The caller checks that bound where the coefficients are
+/// made and uses the saturating operators where it does not hold. add_to() saturates and
+/// counts like every Fixed operation.
+template <int F>
+class FixedAcc {
+ public:
+  /// acc += a b, exact.
+  constexpr void mac(Fixed<F> a, Fixed<F> b) { acc_ += static_cast<std::int64_t>(a.raw()) * b.raw(); }
+  /// acc *= 2^K, exact (within the caller's bound).
+  template <int K>
+  constexpr void scale_up() {
+    static_assert(K >= 0 && K < 32, "scale in [0, 32)");
+    acc_ *= std::int64_t{1} << K;
+  }
+  /// x + acc 2^-(F + K), rounded to nearest (ties up, like operator*), saturating.
+  template <int K>
+  constexpr Fixed<F> add_to(Fixed<F> x) const {
+    static_assert(K >= 0 && F + K < 63, "shift in [F, 63)");
+    return Fixed<F>::from_raw(static_cast<std::int64_t>(x.raw()) + fixed_detail::rshift_round(acc_, F + K));
+  }
+  constexpr std::int64_t raw() const { return acc_; }
+
+ private:
+  std::int64_t acc_ = 0;
+};
+
 // ---- math overloads (found by fw::xxx(S) in the controller templates) ------------------
 
 template <int F>

@@ -16,6 +16,7 @@
 // exponential, scaling and squaring) and cast to S.
 #pragma once
 
+#include <algorithm>
 #include <utility>
 
 #include "fw/control/wing/output_feedback_model.hpp"
@@ -194,7 +195,9 @@ class ScaledKFilterBank {
   static constexpr int kV2 = 1 + kNumTheta;
   static constexpr int kStates = 4 * kNumFilters;
   static constexpr int kSparse = kNumFilters - 1;  ///< columns 1..19: one input entry each
-  static constexpr double kEScale = 16.0;  ///< 2^4: scale of E = Phis - I and of the xi0 input
+  static constexpr int kEShift = 4;
+  static constexpr double kEScale = 16.0;  ///< 2^kEShift: scale of E = Phis - I and of the xi0 input
+  static_assert(kEScale == static_cast<double>(1 << kEShift), "kEScale is 2^kEShift");
   static constexpr double kDesignY = 0.5;      ///< |y| [rad] the state scaling is sized for
   static constexpr double kDesignBeta = 0.5;   ///< |beta| [rad] (the node's range check)
   static constexpr double kStateBound = 16384.0;  ///< L1 state bound target (half of Q15.16)
@@ -315,7 +318,56 @@ class ScaledKFilterBank {
     p_ = S(p);
     kb1_ = S(d.k(1) / (p * p));
     g1_xi0_ = S(c[0] * d.k(1) / dd(1));  // continuous input of xi0, row 1: p kb_1 y
+    if constexpr (kIsFixed<S>) exact_ = exact_accumulation_bound() < (std::int64_t{1} << 32);
   }
+
+  /// The stored coefficients of the update of entry (r, col): Fs(r) <- Fs(r) + (e . Fs) / e_scale
+  /// + (in_prev H_{k-1} + in_now H_k) / in_scale, with H = (y_prev, y) for xi0 and the column's
+  /// single input entry otherwise (monitoring and tests; the fixed-point bound below).
+  struct UpdateRow {
+    S e[4];
+    S in_prev, in_now;
+    double e_scale;   ///< kEScale in fixed point, 1 where E is stored unscaled
+    double in_scale;  ///< e_scale for xi0 (its input is stored with E), 1 for the other columns
+  };
+  UpdateRow update_row(int col, int r) const {
+    UpdateRow u{};
+    for (int k = 0; k < 4; ++k) u.e[k] = phie_(r, k);
+    u.e_scale = kExactPow2Scaling<S> ? 1.0 : kEScale;
+    if (col == kXi0) {
+      u.in_prev = m0a_(r);
+      u.in_now = m1a_(r);
+      u.in_scale = u.e_scale;
+    } else {
+      u.in_prev = mcol_[col - 1][r];
+      u.in_now = mcol_[col - 1][4 + r];
+      u.in_scale = 1.0;
+    }
+    return u;
+  }
+
+  /// Fixed point: the largest sum of |coefficient raw| over the terms of one state update (a
+  /// row of E, the row's two input coefficients, the single-entry columns' at 2^kEShift, as
+  /// they are accumulated). Below 2^32 every update's int64 sum is proven not to overflow for
+  /// any int32 state and input (|sum| < 2^32 (2^31 - 1) + rounding < 2^63), and step()
+  /// accumulates exactly (fw::FixedAcc); otherwise it keeps the saturating operators.
+  std::int64_t exact_accumulation_bound() const {
+    std::int64_t worst = 0;
+    if constexpr (kIsFixed<S>) {
+      const auto mag = [](S v) { return v.raw() < 0 ? -static_cast<std::int64_t>(v.raw()) : v.raw(); };
+      for (int col = 0; col < kNumFilters; ++col)
+        for (int r = 0; r < 4; ++r) {
+          const UpdateRow u = update_row(col, r);
+          const std::int64_t in_shift = col == kXi0 ? 0 : kEShift;
+          std::int64_t sum = (mag(u.in_prev) + mag(u.in_now)) * (std::int64_t{1} << in_shift);
+          for (const S& e : u.e) sum += mag(e);
+          worst = std::max(worst, sum);
+        }
+    }
+    return worst;
+  }
+  /// True when step() accumulates each update exactly (fixed point, bound above proven).
+  bool exact_accumulation() const { return exact_; }
 
   /// Row (0-based) of the single input entry of column col = 1..19.
   static constexpr int input_row(int col) { return col < kV2 ? regressor_row(col - kXi) : 1 + (col - kV2); }
@@ -339,7 +391,9 @@ class ScaledKFilterBank {
   /// dense formulation Fs + E Fs, then + the rank-one terms, so every double/float result is
   /// unchanged). E and the xi0 input are kept at 2^kEShift in fixed point and unscaled after
   /// the product; where that scaling is exact (float/double) E is stored unscaled instead,
-  /// which gives the same bits without the multiply.
+  /// which gives the same bits without the multiply. In fixed point, where
+  /// exact_accumulation_bound() proves it, each entry's update is instead summed exactly and
+  /// rounded once (advance_exact).
   void step(const State& from, State& to, S y, S u_beta) const {
     S hv[kSparse];
     sparse_inputs(y, u_beta, hv);
@@ -347,32 +401,14 @@ class ScaledKFilterBank {
       if (&to != &from) {
         for (int i = 0; i < kStates; ++i) to.F[i] = from.F[i];  // first sample: filters start here
       }
+    } else if constexpr (kIsFixed<S>) {
+      if (exact_) {
+        advance_exact(from, to, y, hv);
+      } else {
+        advance_rounded(from, to, y, hv);
+      }
     } else {
-      const S* f = from.F;
-      S* t = to.F;
-      // E in locals: the stores into `to` cannot alias them, so they are loaded once per step
-      S e[4][4];
-      for (int r = 0; r < 4; ++r)
-        for (int k = 0; k < 4; ++k) e[r][k] = phie_(r, k);
-      {  // xi0: dense input (m0a y_prev + m1a y)
-        const S fv[4] = {f[0], f[1], f[2], f[3]};
-        const S yp = from.y_prev;
-        for (int r = 0; r < 4; ++r) {
-          const S in = S(m0a_(r) * yp + m1a_(r) * y);
-          t[r] = S(fv[r] + unscale(S(edot(e[r], fv[0], fv[1], fv[2], fv[3]) + in)));
-        }
-      }
-      const S* mc = mcol_[0];
-      for (int col = 1; col < kNumFilters; ++col, mc += 8) {
-        const S hp = from.h_prev[col - 1], hk = hv[col - 1];
-        const S* fc = f + 4 * col;
-        S* tc = t + 4 * col;
-        const S fv[4] = {fc[0], fc[1], fc[2], fc[3]};
-        for (int r = 0; r < 4; ++r) {
-          const S in = S(mc[r] * hp + mc[4 + r] * hk);  // m0_(r, row) H_{k-1} + m1_(r, row) H_k
-          tc[r] = S(S(fv[r] + unscale(edot(e[r], fv[0], fv[1], fv[2], fv[3]))) + in);
-        }
-      }
+      advance_rounded(from, to, y, hv);
     }
     for (int j = 0; j < kSparse; ++j) to.h_prev[j] = hv[j];
     to.y_prev = y;
@@ -434,6 +470,76 @@ class ScaledKFilterBank {
   void regressor_inputs(S y, S (&hv)[kSparse], std::integer_sequence<int, J...>) const {
     ((hv[J] = s_[J].template apply_k<regressor_power(J)>(y)), ...);
   }
+  /// One update with the scalar's operators (each product and sum rounded and, in fixed point,
+  /// saturated): the association described at step().
+  void advance_rounded(const State& from, State& to, S y, const S (&hv)[kSparse]) const {
+    const S* f = from.F;
+    S* t = to.F;
+    // E in locals: the stores into `to` cannot alias them, so they are loaded once per step
+    S e[4][4];
+    for (int r = 0; r < 4; ++r)
+      for (int k = 0; k < 4; ++k) e[r][k] = phie_(r, k);
+    {  // xi0: dense input (m0a y_prev + m1a y)
+      const S fv[4] = {f[0], f[1], f[2], f[3]};
+      const S yp = from.y_prev;
+      for (int r = 0; r < 4; ++r) {
+        const S in = S(m0a_(r) * yp + m1a_(r) * y);
+        t[r] = S(fv[r] + unscale(S(edot(e[r], fv[0], fv[1], fv[2], fv[3]) + in)));
+      }
+    }
+    const S* mc = mcol_[0];
+    for (int col = 1; col < kNumFilters; ++col, mc += 8) {
+      const S hp = from.h_prev[col - 1], hk = hv[col - 1];
+      const S* fc = f + 4 * col;
+      S* tc = t + 4 * col;
+      const S fv[4] = {fc[0], fc[1], fc[2], fc[3]};
+      for (int r = 0; r < 4; ++r) {
+        const S in = S(mc[r] * hp + mc[4 + r] * hk);  // m0_(r, row) H_{k-1} + m1_(r, row) H_k
+        tc[r] = S(S(fv[r] + unscale(edot(e[r], fv[0], fv[1], fv[2], fv[3]))) + in);
+      }
+    }
+  }
+
+  /// Fixed point: each state entry's update, f + E f 2^-kEShift + (its inputs), accumulated
+  /// exactly in int64 and rounded once (fw::FixedAcc; overflow excluded by
+  /// exact_accumulation_bound()); only the new state value saturates.
+  void advance_exact(const State& from, State& to, S y, const S (&hv)[kSparse]) const {
+    if constexpr (kIsFixed<S>) {
+      using Acc = FixedAcc<S::kFrac>;
+      const S* f = from.F;
+      S* t = to.F;
+      S e[4][4];
+      for (int r = 0; r < 4; ++r)
+        for (int k = 0; k < 4; ++k) e[r][k] = phie_(r, k);
+      {  // xi0: E and the dense input are both stored at 2^kEShift
+        const S fv[4] = {f[0], f[1], f[2], f[3]};
+        const S yp = from.y_prev;
+        for (int r = 0; r < 4; ++r) {
+          Acc acc;
+          acc.mac(m0a_(r), yp);
+          acc.mac(m1a_(r), y);
+          for (int k = 0; k < 4; ++k) acc.mac(e[r][k], fv[k]);
+          t[r] = acc.template add_to<kEShift>(fv[r]);
+        }
+      }
+      const S* mc = mcol_[0];
+      for (int col = 1; col < kNumFilters; ++col, mc += 8) {
+        const S hp = from.h_prev[col - 1], hk = hv[col - 1];
+        const S* fc = f + 4 * col;
+        S* tc = t + 4 * col;
+        const S fv[4] = {fc[0], fc[1], fc[2], fc[3]};
+        for (int r = 0; r < 4; ++r) {
+          Acc acc;  // the single-entry input at unit scale, brought to E's 2^kEShift
+          acc.mac(mc[r], hp);
+          acc.mac(mc[4 + r], hk);
+          acc.template scale_up<kEShift>();
+          for (int k = 0; k < 4; ++k) acc.mac(e[r][k], fv[k]);
+          tc[r] = acc.template add_to<kEShift>(fv[r]);
+        }
+      }
+    }
+  }
+
   /// Row r of E Fs for one column (E stored times kEScale in fixed point).
   static S edot(const S (&er)[4], S f0, S f1, S f2, S f3) {
     return S(S(S(er[0] * f0 + er[1] * f1) + er[2] * f2) + er[3] * f3);
@@ -461,6 +567,7 @@ class ScaledKFilterBank {
   S p_ = S(8), kb1_ = S(6), g1_xi0_ = S(0);
   double u_design_ = 0.5 * 400.0;
   int shift_[kNumFilters] = {};
+  bool exact_ = false;  ///< fixed point: updates accumulated exactly (exact_accumulation_bound)
   double fs_scale_d_[kNumFilters] = {};
   double bound_d_[kNumFilters] = {};
   ScaledGain<S> us_[kNumFilters], r1g_[kNumFilters], d1g_[kNumFilters];
