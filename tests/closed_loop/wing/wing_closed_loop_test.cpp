@@ -14,9 +14,9 @@ using namespace sim::wing;
 namespace {
 void print(const char* tag, const Metrics& m) {
   std::printf("%s: settle_alpha %.3f s, settle_h %.3f s, max|beta| %.4f, lco %.4f rad @ %.3f Hz, suppress %.3f s, "
-              "V2 %.4g -> %.4g (max rise %.3g, rel %.3g), |thb| max %.4f\n",
+              "V2 %.4g -> %.4g (max rise %.3g, rel %.3g), |thb| max %.4f, last 1 s max|alpha| %.3g rad\n",
               tag, m.settle_alpha, m.settle_h, m.max_abs_beta, m.lco_amp, m.lco_freq, m.suppress_time, m.v2_start,
-              m.v2_end, m.v2_max_rise, m.v2_rel_rise, m.theta_norm_max);
+              m.v2_end, m.v2_max_rise, m.v2_rel_rise, m.theta_norm_max, m.final_alpha);
 }
 }  // namespace
 

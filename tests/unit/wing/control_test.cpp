@@ -4,7 +4,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -14,6 +16,7 @@
 #include "fw/app/wing_node.hpp"
 #include "fw/control/wing/adaptive_backstepping_reference.hpp"
 #include "fw/control/wing/flutter_controller.hpp"
+#include "fw/core/fixed_formats.hpp"
 #include "wing_plant.hpp"
 
 using namespace fw::wing;
@@ -306,4 +309,39 @@ TEST(WingScaledGain, OneMultiplyEqualsMantissaAndShiftInFloat) {
       ASSERT_EQ(std::memcmp(&r, &got, sizeof r), 0) << c << " k=" << k << " y=" << y;
     }
   }
+}
+
+// In fixed point a gain |c| < 1/2 from make_one_product is applied as round(x c_Q0.32 / 2^32), c_Q0.32 = round(c 2^32):
+// equal to that integer formula for any x in the format, and within 1/2 LSB + |x| 2^-33 (the
+// constant's rounding) of the exact x c. (mant 2^-m in two rounded products was within up to
+// 1 LSB + |x| 2^-(F+m+1), with m <= 14 or 16.) |c| >= 1/2: the one product x mant, as before.
+TEST(WingScaledGain, FixedAppliesSmallGainsAsOneQ32Product) {
+  using Fx = fw::WingFixed;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> ex(-20.0, 8.0);
+  double worst_excess = -1.0;
+  long small = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double c = (i % 2 ? -1.0 : 1.0) * std::pow(10.0, ex(rng) / 4.0);
+    const auto g = ScaledGain<Fx>::make_one_product(c, i % 4 == 0 ? 16 : 14);
+    ASSERT_FALSE(ScaledGain<Fx>::make(c, 14).q32) << "make() keeps the two products";
+    const auto xr = static_cast<std::int32_t>(static_cast<std::int64_t>(rng() >> 33) - (std::int64_t{1} << 30));
+    const Fx x = Fx::from_raw(i % 3 == 0 ? xr : xr / 4096);
+    const Fx got = g.apply(x);
+    if (!g.scaled) {
+      ASSERT_EQ(got.raw(), (x * g.mant).raw()) << c;
+      continue;
+    }
+    ++small;
+    const std::int64_t k = std::llround(c * 4294967296.0);
+    ASSERT_TRUE(g.q32);
+    ASSERT_EQ(g.c, k) << c;
+    ASSERT_EQ(got.raw(), (static_cast<std::int64_t>(x.raw()) * k + (std::int64_t{1} << 31)) >> 32) << c << " " << x.raw();
+    const double exact_lsb = static_cast<double>(x.raw()) * c;  // x c in LSB
+    const double bound = 0.5 + std::fabs(static_cast<double>(x.raw())) * std::pow(2.0, -33) + 1e-6;
+    worst_excess = std::max(worst_excess, std::fabs(got.raw() - exact_lsb) - bound);
+  }
+  std::printf("[scaled-gain] %ld small gains: max error - bound %.3g LSB (<= 0)\n", small, worst_excess);
+  EXPECT_GT(small, 5000);
+  EXPECT_LE(worst_excess, 0.0);
 }

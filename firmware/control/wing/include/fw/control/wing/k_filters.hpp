@@ -295,9 +295,9 @@ class ScaledKFilterBank {
       }
       shift_[col] = m;
       fs_scale_d_[col] = sc;
-      us_[col] = ScaledGain<S>::make(1.0 / sc, 16);
-      r1g_[col] = ScaledGain<S>::make(p / sc, 16);
-      d1g_[col] = ScaledGain<S>::make(p * p / sc, 16);
+      us_[col] = ScaledGain<S>::make_one_product(1.0 / sc, 16);
+      r1g_[col] = ScaledGain<S>::make_one_product(p / sc, 16);
+      d1g_[col] = ScaledGain<S>::make_one_product(p * p / sc, 16);
       bound_d_[col] = hmax[col] * sc;
     }
     m0a_ = (m0 * a * (e_scale * fs_scale_d_[0])).template cast<S>();  // E-scaled and state-scaled

@@ -6,6 +6,9 @@
 // reformulation (docs/fixed/wing.md); computed once in double at configure time.
 #pragma once
 
+#include <cstdint>
+#include <type_traits>
+
 #include "fw/core/scalar.hpp"
 
 namespace fw::wing {
@@ -15,7 +18,12 @@ struct ScaledGain {
   S mant = S(0);
   S unscale = S(1);  ///< 2^-m
   bool scaled = false;
-  S c = S(0);  ///< mant * 2^-m, exact: the gain itself, applied directly where fw::kExactPow2Scaling<S>
+  bool q32 = false;  ///< fixed point: c holds the Q0.32 gain (make_one_product)
+  /// The gain in one multiply. Where fw::kExactPow2Scaling<S>: mant * 2^-m, exactly the gain.
+  /// In fixed point, made by make_one_product with |c| < 1/2: round(c 2^32), a Q0.32 integer
+  /// applied as the high word of one 64-bit product (|x c| < |x| / 2 cannot saturate; 2^-32
+  /// absolute resolution, at least that of mant 2^-m for m <= 16). Unused otherwise.
+  std::conditional_t<kIsFixed<S>, std::int32_t, S> c{};
 
   /// m = the largest shift <= max_shift with |c| * 2^m < 0.5 * 2 (i.e. mant in [0.5, 1) when c is small).
   static ScaledGain make(double c, int max_shift = 14) {
@@ -33,11 +41,33 @@ struct ScaledGain {
     if constexpr (kExactPow2Scaling<S>) g.c = S(g.mant * g.unscale);
     return g;
   }
+  /// make(), and in fixed point a gain |c| < 1/2 applied as one Q0.32 product (see c). Used for
+  /// the K-filter's state read-out scales. The backstepping, actuator and flutter gains keep
+  /// the two products: with one product there the fixed-point LCO run's residual pitch over
+  /// its last second rose from 0.58 to 1.18 mrad (wing_closed_loop_test, limit 1 mrad), which
+  /// is not explained yet.
+  static ScaledGain make_one_product(double c, int max_shift) {
+    ScaledGain g = make(c, max_shift);
+    if constexpr (kIsFixed<S>) {
+      if (g.scaled) {
+        const double k = c * 4294967296.0;  // |k| < 2^31: |c| < 1/2
+        const double r = k >= 0.0 ? k + 0.5 : k - 0.5;
+        g.c = r >= 2147483647.0 ? 2147483647 : (r <= -2147483647.0 ? -2147483647 : static_cast<std::int32_t>(r));
+        g.q32 = true;
+      }
+    }
+    return g;
+  }
   /// (x * mant) * 2^-m; where the scaling is exact that is x * c bit for bit (one multiply, no
-  /// branch).
+  /// branch). In fixed point from make_one_product, x c rounded once: the high word of
+  /// x c_Q0.32 + 2^31.
   S apply(S x) const {
     if constexpr (kExactPow2Scaling<S>) {
       return S(x * c);
+    } else if constexpr (kIsFixed<S>) {
+      if (!q32) return scaled ? S((x * mant) * unscale) : S(x * mant);
+      const std::int64_t p = static_cast<std::int64_t>(x.raw()) * c + (std::int64_t{1} << 31);
+      return S::from_raw(static_cast<std::int32_t>(p >> 32));  // |p >> 32| <= 2^30: never clamps
     } else {
       return scaled ? S((x * mant) * unscale) : S(x * mant);
     }
