@@ -1,11 +1,17 @@
 // fw::Dual (forward-mode AD used for u_bar1_dot): derivatives of the elementary functions
-// against their closed forms, Eigen fixed-size vectors of Duals, float and multi-direction.
+// against their closed forms, Eigen fixed-size vectors of Duals, float and multi-direction,
+// and the fixed-point product rule.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <random>
 
 #include "fw/control/uuv/dual.hpp"
 #include "fw/core/eigen.hpp"
+#include "fw/core/fixed_formats.hpp"
 #include "fw/core/smooth_norm.hpp"
 
 using D1 = fw::Dual<double, 1>;
@@ -60,4 +66,43 @@ TEST(UuvDual, FloatScalar) {
   EXPECT_NEAR(y.d[0], 1.5f * std::sqrt(2.0f), 1e-6f);
   EXPECT_TRUE(fw::isfinite(y));
   EXPECT_FALSE(fw::isfinite(F(1.0f) / F(0.0f)));
+}
+
+// Fixed point: the derivative parts of a product, d a' + a d', are the exact sum of the two raw
+// products rounded once to nearest (ties up) and clamped to the rails, for operands anywhere
+// in the format (their int64 sum cannot overflow); the value part is the ordinary product.
+TEST(UuvDual, FixedProductDerivativeIsTheExactSumRoundedOnce) {
+  using Fx = fw::UuvFixed;
+  using DF = fw::Dual<Fx, 2>;
+  constexpr int kF = Fx::kFrac;
+  std::mt19937_64 rng(5);
+  const auto draw = [&](int bits) {
+    const auto v = static_cast<std::int64_t>(rng() >> (64 - bits)) - (std::int64_t{1} << (bits - 1));
+    return Fx::from_raw(std::clamp<std::int64_t>(v, -2147483647, 2147483647));
+  };
+  long differs_from_two_roundings = 0, clamped = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const int bits = i % 4 == 0 ? 32 : 20;  // anywhere in the format, or near the origin
+    DF x, y;
+    x.a = draw(bits);
+    y.a = draw(bits);
+    for (int k = 0; k < 2; ++k) {
+      x.d[k] = draw(bits);
+      y.d[k] = draw(bits);
+    }
+    const DF p = x * y;
+    ASSERT_EQ(p.a.raw(), (x.a * y.a).raw());
+    for (int k = 0; k < 2; ++k) {
+      const __int128 s = static_cast<__int128>(x.d[k].raw()) * y.a.raw() + static_cast<__int128>(x.a.raw()) * y.d[k].raw();
+      __int128 r = (s + (static_cast<__int128>(1) << (kF - 1))) >> kF;
+      if (r > 2147483647 || r < -2147483647) ++clamped;
+      r = std::clamp<__int128>(r, -2147483647, 2147483647);
+      ASSERT_EQ(p.d[k].raw(), static_cast<std::int64_t>(r)) << i << " " << k;
+      if (p.d[k] != x.d[k] * y.a + x.a * y.d[k]) ++differs_from_two_roundings;
+    }
+  }
+  std::printf("[dual-fixed] 40000 derivative parts equal the 128-bit reference; %ld differ from two rounded "
+              "products and a sum, %ld clamped at a rail\n", differs_from_two_roundings, clamped);
+  EXPECT_GT(differs_from_two_roundings, 1000);
+  EXPECT_GT(clamped, 100);
 }

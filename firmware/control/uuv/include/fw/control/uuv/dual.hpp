@@ -53,7 +53,18 @@ struct Dual {
     return *this;
   }
   constexpr Dual& operator*=(const Dual& o) {
-    for (int i = 0; i < N; ++i) d[i] = d[i] * o.a + a * o.d[i];
+    if constexpr (kIsFixed<S>) {
+      // d a' + a d' summed exactly and rounded once (fw::FixedAcc): two raw products are each
+      // below 2^62 in magnitude, so their int64 sum cannot overflow for any operands
+      for (int i = 0; i < N; ++i) {
+        FixedAcc<S::kFrac> acc;
+        acc.mac(d[i], o.a);
+        acc.mac(a, o.d[i]);
+        d[i] = acc.template add_to<0>(S(0));
+      }
+    } else {
+      for (int i = 0; i < N; ++i) d[i] = d[i] * o.a + a * o.d[i];
+    }
     a *= o.a;
     return *this;
   }
