@@ -44,8 +44,8 @@ struct ScaledGain {
   /// make(), and in fixed point a gain |c| < 1/2 applied as one Q0.32 product (see c). Used for
   /// the K-filter's state read-out scales. The backstepping, actuator and flutter gains keep
   /// the two products: with one product there the fixed-point LCO run's residual pitch over
-  /// its last second rose from 0.58 to 1.18 mrad (wing_closed_loop_test, limit 1 mrad), which
-  /// is not explained yet.
+  /// its last second rose from 0.58 mrad to 1.18 mrad (wing_closed_loop_test, limit 1 mrad),
+  /// which is not explained yet (docs/fixed/perf.md).
   static ScaledGain make_one_product(double c, int max_shift) {
     ScaledGain g = make(c, max_shift);
     if constexpr (kIsFixed<S>) {
