@@ -393,7 +393,7 @@ class ScaledKFilterBank {
   /// the product; where that scaling is exact (float/double) E is stored unscaled instead,
   /// which gives the same bits without the multiply. In fixed point, where
   /// exact_accumulation_bound() proves it, each entry's update is instead summed exactly and
-  /// rounded once (advance_exact).
+  /// rounded once (advance<true>).
   void step(const State& from, State& to, S y, S u_beta) const {
     S hv[kSparse];
     sparse_inputs(y, u_beta, hv);
@@ -403,12 +403,12 @@ class ScaledKFilterBank {
       }
     } else if constexpr (kIsFixed<S>) {
       if (exact_) {
-        advance_exact(from, to, y, hv);
+        advance<true>(from, to, y, hv);
       } else {
-        advance_rounded(from, to, y, hv);
+        advance<false>(from, to, y, hv);
       }
     } else {
-      advance_rounded(from, to, y, hv);
+      advance<false>(from, to, y, hv);
     }
     for (int j = 0; j < kSparse; ++j) to.h_prev[j] = hv[j];
     to.y_prev = y;
@@ -470,21 +470,32 @@ class ScaledKFilterBank {
   void regressor_inputs(S y, S (&hv)[kSparse], std::integer_sequence<int, J...>) const {
     ((hv[J] = s_[J].template apply_k<regressor_power(J)>(y)), ...);
   }
-  /// One update with the scalar's operators (each product and sum rounded and, in fixed point,
-  /// saturated): the association described at step().
-  void advance_rounded(const State& from, State& to, S y, const S (&hv)[kSparse]) const {
+  /// One step of every state entry (the association described at step()). kExact (fixed point
+  /// only): each entry's f + E f 2^-kEShift + (its inputs) is accumulated exactly in int64 and
+  /// rounded once (fw::FixedAcc; overflow excluded by exact_accumulation_bound()), and only the
+  /// new value saturates. Otherwise each product and sum is the scalar's own operation.
+  template <bool kExact>
+  void advance(const State& from, State& to, S y, const S (&hv)[kSparse]) const {
     const S* f = from.F;
     S* t = to.F;
     // E in locals: the stores into `to` cannot alias them, so they are loaded once per step
     S e[4][4];
     for (int r = 0; r < 4; ++r)
       for (int k = 0; k < 4; ++k) e[r][k] = phie_(r, k);
-    {  // xi0: dense input (m0a y_prev + m1a y)
+    {  // xi0: dense input (m0a y_prev + m1a y), stored with E at 2^kEShift in fixed point
       const S fv[4] = {f[0], f[1], f[2], f[3]};
       const S yp = from.y_prev;
       for (int r = 0; r < 4; ++r) {
-        const S in = S(m0a_(r) * yp + m1a_(r) * y);
-        t[r] = S(fv[r] + unscale(S(edot(e[r], fv[0], fv[1], fv[2], fv[3]) + in)));
+        if constexpr (kExact) {
+          FixedAcc<S::kFrac> acc;
+          acc.mac(m0a_(r), yp);
+          acc.mac(m1a_(r), y);
+          for (int k = 0; k < 4; ++k) acc.mac(e[r][k], fv[k]);
+          t[r] = acc.template add_to<kEShift>(fv[r]);
+        } else {
+          const S in = S(m0a_(r) * yp + m1a_(r) * y);
+          t[r] = S(fv[r] + unscale(S(edot(e[r], fv[0], fv[1], fv[2], fv[3]) + in)));
+        }
       }
     }
     const S* mc = mcol_[0];
@@ -494,47 +505,17 @@ class ScaledKFilterBank {
       S* tc = t + 4 * col;
       const S fv[4] = {fc[0], fc[1], fc[2], fc[3]};
       for (int r = 0; r < 4; ++r) {
-        const S in = S(mc[r] * hp + mc[4 + r] * hk);  // m0_(r, row) H_{k-1} + m1_(r, row) H_k
-        tc[r] = S(S(fv[r] + unscale(edot(e[r], fv[0], fv[1], fv[2], fv[3]))) + in);
-      }
-    }
-  }
-
-  /// Fixed point: each state entry's update, f + E f 2^-kEShift + (its inputs), accumulated
-  /// exactly in int64 and rounded once (fw::FixedAcc; overflow excluded by
-  /// exact_accumulation_bound()); only the new state value saturates.
-  void advance_exact(const State& from, State& to, S y, const S (&hv)[kSparse]) const {
-    if constexpr (kIsFixed<S>) {
-      using Acc = FixedAcc<S::kFrac>;
-      const S* f = from.F;
-      S* t = to.F;
-      S e[4][4];
-      for (int r = 0; r < 4; ++r)
-        for (int k = 0; k < 4; ++k) e[r][k] = phie_(r, k);
-      {  // xi0: E and the dense input are both stored at 2^kEShift
-        const S fv[4] = {f[0], f[1], f[2], f[3]};
-        const S yp = from.y_prev;
-        for (int r = 0; r < 4; ++r) {
-          Acc acc;
-          acc.mac(m0a_(r), yp);
-          acc.mac(m1a_(r), y);
-          for (int k = 0; k < 4; ++k) acc.mac(e[r][k], fv[k]);
-          t[r] = acc.template add_to<kEShift>(fv[r]);
-        }
-      }
-      const S* mc = mcol_[0];
-      for (int col = 1; col < kNumFilters; ++col, mc += 8) {
-        const S hp = from.h_prev[col - 1], hk = hv[col - 1];
-        const S* fc = f + 4 * col;
-        S* tc = t + 4 * col;
-        const S fv[4] = {fc[0], fc[1], fc[2], fc[3]};
-        for (int r = 0; r < 4; ++r) {
-          Acc acc;  // the single-entry input at unit scale, brought to E's 2^kEShift
+        // m0_(r, row) H_{k-1} + m1_(r, row) H_k, at unit scale
+        if constexpr (kExact) {
+          FixedAcc<S::kFrac> acc;
           acc.mac(mc[r], hp);
           acc.mac(mc[4 + r], hk);
-          acc.template scale_up<kEShift>();
+          acc.template scale_up<kEShift>();  // to E's 2^kEShift
           for (int k = 0; k < 4; ++k) acc.mac(e[r][k], fv[k]);
           tc[r] = acc.template add_to<kEShift>(fv[r]);
+        } else {
+          const S in = S(mc[r] * hp + mc[4 + r] * hk);
+          tc[r] = S(S(fv[r] + unscale(edot(e[r], fv[0], fv[1], fv[2], fv[3]))) + in);
         }
       }
     }
