@@ -311,10 +311,10 @@ TEST(WingScaledGain, OneMultiplyEqualsMantissaAndShiftInFloat) {
   }
 }
 
-// In fixed point a gain |c| < 1/2 from make_one_product is applied as round(x c_Q0.32 / 2^32), c_Q0.32 = round(c 2^32):
-// equal to that integer formula for any x in the format, and within 1/2 LSB + |x| 2^-33 (the
-// constant's rounding) of the exact x c. (mant 2^-m in two rounded products was within up to
-// 1 LSB + |x| 2^-(F+m+1), with m <= 14 or 16.) |c| >= 1/2: the one product x mant, as before.
+// In fixed point a gain |c| < 1/2 from make_one_product is applied as round(x c_Q0.32 / 2^32),
+// c_Q0.32 = round(c 2^32): equal to that integer formula for any x in the format, and within
+// 1/2 LSB + |x| 2^-33 (the constant's rounding) of the exact x c. A gain |c| >= 1/2 is the one
+// product x mant; make() keeps the two products (x mant) 2^-m.
 TEST(WingScaledGain, FixedAppliesSmallGainsAsOneQ32Product) {
   using Fx = fw::WingFixed;
   std::mt19937_64 rng(11);
