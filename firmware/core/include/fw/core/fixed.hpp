@@ -422,8 +422,6 @@ class FixedAcc {
     static_assert(K >= 0 && F + K < 63, "shift in [F, 63)");
     return Fixed<F>::from_raw(static_cast<std::int64_t>(x.raw()) + fixed_detail::rshift_round(acc_, F + K));
   }
-  constexpr std::int64_t raw() const { return acc_; }
-
  private:
   std::int64_t acc_ = 0;
 };

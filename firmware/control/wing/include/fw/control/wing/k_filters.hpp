@@ -358,8 +358,8 @@ class ScaledKFilterBank {
       for (int col = 0; col < kNumFilters; ++col)
         for (int r = 0; r < 4; ++r) {
           const UpdateRow u = update_row(col, r);
-          const std::int64_t in_shift = col == kXi0 ? 0 : kEShift;
-          std::int64_t sum = (mag(u.in_prev) + mag(u.in_now)) * (std::int64_t{1} << in_shift);
+          const auto to_e_scale = static_cast<std::int64_t>(u.e_scale / u.in_scale);  // 1 or 2^kEShift
+          std::int64_t sum = (mag(u.in_prev) + mag(u.in_now)) * to_e_scale;
           for (const S& e : u.e) sum += mag(e);
           worst = std::max(worst, sum);
         }
