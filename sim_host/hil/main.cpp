@@ -53,6 +53,8 @@ const char* const kOptions =
     "  --key=value    scenario options (docs/robot.md, docs/wing.md, docs/uuv.md)\n"
     "options of run over CAN (not with --bus inproc; the same parser as can_hil's):\n"
     "  --tick-timeout-ms MS     the node's free-run timeout [1000 lockstep, 3 realtime]\n"
+    "  --wait W                 auto | block | spin: receive waits; spin busy-polls, plant and node pinned to\n"
+    "                           a CPU each (lockstep, 2 CPUs) [auto: spin when it may, else block]\n"
     "  --image ELF              --bus pil: the flash image [the scenario's, build/cortex-m4f or -m3]\n"
     "  --pil-restart P:DOWN_S   --bus pil: kill the image after P periods, a fresh one DOWN_S s later\n"
     "  --node-kill P            SIGKILL the node at period P (docs/can.md, \"Process death\")\n"

@@ -22,6 +22,16 @@
 # `-chardev socket,path=SOCK`). The guest attaches the slcan line discipline to it before the
 # guest script runs and exports the CAN interface's name as PIL_CAN_IF (mkinitramfs.sh). A
 # restarted attempt (KVM rejected) recreates the socket: clients use reconnect=1 to follow it.
+# Virtual CPUs (VM_SMP=auto|N, default auto). With 2 vCPUs a lockstep run's plant and node
+# spin on a vCPU each (can_hil --wait auto: pinned, busy-polling receive waits), which TCG runs
+# on their own host threads (thread=multi): no wake-up interrupt between the two sides of a
+# frame: 1.0-2.9 times the speed of 1 vCPU on an idle host, in pairs of runs. But spinning
+# vCPUs lose most of their speed when another process wants the host's CPUs, and blocking
+# waits on 2 vCPUs are slower than on 1 (docs/can.md, "Two vCPUs with spinning receive
+# waits"). So auto gives 2 vCPUs only when the
+# host has 2 or more CPUs and 1.5 of them stayed idle over a 0.5 s sample at the start, and 1 with
+# serial CAN (its peer, an arm QEMU, needs the host's other CPU). Runs beside other work (the
+# CI suites) set VM_SMP=1.
 # OUT_DIR/vm-accel.txt records the accelerator, the reason and the wall times of each phase;
 # OUT_DIR/vm.log repeats every line this script prints.
 set -eu
@@ -64,6 +74,29 @@ if [ -n "${VM_SLCAN_SOCK:-}" ]; then
   SLCAN_ARGS="-chardev socket,id=slc,path=$VM_SLCAN_SOCK,server=on,wait=off -serial chardev:slc"
   SLCAN_APPEND="vm_slcan=ttyS2"
 fi
+
+# Host CPUs idle over 0.5 s (from /proc/stat: idle + iowait of all CPUs), e.g. 1.83.
+idle_cpus() {
+  a=$(head -n 1 /proc/stat); sleep 0.5; b=$(head -n 1 /proc/stat)
+  echo "$a" "$b" | awk '{ n = (NF - 2) / 2; t = 0; i = 0
+    for (k = 2; k <= n + 1; k++) { d = $(k + n + 1) - $k; t += d; if (k == 5 || k == 6) i += d }
+    printf "%.2f", (t > 0 ? i / t : 0) * '"$(nproc)"' }'
+}
+SMP=${VM_SMP:-auto}
+if [ "$SMP" = auto ]; then
+  if [ -n "$SLCAN_ARGS" ]; then SMP=1; SMP_WHY="auto: serial CAN (the arm QEMU needs the other host CPU)"
+  elif [ "$(nproc)" -lt 2 ]; then SMP=1; SMP_WHY="auto: the host has 1 CPU"
+  else
+    IDLE=$(idle_cpus)
+    if awk -v i="$IDLE" 'BEGIN { exit !(i >= 1.5) }'; then SMP=2; SMP_WHY="auto: $IDLE of $(nproc) host CPUs idle"
+    else SMP=1; SMP_WHY="auto: only $IDLE of $(nproc) host CPUs idle (2 spinning vCPUs would compete)"; fi
+  fi
+else
+  SMP_WHY="VM_SMP=$SMP"
+fi
+case "$SMP" in ''|*[!0-9]*|0) fail "VM_SMP=$SMP: expected auto or a whole number of virtual CPUs, at least 1" ;; esac
+if [ "$SMP" -gt 1 ]; then TCG_THREAD=",thread=multi"; else TCG_THREAD=; fi
+log "virtual CPUs: $SMP ($SMP_WHY)"
 
 "$HERE/fetch_kernel.sh" "$CACHE" >&2
 CACHE=$(cd "$CACHE" && pwd)
@@ -113,14 +146,14 @@ esac
 # 2 when the guest did not announce itself within BOOT_BOUND, 1 for any other failure.
 attempt() {
   acc=$1; boot_bound=$2
-  if [ "$acc" = kvm ]; then ACCEL_ARGS="-accel kvm -cpu host"; else ACCEL_ARGS="-accel tcg -cpu ${VM_CPU:-$TCG_CPU}"; fi
+  if [ "$acc" = kvm ]; then ACCEL_ARGS="-accel kvm -cpu host"; else ACCEL_ARGS="-accel tcg$TCG_THREAD -cpu ${VM_CPU:-$TCG_CPU}"; fi
   rm -f "$WORK/console.txt" "$WORK/results.txt"
   if [ -n "$SLCAN_ARGS" ]; then rm -f "$VM_SLCAN_SOCK"; log "serial CAN: guest /dev/ttyS2 on the socket server $VM_SLCAN_SOCK"; fi
   : > "$WORK/console.txt"
-  log "booting $(cat "$CACHE/kernel.version") ($ACCEL_ARGS, -smp ${VM_SMP:-1}); waiting up to ${boot_bound} s for VMGUEST-BOOT on the console"
+  log "booting $(cat "$CACHE/kernel.version") ($ACCEL_ARGS, -smp $SMP); waiting up to ${boot_bound} s for VMGUEST-BOOT on the console"
   T0=$(now)
   # shellcheck disable=SC2086
-  qemu-system-x86_64 $ACCEL_ARGS -m 512 -smp "${VM_SMP:-1}" -nographic -no-reboot \
+  qemu-system-x86_64 $ACCEL_ARGS -m 512 -smp "$SMP" -nographic -no-reboot \
     -kernel "$CACHE/vmlinuz" -initrd "$WORK/initrd.cpio" \
     -append "console=ttyS0 quiet loglevel=3 panic=-1 rdinit=/init mitigations=off nopti $SLCAN_APPEND ${VM_APPEND:-}" \
     -serial file:"$WORK/console.txt" -serial file:"$WORK/results.txt" $SLCAN_ARGS -monitor none \
@@ -220,6 +253,8 @@ log "accelerator $ACC: $REASON"
   echo "ready_s ${READY_AT:-nan}"
   echo "total_s ${RUN_S:-nan}"
   echo "kvm_probe_s ${KVM_PROBE_S:-0}"
+  echo "smp $SMP"
+  echo "smp_reason $SMP_WHY"
 } > "$OUT/vm-accel.txt"
 
 cp "$WORK/console.txt" "$OUT/vm-console.txt" 2>/dev/null || true

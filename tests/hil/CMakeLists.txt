@@ -13,6 +13,12 @@ if(NOT FW_TARGET AND NOT FW_SANITIZE AND TARGET can_hil AND TARGET hil)
            COMMAND ${FW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hil_suite.py ${PROJECT_BINARY_DIR}
                    ${PROJECT_BINARY_DIR}/hil_can_suite --bites)
   set_tests_properties(hil_suite_bites PROPERTIES LABELS "hil" TIMEOUT 600 FIXTURES_REQUIRED hil_suite_out)
+  # The spinning receive waits (--wait spin) on a VM with two vCPUs, which the suite's one-vCPU
+  # VM does not use: the traces must equal the in-process ones and every side must have spun.
+  add_test(NAME hil_vm_spin
+           COMMAND ${FW_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hil_suite.py ${PROJECT_BINARY_DIR}
+                   ${PROJECT_BINARY_DIR}/hil_vm_spin --spin)
+  set_tests_properties(hil_vm_spin PROPERTIES LABELS "hil" TIMEOUT 1200)
 endif()
 
 # Processor in the loop: the flash images of the cortex-m4f (float) and cortex-m3 (fixed point)

@@ -23,7 +23,14 @@ SocketCAN -- native vcan when the kernel has it, else inside the VM (sim_host/vm
      (docs/can.md "Process death and restart")
 
   hil_suite.py BUILD_DIR OUT_DIR [--bus auto|vm|vcan:IF] [--quick] [--reuse] [--bites]
+  hil_suite.py BUILD_DIR OUT_DIR --spin
 Writes OUT_DIR/report.md and OUT_DIR/report.json; exit 1 on any failed check.
+The suite's VM has one vCPU (VM_SMP=1): it runs beside other tests, and blocking waits on one
+vCPU keep their speed under load where spinning ones on two lose it (docs/can.md). --spin checks
+the spinning waits instead: one VM with two vCPUs (VM_SMP=2) runs robot-vfc, wing-u20 and
+uuv-track for SPIN_S each with --wait spin (can_hil batch, with the raw round trip after each);
+each trace must equal the in-process one, and the plant, the node and the round trip must have
+spun. Writes OUT_DIR/report-spin.json.
 --reuse analyses an existing OUT_DIR again (no CAN runs). --bites proves the checks can
 fail: it copies OUT_DIR, breaks the copy as a faulty node would (a command off by one LSB in
 a trace, a column lost, a torque during a safe period, a missing trace; a node-kill run
@@ -342,6 +349,32 @@ def set_column(path, column, fn):
             f.write(",".join(r) + "\n")
 
 
+def trace_identity(system, can_trace, ref_trace):
+    """The CAN run's trace against the in-process one: every value identical as text, except the
+    columns the split run cannot compute (NOT_OVER_CAN, nan in every CAN row), which must be real
+    in-process. Returns trace_identical, trace_rows, not_over_can and columns_lost (nan over CAN
+    but finite in-process)."""
+    res = {}
+    try:
+        ha, ra = csv(can_trace)
+        hb, rb = csv(ref_trace)
+        allowed = NOT_OVER_CAN.get(system, set())
+        skip = [i for i in range(len(ha)) if ha[i] in allowed and all(r[i] == "nan" for r in ra)]
+        # the columns left out must be real in-process (finite somewhere), else nothing is compared
+        ref_real = all(any(r[ha.index(c)] != "nan" for r in rb) for c in (ha[i] for i in skip)) if ha == hb else False
+        res["trace_identical"] = ha == hb and len(ra) == len(rb) and len(ra) > 0 and ref_real and all(
+            all(x[i] == y[i] for i in range(len(x)) if i not in skip) for x, y in zip(ra, rb))
+        res["trace_rows"] = len(ra)
+        res["not_over_can"] = [ha[i] for i in skip]
+        lost = [ha[i] for i in range(len(ha)) if i not in skip and all(r[i] == "nan" for r in ra)
+                and any(r[i] != "nan" for r in rb)]
+        if lost:
+            res["columns_lost"] = lost
+    except (OSError, IndexError, ValueError):
+        res["trace_identical"] = False
+    return res
+
+
 def bites(build, out):
     """Break a copy of a finished suite's outputs the way faulty nodes would, analyse it with
     --reuse, and require every break to be reported. Exit 0 only then."""
@@ -414,10 +447,59 @@ def bites(build, out):
     return 0 if not missed and r.returncode != 0 and done else 1
 
 
+SPIN_SCEN = ("robot-vfc", "wing-u20", "uuv-track")
+SPIN_S = 1.0
+
+
+def spin_check(build, out):
+    can_hil = os.path.join(build, "sim_host", "can", "can_hil")
+    hil = os.path.join(build, "sim_host", "hil", "hil")
+    shutil.rmtree(out, ignore_errors=True)
+    os.makedirs(out)
+    env = dict(os.environ, VM_SMP="2", VM_TIMEOUT="900")
+    t0 = time.time()
+    sh([can_hil, "batch", ",".join(SPIN_SCEN), "--bus", "vm", "--duration", str(SPIN_S), "--wait", "spin",
+        "--no-plots", "--out", out], env=env, stdout=subprocess.DEVNULL)
+    report, failures = {"elapsed_s": time.time() - t0, "scenarios": {}}, []
+    for s in SPIN_SCEN:
+        d = os.path.join(out, s)
+        ref = os.path.join(d, "inproc")
+        sh([hil, "run", s, "--bus", "inproc", "--duration", str(SPIN_S), "--out", ref, "--no-plots"],
+           stdout=subprocess.DEVNULL)
+        k = kv(os.path.join(d, "summary_can.txt"))
+        r = trace_identity(SCEN[s][0], os.path.join(d, "trace.csv"), os.path.join(ref, "trace.csv"))
+        r.update({key: k.get(key) for key in ("ok", "vm_smp", "plant_wait_spin", "node_wait_spin", "rtt_spin",
+                                              "x_realtime", "rtt_wall_mean_us", "periods", "plant_t0_mono_s",
+                                              "node_last_sync_mono_s")})
+        if r["periods"] and r["plant_t0_mono_s"] is not None and r["node_last_sync_mono_s"] is not None:
+            r["steady_period_wall_us"] = 1e6 * (r["node_last_sync_mono_s"] - r["plant_t0_mono_s"]) / (r["periods"] - 1)
+        report["scenarios"][s] = r
+        for cond, what in ((r["ok"] == 1.0, "run passed"), (r["trace_identical"], "CAN trace == inproc trace"),
+                           (r["vm_smp"] == 2.0, "the VM had 2 vCPUs (vm_smp %s)" % r["vm_smp"]),
+                           ([r["plant_wait_spin"], r["node_wait_spin"], r["rtt_spin"]] == [1.0] * 3,
+                            "plant, node and round trip spun (%s, %s, %s)" % (r["plant_wait_spin"], r["node_wait_spin"],
+                                                                             r["rtt_spin"]))):
+            if not cond:
+                failures.append("%s: %s" % (s, what))
+        f = lambda v, fmt: (fmt % v) if isinstance(v, float) else "-"
+        print("hil_suite --spin: %-10s trace == inproc %s, %s x real time (start-up included), steady period %s us, "
+              "raw round trip %s us" % (s, "yes" if r["trace_identical"] else "NO", f(r["x_realtime"], "%.2f"),
+                                        f(r.get("steady_period_wall_us"), "%.0f"), f(r["rtt_wall_mean_us"], "%.0f")),
+              flush=True)
+    report["failures"] = failures
+    json.dump(report, open(os.path.join(out, "report-spin.json"), "w"), indent=1)
+    for f in failures:
+        print("hil_suite --spin: FAIL " + f)
+    print("hil_suite --spin: %s (%.0f s)" % ("FAIL" if failures else "PASS", report["elapsed_s"]))
+    return 1 if failures else 0
+
+
 def main():
     build, out = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
     if "--bites" in sys.argv:
         return bites(build, out)
+    if "--spin" in sys.argv:
+        return spin_check(build, out)
     bus = "auto"
     quick = "--quick" in sys.argv
     if "--bus" in sys.argv:
@@ -486,7 +568,7 @@ def main():
             f.write("export PATH=/payload:$PATH\nmkdir -p /out\n")
             for c in cmds:
                 f.write(c + " || echo \"CMD FAILED: %s\"\n" % c.replace('"', "'")[:80])
-        env = dict(os.environ, VM_TIMEOUT="2400")
+        env = dict(os.environ, VM_TIMEOUT="2400", VM_SMP="1")
         r = sh([os.path.join(SRC, "sim_host", "vm", "run_vm.sh"), os.path.join(SRC, "build", "vmcache"), out, script,
                 can_hil, shutil.which("candump") or "/usr/bin/candump"], env=env)
         if not os.path.exists(os.path.join(out, "guest.log")):
@@ -530,25 +612,9 @@ def main():
         res["ok_run"] = check(ka.get("ok") == 1.0 and os.path.exists(os.path.join(d, "a", "trace.csv")),
                               s + ": CAN run passed and wrote its trace")
         # 1. trace identity
-        try:
-            ha, ra = csv(os.path.join(d, "a", "trace.csv"))
-            hb, rb = csv(os.path.join(ref, "trace.csv"))
-            allowed = NOT_OVER_CAN.get(system, set())
-            skip = [i for i in range(len(ha)) if ha[i] in allowed and all(r[i] == "nan" for r in ra)]
-            # the columns left out must be real in-process (finite somewhere), else nothing is compared
-            ref_real = all(any(r[ha.index(c)] != "nan" for r in rb) for c in (ha[i] for i in skip)) if ha == hb else False
-            same = ha == hb and len(ra) == len(rb) and len(ra) > 0 and ref_real and all(
-                all(x[i] == y[i] for i in range(len(x)) if i not in skip) for x, y in zip(ra, rb))
-            res["trace_identical"] = same
-            res["trace_rows"] = len(ra)
-            res["not_over_can"] = [ha[i] for i in skip]
-            lost = [ha[i] for i in range(len(ha)) if i not in skip and all(r[i] == "nan" for r in ra)
-                    and any(r[i] != "nan" for r in rb)]
-            if lost:
-                res["columns_lost"] = lost
-                check(False, s + ": columns nan over CAN but not in-process: " + ",".join(lost))
-        except (OSError, IndexError):
-            res["trace_identical"] = False
+        res.update(trace_identity(system, os.path.join(d, "a", "trace.csv"), os.path.join(ref, "trace.csv")))
+        if res.get("columns_lost"):
+            check(False, s + ": columns nan over CAN but not in-process: " + ",".join(res["columns_lost"]))
         check(res["trace_identical"], s + ": CAN trace == inproc trace")
         # 2. can.log identity
         try:
@@ -638,6 +704,14 @@ def main():
               "%s: measured bus load %s %% == DBC %s %% (+-%.1f), <= 50 %%" % (s, res["bus_load_pct"], dbc_pct, BUSLOAD_TOL))
         res["frames"] = ka.get("can_frames")
         res["loop_wall_max_us"] = ka.get("loop_wall_max_us")
+        # 6. receive waits (can_hil --wait auto): a lockstep run spins on both sides when the
+        # machine gives each side a CPU (the VM's vCPUs, or this process's CPUs natively)
+        cpus = int(report.get("vm", {}).get("smp", "1")) if bus == "vm" else len(os.sched_getaffinity(0))
+        res["cpus"] = cpus
+        res["wait_spin"] = [kb.get("plant_wait_spin"), kb.get("node_wait_spin"), rtt.get("rtt_spin")]
+        want = 1.0 if cpus >= 2 else 0.0
+        check(res["wait_spin"] == [want] * 3, "%s: with %d CPUs the lockstep waits %s (plant, node, rtt: %s)" %
+              (s, cpus, "spin" if want else "block", res["wait_spin"]))
         report["scenarios"][s] = res
 
     # ---- 4. fault matrix --------------------------------------------------------------------
@@ -708,6 +782,9 @@ def main():
         # and the control result that depends on them (reported; under TCG they measure the
         # emulator's scheduling of two processes on one vCPU: 734 of 1000 missed once).
         report["realtime"][s]["control_ok"] = k.get("ok") == 1.0
+        report["realtime"][s]["wait_spin"] = [k.get("plant_wait_spin"), k.get("node_wait_spin")]
+        check(report["realtime"][s]["wait_spin"] == [0.0, 0.0], "realtime %s: receive waits block (plant, node: %s)" %
+              (s, report["realtime"][s]["wait_spin"]))
         check("ok" in k and os.path.exists(os.path.join(d, "trace.csv")) and (k.get("can_frames") or 0) > 0
               and k.get("bad_commands", 1) == 0 and invalid == 0 and not nz,
               "realtime %s: completed, valid commands, zero while safe" % s)
@@ -734,15 +811,18 @@ def main():
             r.get("bus_load_dbc_pct") or 0, r.get("loop_wall_max_us") or 0))
     md += ["", "Lockstep throughput (run b, no capture) beside the raw round trip of the same frames in the same "
            "machine (`can_hil rtt`: sensors + SYNC out, commands back, no codec, logs or CSV); CPU per period of "
-           "each process (user + system, of it system) from getrusage; wall per period includes start-up.", "",
-           "| scenario | x real time | wall us / period | raw round trip us (x real time) | plant CPU us (sys) | node CPU us (sys) |",
-           "|---|---|---|---|---|---|"]
+           "each process (user + system, of it system) from getrusage; wall per period includes start-up; waits: "
+           "the receive waits of both (`--wait auto`: spin with a CPU per side, else block).", "",
+           "| scenario | x real time | wall us / period | raw round trip us (x real time) | plant CPU us (sys) | node CPU us (sys) | waits (CPUs) |",
+           "|---|---|---|---|---|---|---|"]
     f0 = lambda v, f="%.0f": (f % v) if isinstance(v, (int, float)) else "-"
     for s, r in report["scenarios"].items():
-        md.append("| %s | %s | %s | %s (%s) | %s (%s) | %s (%s) |" % (
+        md.append("| %s | %s | %s | %s (%s) | %s (%s) | %s (%s) | %s (%s) |" % (
             s, f0(r.get("x_realtime"), "%.2f"), f0(r.get("period_wall_us")), f0(r.get("rtt_wall_mean_us")),
             f0(r.get("rtt_x_realtime"), "%.2f"), f0(r.get("plant_cpu_us")), f0(r.get("plant_sys_us")),
-            f0(r.get("node_cpu_us")), f0(r.get("node_sys_us"))))
+            f0(r.get("node_cpu_us")), f0(r.get("node_sys_us")),
+            "spin" if r.get("wait_spin") == [1.0] * 3 else "block" if r.get("wait_spin") == [0.0] * 3 else r.get("wait_spin"),
+            r.get("cpus")))
     md += ["", "Fault window: periods [%d, %d), N = %d; runs %d periods lockstep (UUV 400 Hz: 1.0 s, others 0.4 s)." % (
         W0, W0 + WL, N_BAD, FPERIODS), "",
            "| system | fault | invalid cmds on bus | safe periods | safe after start | recovered after end | pass |",

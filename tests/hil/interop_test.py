@@ -271,7 +271,8 @@ def replay_in_vm(log_path, can_hil, vm_cache, out):
     with open(script, "w", encoding="utf-8") as f:
         f.write(GUEST % {"ifc": REPLAY_IF})
     # can_hil is in the payload because the guest's init creates vcan0..2 with it.
-    env = dict(os.environ, VM_TIMEOUT=str(VM_TIMEOUT_S - 30))
+    # One vCPU: this test runs beside the other CI tests (run_vm.sh, "Virtual CPUs").
+    env = dict(os.environ, VM_TIMEOUT=str(VM_TIMEOUT_S - 30), VM_SMP="1")
     rc, _, _ = bounded([RUN_VM, vm_cache, out, script, can_hil, tool("candump"), tool("canplayer"), log_path],
                        VM_TIMEOUT_S, "the replay VM (run_vm.sh)", env=env)
     if rc != 0:
@@ -347,7 +348,7 @@ def run_can(can_hil, out, duration):
     shutil.rmtree(run, ignore_errors=True)
     cmd = [can_hil, "run", SCENARIO, "--bus", "vm", "--duration", str(duration), "--out", run, "--no-plots"]
     print("interop: " + " ".join(cmd), flush=True)
-    rc, _, _ = bounded(cmd, RUN_TIMEOUT_S, "can_hil run")
+    rc, _, _ = bounded(cmd, RUN_TIMEOUT_S, "can_hil run", env=dict(os.environ, VM_SMP="1"))
     if rc != 0:
         return ["can_hil run failed (rc %s); see %s" % (rc, run)]
     return []

@@ -210,6 +210,19 @@ int SocketCan::fill() {
   return rx_n_;
 }
 
+int SocketCan::spin_fill(int us) {
+  const std::uint64_t end = now_us() + static_cast<std::uint64_t>(us);
+  for (;;) {
+    const int n = fill();
+    if (n > 0) return n;
+    if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK) {
+      errno_ = errno;
+      return -1;
+    }
+    if (now_us() >= end) return 0;  // n == 0 (only frames that are not classical) reads on too
+  }
+}
+
 Io SocketCan::recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns) {
   if (fd_ < 0) return Io::kError;
   // Frames are read from the kernel in batches (recvmmsg, up to kRxBatch per call) and handed
@@ -236,6 +249,14 @@ Io SocketCan::recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns) {
       if (errno_ == ENETDOWN || errno_ == ENXIO) return Io::kDown;
       if (errno_ != EAGAIN && errno_ != EWOULDBLOCK) return Io::kError;
       if (timeout_us <= 0) return Io::kTimeout;
+    }
+    if (wait_ == Wait::kSpin) {
+      const int spun = kSpinUs < timeout_us ? kSpinUs : timeout_us;
+      const int n = spin_fill(spun);
+      if (n > 0) continue;  // frames buffered: handed out at the top
+      if (n < 0) return errno_ == ENETDOWN || errno_ == ENXIO ? Io::kDown : Io::kError;
+      if (spun == timeout_us) return Io::kTimeout;
+      timeout_us -= spun;  // the rest of the wait sleeps
     }
     ++syscalls_;
     const int w = wait_fd(fd_, POLLIN, timeout_us);

@@ -2,13 +2,14 @@
 //   can_hil list
 //   can_hil run   <scenario> --bus vcan:IF|vm|auto --out DIR [--mode lockstep|realtime] [--fault SPEC] ...
 //                 [--node-kill P | --node-restart P:DOWN_S | --plant-kill P]   process faults (docs/can.md)
+//                 [--wait auto|block|spin]   receive waits (sim/can/rtt.hpp, choose_wait)
 //   can_hil batch <s1,s2,...> --bus vcan:IF|vm|auto --out DIR ...  several runs, one VM boot (DIR/<s>)
 //   can_hil plant <scenario> --if IF --out DIR ...      (started by run)
 //   can_hil node  <scenario> --if IF --out DIR ...      (started by run)
 //   can_hil inproc <scenario> --out DIR                 (fixture's in-process runner)
 //   can_hil dbc                                         DBC of the protocol on stdout
 //   can_hil mkvcan IF                                   create + bring up a vcan (rtnetlink)
-//   can_hil rtt --if IF --system S [--periods N]        raw round trip of S's period frames
+//   can_hil rtt --if IF --system S [--periods N] [--wait W]  raw round trip of S's period frames
 #include <unistd.h>
 
 #include <algorithm>

@@ -5,7 +5,8 @@
 //           SYNC, real ids and DLCs, zero payload) and waits for the node's command frames;
 //   "node"  (a forked child, receive filter of the node like can_hil node) waits for the SYNC,
 //           then sends the command frames.
-// Both run under the lockstep runs' scheduling (lockstep_scheduling).
+// Both run under the lockstep runs' scheduling and receive wait (lockstep_scheduling; --wait
+// as for a run, default auto).
 // Printed: one key/value line per figure (us per period: wall mean / p50 / p99 / max; CPU
 // user and system time of each process per period; context switches per period), also
 // written to --out FILE when given.
@@ -68,8 +69,9 @@ Pattern pattern_of(hal::can::Node n) {
 
 double us_of(const timeval& t) { return 1e6 * static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_usec); }
 
-int echo_node(const std::string& ifname, const Pattern& p, long periods, int ready_fd) {
+int echo_node(const std::string& ifname, const Pattern& p, long periods, int ready_fd, hal::linux_can::SocketCan::Wait wait) {
   hal::linux_can::SocketCan port;
+  port.set_wait(wait);
   const hal::linux_can::Filter flt{hal::can::NodeBus::rx_id(p.node), hal::can::NodeBus::kRxMask};
   if (!port.open(ifname, &flt, 1)) {
     std::fprintf(stderr, "can_hil rtt (node): %s\n", port.error().c_str());
@@ -97,7 +99,7 @@ int echo_node(const std::string& ifname, const Pattern& p, long periods, int rea
 }  // namespace
 
 int rtt_main(const std::vector<std::string>& a) {
-  std::string ifname = "vcan0", sys = "robot", out;
+  std::string ifname = "vcan0", sys = "robot", out, wait_option = "auto";
   long periods = 2000;
   for (std::size_t i = 1; i < a.size(); ++i) {
     const std::string& w = a[i];
@@ -109,27 +111,29 @@ int rtt_main(const std::vector<std::string>& a) {
     else if (w == "--system") sys = value();
     else if (w == "--periods") periods = static_cast<long>(cli::parse_integer(w, value(), 1, 10000000));
     else if (w == "--out") out = value();
-    else throw cli::BadArgument("rtt: unknown option " + w + " (--if IF --system robot|wing|uuv|fixture --periods N --out FILE)");
+    else if (w == "--wait") wait_option = cli::parse_wait(value());
+    else throw cli::BadArgument("rtt: unknown option " + w +
+                                " (--if IF --system robot|wing|uuv|fixture --periods N --wait auto|block|spin --out FILE)");
   }
   hal::can::Node node{};
   if (!node_of(sys, node)) throw cli::BadArgument("rtt: --system " + sys + ": expected robot, wing, uuv or fixture");
   if (!hal::linux_can::SocketCan::is_can_interface(ifname)) throw cli::BadArgument("rtt: --if " + ifname + ": not a CAN interface");
   const Pattern p = pattern_of(node);
-  lockstep_scheduling(false);  // inherited by the echo node
-
   int fds[2];
   if (::pipe(fds) != 0) return 1;
   const pid_t child = ::fork();
   if (child < 0) return 1;
   if (child == 0) {
     ::close(fds[0]);
-    ::_exit(echo_node(ifname, p, periods, fds[1]));
+    ::_exit(echo_node(ifname, p, periods, fds[1], lockstep_scheduling(false, wait_option, Side::kNode)));
   }
+  const auto wait = lockstep_scheduling(false, wait_option, Side::kPlant);  // after the fork: see Side
   ::close(fds[1]);
   char c = 0;
   const bool ready = ::read(fds[0], &c, 1) == 1;
   ::close(fds[0]);
   hal::linux_can::SocketCan port;
+  port.set_wait(wait);
   std::vector<hal::linux_can::Filter> flt;
   for (std::uint32_t id : p.back) flt.push_back({id, 0x7FFU});
   bool ok = ready && port.open(ifname, flt.data(), static_cast<int>(flt.size()));
@@ -172,23 +176,51 @@ int rtt_main(const std::vector<std::string>& a) {
                 "rtt_wall_mean_us %.3f\nrtt_wall_p50_us %.3f\nrtt_wall_p99_us %.3f\nrtt_wall_max_us %.3f\n"
                 "rtt_x_realtime %.4f\n"
                 "rtt_plant_user_us %.3f\nrtt_plant_sys_us %.3f\nrtt_node_user_us %.3f\nrtt_node_sys_us %.3f\n"
-                "rtt_plant_vcsw %.3f\nrtt_node_vcsw %.3f\nrtt_plant_syscalls %.3f\n",
+                "rtt_plant_vcsw %.3f\nrtt_node_vcsw %.3f\nrtt_plant_syscalls %.3f\nrtt_spin %d\n",
                 sys.c_str(), ifname.c_str(), periods, p.out.size(), p.back.size(), sum / n, rank(0.5), rank(0.99),
                 s.back(), 1e-6 * static_cast<double>(sync_period_us(node)) * n / all_s,
                 (us_of(r1.ru_utime) - us_of(r0.ru_utime)) / n, (us_of(r1.ru_stime) - us_of(r0.ru_stime)) / n,
                 us_of(rc.ru_utime) / n, us_of(rc.ru_stime) / n,
                 static_cast<double>(r1.ru_nvcsw - r0.ru_nvcsw) / n, static_cast<double>(rc.ru_nvcsw) / n,
-                static_cast<double>(port.syscalls()) / n);
+                static_cast<double>(port.syscalls()) / n, wait == hal::linux_can::SocketCan::Wait::kSpin ? 1 : 0);
   std::fputs(b, stdout);
   if (!out.empty()) std::ofstream(out) << b;
   return 0;
 }
 
-void lockstep_scheduling(bool realtime) {
-  if (realtime) return;
+hal::linux_can::SocketCan::Wait choose_wait(const std::string& option, bool realtime, int cpus) {
+  using W = hal::linux_can::SocketCan::Wait;
+  if (realtime || option == "block" || cpus < 2) return W::kBlock;
+  return W::kSpin;  // auto or spin
+}
+
+hal::linux_can::SocketCan::Wait lockstep_scheduling(bool realtime, const std::string& wait_option, Side side) {
+  using W = hal::linux_can::SocketCan::Wait;
+  if (realtime) return W::kBlock;
   sched_param sp{};
   sp.sched_priority = 0;
   if (sched_setscheduler(0, SCHED_BATCH, &sp) != 0) std::perror("can_hil: SCHED_BATCH");
+  // The CPUs this process may run on (both sides of a run start from the same set: neither
+  // is pinned before the other is started).
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return W::kBlock;
+  const W w = choose_wait(wait_option, false, CPU_COUNT(&set));
+  if (w == W::kBlock) {
+    if (wait_option == "spin") std::fprintf(stderr, "can_hil: --wait spin needs 2 CPUs, this process has %d: blocking\n", CPU_COUNT(&set));
+    return w;
+  }
+  int nth = side == Side::kPlant ? 0 : 1, cpu = -1;
+  for (int c = 0; c < CPU_SETSIZE && cpu < 0; ++c)
+    if (CPU_ISSET(static_cast<std::size_t>(c), &set) && nth-- == 0) cpu = c;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(static_cast<std::size_t>(cpu), &one);
+  if (sched_setaffinity(0, sizeof one, &one) != 0) {
+    std::perror("can_hil: sched_setaffinity (receive waits block)");
+    return W::kBlock;
+  }
+  return w;
 }
 
 std::uint32_t sync_period_us(hal::can::Node n) {

@@ -38,6 +38,7 @@ namespace fs = std::filesystem;
 // ---- args ------------------------------------------------------------------------------
 std::vector<std::string> CanArgs::to_argv() const {
   std::vector<std::string> v = {scenario, "--out", out, "--if", ifname, "--mode", mode, "--scalar", scalar};
+  if (wait != "auto") v.insert(v.end(), {"--wait", wait});
   if (!fault.empty()) v.insert(v.end(), {"--fault", fault});
   if (duration >= 0) {
     char b[64];
@@ -60,6 +61,7 @@ std::vector<std::string> CanArgs::to_argv() const {
 std::vector<std::string> CanArgs::transport_argv() const {
   std::vector<std::string> v;
   if (tick_timeout_ms > 0) v.insert(v.end(), {"--tick-timeout-ms", std::to_string(tick_timeout_ms)});
+  if (wait != "auto") v.insert(v.end(), {"--wait", wait});
   if (!image.empty()) v.insert(v.end(), {"--image", image});
   if (!pil_restart.empty()) v.insert(v.end(), {"--pil-restart", pil_restart});
   if (node_kill >= 0) v.insert(v.end(), {"--node-kill", std::to_string(node_kill)});
@@ -89,6 +91,7 @@ void CanArgs::parse_options(const std::vector<std::string>& a, std::size_t i, Ca
     else if (k == "--bus") c.bus = cli::parse_bus(need(), hil);
     else if (k == "--if") c.ifname = cli::parse_bus("vcan:" + need(), false).substr(5);
     else if (k == "--mode") c.mode = cli::parse_mode(need());
+    else if (k == "--wait") c.wait = cli::parse_wait(need());
     else if (k == "--scalar") c.scalar = cli::parse_scalar(need());
     else if (k == "--fault") c.fault = need();
     else if (k == "--duration") c.duration = cli::parse_duration(need());
@@ -293,7 +296,7 @@ PlantSide::PlantSide(const CanArgs& a, hal::can::Node node, double dt, std::vect
 
 bool PlantSide::start(double duration_s) {
   fs::create_directories(a_.out);
-  lockstep_scheduling(a_.realtime());  // sim/can/rtt.hpp
+  port_.set_wait(lockstep_scheduling(a_.realtime(), a_.wait, Side::kPlant));  // sim/can/rtt.hpp
   const hal::linux_can::Filter flt{static_cast<std::uint32_t>(cfg_.node) << 5U, 0x7E0U};
   if (!port_.open(a_.ifname, &flt, 1)) {
     std::fprintf(stderr, "can_plant: %s\n", port_.error().c_str());
@@ -369,6 +372,7 @@ void PlantSide::finish(std::uint32_t periods, KvFile& kv) {
         bus_->rx_counts().n[e];
   prof_.write(kv.values, "plant_prof", static_cast<double>(periods));
   if (periods > 0) kv.values["plant_prof_syscalls"] = static_cast<double>(port_.syscalls()) / periods;
+  kv.values["plant_wait_spin"] = port_.wait() == hal::linux_can::SocketCan::Wait::kSpin ? 1 : 0;
   kv.save(a_.out + "/result.txt");
 }
 
@@ -384,7 +388,7 @@ NodeSide::NodeSide(const CanArgs& a, hal::can::Node node, double dt) : a_(a) {
 
 bool NodeSide::start() {
   fs::create_directories(a_.out);
-  lockstep_scheduling(a_.realtime());
+  port_.set_wait(lockstep_scheduling(a_.realtime(), a_.wait, Side::kNode));
   open_mono_ = mono_s();
   const hal::linux_can::Filter flt{hal::can::NodeBus::rx_id(cfg_.node), hal::can::NodeBus::kRxMask};
   if (!port_.open(a_.ifname, &flt, 1)) {
@@ -455,6 +459,7 @@ void NodeSide::finish_impl(sim::NodeTiming t) {
     kv.values[std::string("node_rx_") + hal::can::to_string(static_cast<hal::can::Error>(e))] = bus_->rx_counts().n[e];
   prof_.write(kv.values, "node_prof", static_cast<double>(periods_));
   if (periods_ > 0) kv.values["node_prof_syscalls"] = static_cast<double>(port_.syscalls()) / periods_;
+  kv.values["node_wait_spin"] = port_.wait() == hal::linux_can::SocketCan::Wait::kSpin ? 1 : 0;
   kv.save(a_.out + "/node_result.txt");
 }
 
@@ -790,6 +795,27 @@ std::string resolved_bus(const CanArgs& a) {
 }
 
 /// The guest's command line for a run of `a` on the VM's vcan0, its outputs in `guest_out`.
+/// run_vm.sh's vm-accel.txt into kv: accel and reason as text (vm_accel, vm_reason), every
+/// other line that starts with a number as vm_<key> (vm_smp, vm_boot_s, ...). false when the
+/// file is missing.
+bool read_vm_accel(const std::string& path, KvFile& kv) {
+  std::ifstream acc(path);
+  if (!acc) return false;
+  for (std::string line; std::getline(acc, line);) {
+    const std::size_t sp = line.find(' ');
+    if (sp == std::string::npos) continue;
+    const std::string k = line.substr(0, sp), v = line.substr(sp + 1);
+    if (k == "accel" || k == "reason") {
+      kv.text["vm_" + k] = v;
+    } else {
+      char* end = nullptr;
+      const double d = std::strtod(v.c_str(), &end);
+      if (end != v.c_str()) kv.values["vm_" + k] = d;
+    }
+  }
+  return true;
+}
+
 std::vector<std::string> guest_run_command(const CanArgs& a, const std::string& guest_out) {
   CanArgs g = a;
   g.bus = "vcan:vcan0";
@@ -828,20 +854,7 @@ KvFile run(const CanArgs& a0, const std::string& self_exe) {
     kv.load(a.out + "/summary_can.txt");
     kv.values["vm_wall_s"] = vm_s;
     // Which accelerator ran the VM and why (run_vm.sh's boot watchdog), for summary.json.
-    if (std::ifstream acc(a.out + "/vm-accel.txt"); acc) {
-      std::string line;
-      while (std::getline(acc, line)) {
-        const std::size_t sp = line.find(' ');
-        if (sp == std::string::npos) continue;
-        const std::string k = line.substr(0, sp), v = line.substr(sp + 1);
-        if (k == "accel" || k == "reason") {
-          kv.text["vm_" + k] = v;
-        } else {
-          char* end = nullptr;
-          const double d = std::strtod(v.c_str(), &end);
-          if (end != v.c_str()) kv.values["vm_" + k] = d;
-        }
-      }
+    if (read_vm_accel(a.out + "/vm-accel.txt", kv)) {
       std::printf("hil: VM accelerator %s (%s)\n", kv.text["vm_accel"].c_str(), kv.text["vm_reason"].c_str());
       std::fflush(stdout);
     }
@@ -1007,14 +1020,7 @@ std::vector<KvFile> run_batch(const CanArgs& a, const std::vector<std::string>& 
   const bool ok = run_in_vm(cmds, tmp, self_exe, &err);
   const double vm_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   KvFile accel;
-  if (std::ifstream acc(tmp + "/vm-accel.txt"); acc) {
-    for (std::string line; std::getline(acc, line);) {
-      const std::size_t sp = line.find(' ');
-      if (sp == std::string::npos) continue;
-      const std::string k = line.substr(0, sp), v = line.substr(sp + 1);
-      if (k == "accel" || k == "reason") accel.text["vm_" + k] = v;
-    }
-  }
+  read_vm_accel(tmp + "/vm-accel.txt", accel);
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
     const std::string dst = a.out + "/" + scenarios[i];
     fs::remove_all(dst);
@@ -1039,6 +1045,7 @@ std::vector<KvFile> run_batch(const CanArgs& a, const std::vector<std::string>& 
     }
     kv.values["vm_wall_s"] = vm_s;
     for (const auto& [k, v] : accel.text) kv.text[k] = v;
+    for (const auto& [k, v] : accel.values) kv.values[k] = v;
     kv.values.erase("bus_vcan");
     kv.values["bus_vm"] = 1;
     if (!ok) kv.ok = false;

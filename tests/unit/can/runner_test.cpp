@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "sim/can/fault.hpp"
+#include "sim/can/rtt.hpp"
 #include "sim/can/runtime.hpp"
 #include "sim/cli.hpp"
 #include "sim/json.hpp"
@@ -176,6 +178,31 @@ TEST(RunnerCli, ScalarModeAndBusAreChecked) {
   EXPECT_THROW(parse({"x", "--out"}), sim::cli::BadArgument);
   EXPECT_THROW(parse({"x", "--out", ""}), sim::cli::BadArgument);
   EXPECT_THROW(parse({"x", "--bogus"}), sim::cli::BadArgument);
+}
+
+// --wait reaches the plant and node processes (to_argv) and hil's CAN runs (transport_argv);
+// spinning is refused where two spinning sides would share a CPU, and in realtime runs.
+TEST(RunnerCli, WaitIsCheckedPassedOnAndSpinsOnlyWithACpuPerSide) {
+  using W = hal::linux_can::SocketCan::Wait;
+  EXPECT_EQ(parse({"x"}).wait, "auto");
+  EXPECT_EQ(parse({"x", "--wait", "block"}).wait, "block");
+  for (const char* bad : {"Spin", "busy", ""}) EXPECT_THROW(parse({"x", "--wait", bad}), sim::cli::BadArgument) << bad;
+  const auto argv = parse({"x", "--wait", "spin"}).to_argv();
+  const auto at = std::find(argv.begin(), argv.end(), "--wait");
+  ASSERT_NE(at, argv.end());
+  ASSERT_NE(at + 1, argv.end());
+  EXPECT_EQ(*(at + 1), "spin");
+  const auto dflt = parse({"x"}).to_argv();
+  EXPECT_EQ(std::find(dflt.begin(), dflt.end(), "--wait"), dflt.end());
+  EXPECT_EQ(parse({"x", "--wait", "block"}).transport_argv(), (std::vector<std::string>{"--wait", "block"}));
+  EXPECT_TRUE(parse({"x"}).transport_argv().empty());
+  EXPECT_EQ(sim::can::choose_wait("auto", false, 2), W::kSpin);
+  EXPECT_EQ(sim::can::choose_wait("spin", false, 8), W::kSpin);
+  EXPECT_EQ(sim::can::choose_wait("auto", false, 1), W::kBlock);
+  EXPECT_EQ(sim::can::choose_wait("spin", false, 1), W::kBlock);
+  EXPECT_EQ(sim::can::choose_wait("block", false, 8), W::kBlock);
+  EXPECT_EQ(sim::can::choose_wait("auto", true, 8), W::kBlock);
+  EXPECT_EQ(sim::can::choose_wait("spin", true, 8), W::kBlock);
 }
 
 TEST(RunnerCli, FaultSpecsRejectNanProbabilitiesAndOverflowingWindows) {

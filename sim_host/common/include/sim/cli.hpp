@@ -90,6 +90,7 @@ inline const std::string& one_of(const std::string& what, const std::string& v, 
 
 inline const std::string& parse_scalar(const std::string& v) { return one_of("--scalar", v, {"double", "float", "fixed"}); }
 inline const std::string& parse_mode(const std::string& v) { return one_of("--mode", v, {"lockstep", "realtime"}); }
+inline const std::string& parse_wait(const std::string& v) { return one_of("--wait", v, {"auto", "block", "spin"}); }
 
 /// --bus inproc|auto|vm|vcan:IF (IF a Linux interface name: 1..15 characters, no '/' or space).
 inline const std::string& parse_bus(const std::string& v, bool allow_inproc) {

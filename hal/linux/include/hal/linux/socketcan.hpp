@@ -1,6 +1,7 @@
 // SocketCAN port (host only): an AF_CAN raw socket bound to one interface, with kernel
 // filters (only this node's ids reach user space), error frames enabled, non-blocking I/O
-// with explicit timeouts (poll), and interface down/up detection and control.
+// with explicit timeouts (poll, or busy-polling the socket), and interface down/up detection
+// and control.
 #pragma once
 
 #include <cstdint>
@@ -42,6 +43,22 @@ class SocketCan final : public hal::can::Port {
   /// Frames are read from the kernel up to kRxBatch at a time and handed out in order.
   Io recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns = nullptr) override;
 
+  /// How recv waits when nothing is queued. kBlock sleeps in poll(2) until the kernel wakes
+  /// the process. kSpin first reads the socket again and again without sleeping (recvmmsg
+  /// with MSG_DONTWAIT) for up to kSpinUs: a frame that comes within it needs no wake-up
+  /// (scheduler, and in a VM an inter-processor interrupt) between its arrival and its read,
+  /// at the cost of a CPU kept busy meanwhile. After kSpinUs it sleeps in poll(2) like kBlock,
+  /// so a peer that is slow (or has lost its CPU to another process) gets the CPU back.
+  /// Only for a process that has a CPU to itself. Same frames and results either way.
+  enum class Wait { kBlock, kSpin };
+  /// How long a kSpin wait spins before it sleeps [us]. Under TCG a lockstep period is 300-750
+  /// us with spinning waits on an idle host, so a peer with a CPU of its own answers within it
+  /// (measured: at most 0.03 sleeps per period); a peer that is stopped, slow or lost its CPU
+  /// costs at most this much spinning per wait.
+  static constexpr int kSpinUs = 2000;
+  void set_wait(Wait w) { wait_ = w; }
+  Wait wait() const { return wait_; }
+
   /// Interface flags through SIOCGIFFLAGS.
   bool link_up() const override;
   std::uint64_t now_us() const override;
@@ -52,7 +69,8 @@ class SocketCan final : public hal::can::Port {
   const std::string& error() const { return error_; }
   std::uint32_t error_frames() const { return error_frames_; }
   std::uint32_t tx_dropped() const { return tx_dropped_; }
-  /// write / recvmmsg / poll calls made for frame I/O so far (the profile's system calls).
+  /// write / recvmmsg / poll calls made for frame I/O so far (the profile's system calls;
+  /// under Wait::kSpin every empty read of a wait counts).
   std::uint64_t syscalls() const { return syscalls_; }
 
   /// Whether `ifname` can name a Linux network interface (hal/linux/ifname.hpp). Every entry point
@@ -72,7 +90,11 @@ class SocketCan final : public hal::can::Port {
   /// Read what the kernel has queued (up to kRxBatch, never waiting) into the buffer: the
   /// number of frames buffered, or -1 with errno set.
   int fill();
+  /// Wait::kSpin's busy part: fill() until frames (> 0), `us` elapsed (0) or an error (-1,
+  /// errno_).
+  int spin_fill(int us);
   int fd_ = -1;
+  Wait wait_ = Wait::kBlock;
   hal::can::Frame rx_[kRxBatch] = {};
   std::uint64_t rx_ts_[kRxBatch] = {};
   int rx_n_ = 0, rx_pos_ = 0;

@@ -63,6 +63,7 @@ struct CanArgs {
   long stop_at = -1;
   std::string ifname = "vcan0";
   std::string mode = "lockstep";
+  std::string wait = "auto";  ///< receive waits: auto | block | spin (sim/can/rtt.hpp, choose_wait)
   std::string scalar = "double";
   std::string fault;
   double duration = -1.0;
