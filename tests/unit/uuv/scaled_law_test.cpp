@@ -91,7 +91,124 @@ sim::uuv::TrackConfig offset_start(double duration_s) {
   return c;
 }
 
+/// The fixed-point ScaledInput of a double Input: each field rounded once from its double.
+bool fixed_scaled_input(const Ctl::Input& in, fw::uuv::RobustTracking<fw::UuvFixed>::ScaledInput& s) {
+  using F = fw::UuvFixed;
+  fw::Quat<double> q = in.q;
+  if (!q.normalize()) return false;
+  const Ctl::ScaledInput sd = Ctl::to_scaled(in, q);
+  for (int i = 0; i < 3; ++i) {
+    s.p_h(i) = F(sd.p_h(i));
+    s.v_h(i) = F(sd.v_h(i));
+    s.w(i) = F(sd.w(i));
+    s.q_h.v(i) = F(sd.q_h.v(i));
+    s.ref_h.pd(i) = F(sd.ref_h.pd(i));
+    s.ref_h.pd1(i) = F(sd.ref_h.pd1(i));
+    s.ref_h.pd2(i) = F(sd.ref_h.pd2(i));
+    s.ref_h.pd3(i) = F(sd.ref_h.pd3(i));
+  }
+  s.q_h.w = F(sd.q_h.w);
+  return true;
+}
+
+/// The u_bar1 chain of `in` with the rotation chain's inputs (q, p, reference) of type TK and
+/// v with both directions (d/dt seeded from the state's rates, d/du1 in v(0) alone, as the
+/// step seeds them).
+template <typename S, bool kCoarse, typename TK>
+typename fw::uuv::RobustTracking<S>::template Terms<fw::Dual<S, 2>> chain_with(
+    const typename fw::uuv::RobustTracking<S>::Params& P, const typename fw::uuv::RobustTracking<S>::ScaledInput& s) {
+  using C = fw::uuv::RobustTracking<S>;
+  using D = fw::Dual<S, 2>;
+  const fw::Quat<S> qd = fw::quat_rate(s.q_h, s.w);
+  fw::Quat<TK> q;
+  q.w = TK::variable(s.q_h.w, qd.w, 0);
+  fw::Vec3<TK> p, r0, r1, r2;
+  fw::Vec3<D> v;
+  for (int i = 0; i < 3; ++i) {
+    q.v(i) = TK::variable(s.q_h.v(i), qd.v(i), 0);
+    p(i) = TK::variable(s.p_h(i), s.v_h(i), 0);
+    v(i) = D::variable(s.v_h(i), s.ref_h.pd2(i), 0);
+    r0(i) = TK::variable(s.ref_h.pd(i), s.ref_h.pd1(i), 0);
+    r1(i) = TK::variable(s.ref_h.pd1(i), s.ref_h.pd2(i), 0);
+    r2(i) = TK::variable(s.ref_h.pd2(i), s.ref_h.pd3(i), 0);
+  }
+  v(0).d[1] = S(32) / P.m[0];
+  return C::template ubar1_terms_scaled<D, kCoarse, TK>(P, q, p, v, r0, r1, r2);
+}
+
+/// Parts (values and both derivative parts of ep, ev, r, u_bar1) that differ between two
+/// evaluations: raw words in fixed point, values in double.
+template <typename S>
+long count_differences(const typename fw::uuv::RobustTracking<S>::template Terms<fw::Dual<S, 2>>& a,
+                       const typename fw::uuv::RobustTracking<S>::template Terms<fw::Dual<S, 2>>& b) {
+  auto same = [](const S& x, const S& y) {
+    if constexpr (fw::kIsFixed<S>) {
+      return x.raw() == y.raw();
+    } else {
+      return x == y;
+    }
+  };
+  long n = 0;
+  auto compare = [&](const fw::Vec3<fw::Dual<S, 2>>& x, const fw::Vec3<fw::Dual<S, 2>>& y) {
+    for (int i = 0; i < 3; ++i) {
+      n += same(x(i).a, y(i).a) ? 0 : 1;
+      for (int j = 0; j < 2; ++j) n += same(x(i).d[j], y(i).d[j]) ? 0 : 1;
+    }
+  };
+  compare(a.ep, b.ep);
+  compare(a.ev, b.ev);
+  compare(a.r, b.r);
+  compare(a.ubar1, b.ubar1);
+  return n;
+}
+
 }  // namespace
+
+// The rotation chain (R', ep, R' p_d', R' p_d'') evaluated on time-only Duals, as the step
+// does, gives the same u_bar1 chain as on two-direction Duals: in fixed point the same words
+// and the same saturation count (which selects the coarse units), in both units, on every
+// state of the offset start (fine and coarse magnitudes); in double the same values.
+TEST(UuvScaledLaw, TimeOnlyRotationChainIsBitIdentical) {
+  using F = fw::UuvFixed;
+  using FCtl = fw::uuv::RobustTracking<F>;
+  using DT = fw::Dual<F, 1>;
+  using D2 = fw::Dual<F, 2>;
+  auto c = offset_start(3.0);
+  c.rate_hz = 400.0;
+  std::vector<sim::uuv::TrackRow> rows;
+  sim::uuv::run_track(c, "", &rows);
+  const FCtl::Params pf = sim::uuv::controller_params<F>(c);
+  const Ctl::Params pd = sim::uuv::controller_params<double>(c);
+  long diffs = 0, sat_diffs = 0, saturating = 0, nonzero_u = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Ctl::Input in = uuvtest::input_of(rows[k].x, rows[k].t);
+    FCtl::ScaledInput s;
+    ASSERT_TRUE(fixed_scaled_input(in, s)) << "period " << k;
+    for (const bool coarse : {false, true}) {
+      const std::uint32_t c0 = fw::fixed_saturation_count();
+      const auto a = coarse ? chain_with<F, true, D2>(pf, s) : chain_with<F, false, D2>(pf, s);
+      const std::uint32_t c1 = fw::fixed_saturation_count();
+      const auto b = coarse ? chain_with<F, true, DT>(pf, s) : chain_with<F, false, DT>(pf, s);
+      const std::uint32_t c2 = fw::fixed_saturation_count();
+      diffs += count_differences<F>(a, b);
+      sat_diffs += (c1 - c0) == (c2 - c1) ? 0 : 1;
+      saturating += c1 != c0 ? 1 : 0;
+      nonzero_u += a.ubar1(0).d[1].raw() != 0 ? 1 : 0;
+    }
+    fw::Quat<double> q = in.q;
+    ASSERT_TRUE(q.normalize());
+    const Ctl::ScaledInput sd = Ctl::to_scaled(in, q);
+    diffs += count_differences<double>(chain_with<double, false, fw::Dual<double, 2>>(pd, sd),
+                                       chain_with<double, false, fw::Dual<double, 1>>(pd, sd));
+  }
+  std::printf("[uuv-scaled] time-only rotation chain: %zu states x 2 units, %ld evaluations saturated, %ld "
+              "differing parts, %ld differing saturation counts\n",
+              rows.size(), saturating, diffs, sat_diffs);
+  EXPECT_EQ(diffs, 0);
+  EXPECT_EQ(sat_diffs, 0);
+  EXPECT_GT(saturating, 0) << "no state reaches the format's limits: the saturation count is not exercised";
+  EXPECT_GT(nonzero_u, static_cast<long>(rows.size())) << "the d/du1 direction is not exercised";
+}
 
 // The thesis run (120 s, 120 000 periods) and the offset start (large transient, thrust
 // saturated): both formulations on every period's state agree to < 1e-9 relative.
@@ -187,21 +304,8 @@ TEST(UuvScaledLaw, FixedPointFollowsTheLawInTheOffsetApproach) {
   long worst_k = -1, coarse_steps = 0;
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const Ctl::Input in = uuvtest::input_of(rows[k].x, rows[k].t);
-    fw::Quat<double> q = in.q;
-    ASSERT_TRUE(q.normalize());
-    const Ctl::ScaledInput sd = Ctl::to_scaled(in, q);
     FCtl::ScaledInput s;
-    for (int i = 0; i < 3; ++i) {
-      s.p_h(i) = F(sd.p_h(i));
-      s.v_h(i) = F(sd.v_h(i));
-      s.w(i) = F(sd.w(i));
-      s.q_h.v(i) = F(sd.q_h.v(i));
-      s.ref_h.pd(i) = F(sd.ref_h.pd(i));
-      s.ref_h.pd1(i) = F(sd.ref_h.pd1(i));
-      s.ref_h.pd2(i) = F(sd.ref_h.pd2(i));
-      s.ref_h.pd3(i) = F(sd.ref_h.pd3(i));
-    }
-    s.q_h.w = F(sd.q_h.w);
+    ASSERT_TRUE(fixed_scaled_input(in, s)) << "period " << k;
     const Ctl::Output a = dbl.step_reference(in);
     const std::uint32_t r0 = fw::fixed_saturation_count();
     (void)fix.step_scaled_units<false>(s, s.q_h.w * s.q_h.w + s.q_h.v.squaredNorm());

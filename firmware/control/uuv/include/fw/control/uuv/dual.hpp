@@ -171,6 +171,18 @@ bool isfinite(const Dual<S, N>& x) {
   return true;
 }
 
+/// x with M >= N directions, parts N..M-1 zero: for a quantity that does not depend on those
+/// directions, evaluated on the narrower Dual (its products skip the parts known to be zero;
+/// in fixed point the parts it keeps are bit-identical to the wider evaluation's, whose zero
+/// parts stay exactly zero).
+template <int M, typename S, int N>
+constexpr Dual<S, M> widen(const Dual<S, N>& x) {
+  static_assert(M >= N, "widen adds directions, it does not drop them");
+  Dual<S, M> r(x.a);
+  for (int i = 0; i < N; ++i) r.d[i] = x.d[i];
+  return r;
+}
+
 /// Value part of a scalar (identity for plain scalars).
 template <typename S>
 constexpr S value_of(const S& x) { return x; }

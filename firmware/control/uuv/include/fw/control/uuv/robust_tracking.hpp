@@ -405,9 +405,15 @@ class RobustTracking {
   /// kCoarse (Coarse): the rows and u_bar1 in units of Coarse::kC (thrust kC N, rates kC rad/s),
   /// and |r|_m and the robust gain's denominator formed from r / Coarse::kRm; the caller seeds
   /// the time derivatives divided by Coarse::kT.
-  template <typename T, bool kCoarse = false>
-  static Terms<T> ubar1_terms_scaled(const Params& P, const Quat<T>& q, const Vec3<T>& p_h, const Vec3<T>& v_h,
-                                     const Vec3<T>& pd_h, const Vec3<T>& pd1_h, const Vec3<T>& pd2_h) {
+  ///
+  /// TK, the type of q, p_h and the reference, may carry fewer directions than T (the type of
+  /// v_h and of the results): the rotation chain (R', ep, R' p_d', R' p_d'') depends on none of
+  /// the directions only v is seeded in (d/du1), so it is evaluated on TK and widened where it
+  /// meets v. In fixed point the results are the same words as with TK = T (the skipped parts
+  /// are exact zeros there), in double the same values (tests/unit/uuv/scaled_law_test.cpp).
+  template <typename T, bool kCoarse = false, typename TK = T>
+  static Terms<T> ubar1_terms_scaled(const Params& P, const Quat<TK>& q, const Vec3<TK>& p_h, const Vec3<T>& v_h,
+                                     const Vec3<TK>& pd_h, const Vec3<TK>& pd1_h, const Vec3<TK>& pd2_h) {
     const S sig = S(Scale::kSig);
     const S isig = S(1.0 / Scale::kSig);
     // q_h = kQ q: rotation_transpose(q_h) = |q_h|^2 R' exactly (the form is quadratic), and
@@ -417,15 +423,16 @@ class RobustTracking {
                  value_of(q.v(1)) * value_of(q.v(1)) + value_of(q.v(2)) * value_of(q.v(2));
     // Constants enter as S (mixed Dual-scalar operations, as in ubar1_terms): in fixed point
     // c * x equals Dual(c) * x exactly (x.a * 0 = 0), without its products.
-    const Mat3<T> rt = rt_entrywise(q);
+    const Mat3<TK> rt = rt_entrywise(q);
     Terms<T> o;
-    Vec3<T> dp;
+    Vec3<TK> dp;
     for (int i = 0; i < 3; ++i) dp(i) = p_h(i) - pd_h(i);
-    o.ep = div_by(mat_vec(rt, dp), n2);
-    const Vec3<T> rpd1 = div_by(mat_vec(rt, pd1_h), n2);
-    const Vec3<T> rpd2 = div_by(mat_vec(rt, pd2_h), n2);
-    for (int i = 0; i < 3; ++i) o.ev(i) = P.m[i] * v_h(i) - rpd1(i);
-    for (int i = 0; i < 3; ++i) o.r(i) = o.ev(i) + P.mu * o.ep(i);
+    const Vec3<TK> ep = div_by(mat_vec(rt, dp), n2);
+    const Vec3<TK> rpd1 = div_by(mat_vec(rt, pd1_h), n2);
+    const Vec3<TK> rpd2 = div_by(mat_vec(rt, pd2_h), n2);
+    for (int i = 0; i < 3; ++i) o.ep(i) = lift<T>(ep(i));
+    for (int i = 0; i < 3; ++i) o.ev(i) = P.m[i] * v_h(i) - lift<T>(rpd1(i));
+    for (int i = 0; i < 3; ++i) o.r(i) = o.ev(i) + lift<T>(P.mu * ep(i));
     o.r(0) = o.r(0) + sig * P.delta1;
     const S eps_h = sig * sig * P.eps;  // eps in kSig^2 units
     const S seps = fw::sqrt(eps_h);
@@ -473,8 +480,8 @@ class RobustTracking {
       const S minv = S(1) / P.m[i];
       const T fv = v_h(i) * f;
       const T yth_f = -(P.th1_hat[2 * i] + (P.th1_hat[2 * i + 1] * isig) * fw::abs(v_h(i))) * fv;
-      row(i) = (-mu_m) * (o.ev(i) * f) + rpd2(i) * f - (mu_m - P.mu) * (rpd1(i) * f) - minv * (o.ep(i) * f) -
-               yth_f - (P.kr * f) * o.r(i) - (robust_gain * f) * o.r(i);
+      row(i) = (-mu_m) * (o.ev(i) * f) + lift<T>(rpd2(i) * f) - lift<T>((mu_m - P.mu) * (rpd1(i) * f)) -
+               lift<T>(minv * (ep(i) * f)) - yth_f - (P.kr * f) * o.r(i) - (robust_gain * f) * o.r(i);
     }
     const S c_rate = S(Scale::kUbar) / (sig * P.delta1);
     o.ubar1(0) = row(0);
@@ -490,13 +497,26 @@ class RobustTracking {
     for (int i = 0; i < 3; ++i) r(i) = x(i) / c;
     return r;
   }
-  static Vec3<D> div_by(const Vec3<D>& x, S c) {
-    Vec3<D> r;
+  template <int N>
+  static Vec3<Dual<S, N>> div_by(const Vec3<Dual<S, N>>& x, S c) {
+    Vec3<Dual<S, N>> r;
     for (int i = 0; i < 3; ++i) {
       r(i).a = x(i).a / c;
-      for (int j = 0; j < 2; ++j) r(i).d[j] = x(i).d[j] / c;
+      for (int j = 0; j < N; ++j) r(i).d[j] = x(i).d[j] / c;
     }
     return r;
+  }
+
+  /// A Dual of the rotation chain as the result type T (fw::widen: the added parts zero).
+  template <typename X>
+  struct Directions;
+  template <int N>
+  struct Directions<Dual<S, N>> {
+    static constexpr int value = N;
+  };
+  template <typename T, int N>
+  static T lift(const Dual<S, N>& x) {
+    return widen<Directions<T>::value>(x);
   }
 
   /// |x|_m = sqrt(|x|^2 + eps) - sqrt(eps) in the rationalised form |x|^2 / (sqrt(|x|^2 + eps)
@@ -605,19 +625,22 @@ class RobustTracking {
       if constexpr (kCoarse) return d * ikt;
       return d;
     };
-    Quat<D> qq;
-    Vec3<D> pp, vv, r0, r1, r2;
-    qq.w = D::variable(qh.w, per_kt(qd.w), 0);
+    // Only v is seeded in direction 1, so q, p and the reference carry d/dt alone (DT).
+    using DT = Dual<S, 1>;
+    Quat<DT> qq;
+    Vec3<DT> pp, r0, r1, r2;
+    Vec3<D> vv;
+    qq.w = DT::variable(qh.w, per_kt(qd.w), 0);
     for (int i = 0; i < 3; ++i) {
-      qq.v(i) = D::variable(qh.v(i), per_kt(qd.v(i)), 0);
-      pp(i) = D::variable(in.p_h(i), per_kt(pdot_h(i)), 0);
+      qq.v(i) = DT::variable(qh.v(i), per_kt(qd.v(i)), 0);
+      pp(i) = DT::variable(in.p_h(i), per_kt(pdot_h(i)), 0);
       vv(i) = D::variable(v_h(i), per_kt(vdot_h(i)), 0);
-      r0(i) = D::variable(in.ref_h.pd(i), per_kt(in.ref_h.pd1(i)), 0);
-      r1(i) = D::variable(in.ref_h.pd1(i), per_kt(in.ref_h.pd2(i)), 0);
-      r2(i) = D::variable(in.ref_h.pd2(i), per_kt(in.ref_h.pd3(i)), 0);
+      r0(i) = DT::variable(in.ref_h.pd(i), per_kt(in.ref_h.pd1(i)), 0);
+      r1(i) = DT::variable(in.ref_h.pd1(i), per_kt(in.ref_h.pd2(i)), 0);
+      r2(i) = DT::variable(in.ref_h.pd2(i), per_kt(in.ref_h.pd3(i)), 0);
     }
     vv(0).d[1] = per_kt(sig) / P.m[0];
-    const Terms<D> td = ubar1_terms_scaled<D, kCoarse>(P, qq, pp, vv, r0, r1, r2);
+    const Terms<D> td = ubar1_terms_scaled<D, kCoarse, DT>(P, qq, pp, vv, r0, r1, r2);
 
     Vec3<S> ep_h, r_h, ub, rate0, rate_u;
     for (int i = 0; i < 3; ++i) {
