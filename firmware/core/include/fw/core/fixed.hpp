@@ -254,7 +254,7 @@ class Fixed {
     }
     return checked_result(r);
   }
-  friend constexpr Fixed operator*(Fixed a, Fixed b) {
+  friend __attribute__((always_inline)) constexpr Fixed operator*(Fixed a, Fixed b) {
     const std::int64_t p = static_cast<std::int64_t>(a.raw_) * b.raw_;
 #if FW_FIXED_PROFILE
     if (!__builtin_is_constant_evaluated() && p != 0 && fixed_detail::rshift_round(p, F) == 0) {
@@ -270,7 +270,7 @@ class Fixed {
     const auto hi = static_cast<std::uint32_t>(static_cast<std::uint64_t>(u) >> 32);
     constexpr std::uint32_t kHalf = std::uint32_t{1} << (F - 1);
     if (hi + (kHalf - 1U) <= 2U * kHalf - 2U) return checked_result(static_cast<Raw>(u >> F));
-    return from_raw(u >> F);
+    return product_saturated(u);
   }
   friend constexpr Fixed operator/(Fixed a, Fixed b) { return from_raw(div_raw(a.raw_, b.raw_)); }
 
@@ -294,6 +294,9 @@ class Fixed {
   struct RawTag {};
   constexpr Fixed(RawTag, Raw r) : raw_(r) {}
   static constexpr Fixed from_raw_unchecked(Raw r) { return Fixed(RawTag{}, r); }
+  /// The rounded product u >> F outside operator*'s fast path, out of line: operator* is
+  /// inlined at every use, its rare saturating path is not.
+  __attribute__((noinline, cold)) static constexpr Fixed product_saturated(std::int64_t u) { return from_raw(u >> F); }
   static constexpr Fixed checked_result(Raw r) {
 #if FW_FIXED_PROFILE
     if (!__builtin_is_constant_evaluated()) fixed_detail::profile_result(r);
