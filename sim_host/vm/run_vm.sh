@@ -28,10 +28,9 @@
 # frame: 1.0-2.9 times the speed of 1 vCPU on an idle host, in pairs of runs. But spinning
 # vCPUs lose most of their speed when another process wants the host's CPUs, and blocking
 # waits on 2 vCPUs are slower than on 1 (docs/can.md, "Two vCPUs with spinning receive
-# waits"). So auto gives 2 vCPUs only when the
-# host has 2 or more CPUs and 1.5 of them stayed idle over a 0.5 s sample at the start, and 1 with
-# serial CAN (its peer, an arm QEMU, needs the host's other CPU). Runs beside other work (the
-# CI suites) set VM_SMP=1.
+# waits"). So auto gives 2 vCPUs only when the host has 2 or more CPUs and 1.5 of them stayed
+# idle over a 0.5 s sample at the start, and 1 with serial CAN (its peer, an arm QEMU, needs the
+# host's other CPU). Runs beside other work (the CI suites) set VM_SMP=1.
 # OUT_DIR/vm-accel.txt records the accelerator, the reason and the wall times of each phase;
 # OUT_DIR/vm.log repeats every line this script prints.
 set -eu

@@ -794,7 +794,6 @@ std::string resolved_bus(const CanArgs& a) {
   return bus;
 }
 
-/// The guest's command line for a run of `a` on the VM's vcan0, its outputs in `guest_out`.
 /// run_vm.sh's vm-accel.txt into kv: accel and reason as text (vm_accel, vm_reason), every
 /// other line that starts with a number as vm_<key> (vm_smp, vm_boot_s, ...). false when the
 /// file is missing.
@@ -816,6 +815,7 @@ bool read_vm_accel(const std::string& path, KvFile& kv) {
   return true;
 }
 
+/// The guest's command line for a run of `a` on the VM's vcan0, its outputs in `guest_out`.
 std::vector<std::string> guest_run_command(const CanArgs& a, const std::string& guest_out) {
   CanArgs g = a;
   g.bus = "vcan:vcan0";

@@ -132,7 +132,7 @@ typename fw::uuv::RobustTracking<S>::template Terms<fw::Dual<S, 2>> chain_with(
     r1(i) = TK::variable(s.ref_h.pd1(i), s.ref_h.pd2(i), 0);
     r2(i) = TK::variable(s.ref_h.pd2(i), s.ref_h.pd3(i), 0);
   }
-  v(0).d[1] = S(32) / P.m[0];
+  v(0).d[1] = S(C::Scale::kSig) / P.m[0];
   return C::template ubar1_terms_scaled<D, kCoarse, TK>(P, q, p, v, r0, r1, r2);
 }
 
