@@ -1,6 +1,6 @@
 # Unit tests. Core tests are dual: GoogleTest on host, the same source under QEMU on target.
 fw_add_dual_test(core_math_test
-  SOURCES core/scalar_test.cpp core/integrators_test.cpp core/filters_test.cpp
+  SOURCES core/scalar_test.cpp core/float_math_test.cpp core/integrators_test.cpp core/filters_test.cpp
           core/quaternion_test.cpp core/saturation_test.cpp
   LIBS fw_core)
 

@@ -112,7 +112,7 @@ Mat2<S> dv_dx_matrix_form(const fw::robot::ContourFieldParams<S>& p, const Vec2<
   const S sf = fw::sign(f);
   const S g = S(2) * n;
   const S kx = p.k0 / (af * g + p.eps);
-  const S cx = p.c0 * fw::exp(-p.mu * af) / g;
+  const S cx = p.c0 * fw::robot::math::exp(-p.mu * af) / g;
   Vec2<S> re;
   re(0) = -e(1);
   re(1) = e(0);

@@ -1,9 +1,6 @@
 // Two-link model (2.45)-(2.52): Property 2 (2.3), the regressors (2.8)/(2.28) and the
 // kinematics, checked numerically (the signs of (2.47) were inferred). Dual test.
 #include <cmath>
-#include <cstdint>
-#include <cstring>
-#include <limits>
 
 #include "fw/control/robot/adaptive_navigation.hpp"
 #include "fw/control/robot/two_link_model.hpp"
@@ -263,42 +260,3 @@ TEST(RobotModel, TrigCacheBitIdenticalToDirectEvaluation) {
   EXPECT_GT(count_bit_differences(fw::robot::jacobian(g, t), direct::jacobian(g, q)), 0);
 }
 
-// fw::sincos in float (the arm trig of the float controllers): on the Cortex-M4F one shared
-// argument reduction, bit-identical to sinf and cosf; elsewhere the two calls. Checked over
-// 2^16 angles in [-8, 8] (every quadrant, the |x| <= pi/4 shortcut and its bound), large
-// arguments (the multi-word reduction) and the special values. The angles come through a
-// volatile so the library calls are not folded at compile time.
-TEST(RobotModel, FloatSinCosBitIdenticalToSinCos) {
-  auto bits = [](float v) {
-    std::uint32_t u;
-    std::memcpy(&u, &v, sizeof u);
-    return u;
-  };
-  int diffs = 0;
-  auto check = [&](float x0) {
-    volatile float vx = x0;
-    const float x = vx;
-    float s = 0.0F, c = 0.0F;
-    fw::sincos(x, s, c);
-    const float s_ref = std::sin(x);
-    const float c_ref = std::cos(x);
-    if (bits(s) != bits(s_ref) || bits(c) != bits(c_ref)) ++diffs;
-  };
-  for (int i = 0; i < 65536; ++i) check(-8.0F + 16.0F * static_cast<float>(i) / 65536.0F);
-  const float pio4 = 0.785398163F;
-  const float special[] = {0.0F, -0.0F, pio4, -pio4, std::nextafter(pio4, 1.0F), std::nextafter(pio4, 0.0F),
-                           1.0e-30F, 100.0F, -1234.5F, 1.0e5F, 3.0e8F, -1.0e20F, 3.4e38F,
-                           std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                           std::numeric_limits<float>::quiet_NaN()};
-  for (float x : special) check(x);
-#ifdef FWTEST_TARGET
-#ifdef FW_SINCOSF_SHARED_REDUCTION
-  fwtest::write("[robot-trig] float sincos (shared reduction) vs sinf/cosf: angles differing ");
-#else
-  fwtest::write("[robot-trig] float sincos (two calls) vs sinf/cosf: angles differing ");
-#endif
-  fwtest::write_int(diffs);
-  fwtest::write("\n");
-#endif
-  EXPECT_EQ(diffs, 0);
-}

@@ -213,14 +213,14 @@ fw::robot::NavScalars<S> nav_scalars_three_exp(S gd, S ln_beta, S kappa) {
   fw::robot::NavScalars<S> r;
   S ln_t = ln_beta;
   if (gd > S(0)) {
-    const S ln_gd = fw::log(gd);
+    const S ln_gd = fw::robot::math::log(gd);
     const S l = kappa * ln_gd - ln_beta;
     r.w = fw::robot::detail::logistic(l);
     r.one_minus_w = fw::robot::detail::logistic(-l);
     ln_t = ln_beta + fw::robot::detail::softplus(l);
-    r.omega = fw::exp((kappa - S(1)) * ln_gd - ln_t);
+    r.omega = fw::robot::math::exp((kappa - S(1)) * ln_gd - ln_t);
   }
-  r.d = fw::exp(-ln_t / kappa);
+  r.d = fw::robot::math::exp(-ln_t / kappa);
   r.phi = gd * r.d;
   return r;
 }

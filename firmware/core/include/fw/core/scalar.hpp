@@ -37,65 +37,13 @@ template <typename S, EnableIfFloat<S> = 0> inline S atan2(S y, S x) { return st
 template <typename S, EnableIfFloat<S> = 0> inline S tanh(S x) { return std::tanh(x); }
 template <typename S, EnableIfFloat<S> = 0> inline bool isfinite(S x) { return std::isfinite(x); }
 
-/// sin and cos of the same argument: the two library calls (for float on the Cortex-M4F the
-/// overload below shares the argument reduction).
+/// sin and cos of the same argument (the two library calls; fw::f32::sincos in float_math.hpp
+/// shares one reduction for float).
 template <typename S, EnableIfFloat<S> = 0>
 inline void sincos(S x, S& s, S& c) {
   s = std::sin(x);
   c = std::cos(x);
 }
-
-#if defined(__arm__) && defined(__NEWLIB__) && defined(__ARM_FP) && (__ARM_FP & 8) == 0
-// newlib on an Arm FPU without double precision (Cortex-M4F) builds sinf/cosf from fdlibm
-// (sf_sin.c, sf_cos.c): |x| <= pi/4 goes to the kernels directly, otherwise
-// n = __ieee754_rem_pio2f(x, y) reduces x to y[0] + y[1] in [-pi/4, pi/4] and quadrant n & 3
-// selects +-__kernel_sinf(y0, y1, 1) or +-__kernel_cosf(y0, y1). sincos() makes exactly those
-// calls with the same arguments, but reduces once for both, so s and c are bit-identical to
-// sinf(x) and cosf(x) (robot_math_test checks it on the target over 2^16 angles and the
-// special values).
-#define FW_SINCOSF_SHARED_REDUCTION 1
-extern "C" {
-int __ieee754_rem_pio2f(float x, float* y);  // NOLINT(bugprone-reserved-identifier): newlib libm
-float __kernel_sinf(float x, float y, int iy);
-float __kernel_cosf(float x, float y);
-}
-inline void sincos(float x, float& s, float& c) {
-  std::uint32_t ix;
-  static_assert(sizeof ix == sizeof x);
-  __builtin_memcpy(&ix, &x, sizeof ix);
-  ix &= 0x7FFFFFFFU;
-  if (ix <= 0x3F490FD8U) {  // |x| <= pi/4 (fdlibm's bound)
-    s = __kernel_sinf(x, 0.0F, 0);
-    c = __kernel_cosf(x, 0.0F);
-    return;
-  }
-  if (ix >= 0x7F800000U) {  // inf or NaN: NaN, as x - x in sinf and cosf
-    s = x - x;
-    c = x - x;
-    return;
-  }
-  float y[2];
-  const int n = __ieee754_rem_pio2f(x, y);
-  switch (n & 3) {
-    case 0:
-      s = __kernel_sinf(y[0], y[1], 1);
-      c = __kernel_cosf(y[0], y[1]);
-      break;
-    case 1:
-      s = __kernel_cosf(y[0], y[1]);
-      c = -__kernel_sinf(y[0], y[1], 1);
-      break;
-    case 2:
-      s = -__kernel_sinf(y[0], y[1], 1);
-      c = -__kernel_cosf(y[0], y[1]);
-      break;
-    default:
-      s = -__kernel_cosf(y[0], y[1]);
-      c = __kernel_sinf(y[0], y[1], 1);
-      break;
-  }
-}
-#endif
 
 /// x^n for a non-negative integer n by repeated squaring (exact operation count,
 /// no pow() call: pow on float targets pulls large library code).

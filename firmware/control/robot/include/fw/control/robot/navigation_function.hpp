@@ -27,6 +27,7 @@
 
 #include <cstddef>
 
+#include "fw/control/robot/robot_math.hpp"
 #include "fw/control/robot/status.hpp"
 #include "fw/core/eigen.hpp"
 
@@ -63,15 +64,15 @@ namespace detail {
 /// Logistic σ(L) = 1/(1+e^−L) without overflow for |L| large.
 template <typename S>
 S logistic(S l) {
-  if (l >= S(0)) return S(1) / (S(1) + fw::exp(-l));
-  const S e = fw::exp(l);
+  if (l >= S(0)) return S(1) / (S(1) + math::exp(-l));
+  const S e = math::exp(l);
   return e / (S(1) + e);
 }
 /// softplus(L) = ln(1 + e^L) without overflow.
 template <typename S>
 S softplus(S l) {
-  if (l > S(0)) return l + fw::log(S(1) + fw::exp(-l));
-  return fw::log(S(1) + fw::exp(l));
+  if (l > S(0)) return l + math::log(S(1) + math::exp(-l));
+  return math::log(S(1) + math::exp(l));
 }
 }  // namespace detail
 
@@ -91,12 +92,12 @@ NavScalars<S> nav_scalars(S gd, S ln_beta, S kappa) {
   NavScalars<S> r;
   S ln_t = ln_beta;  // ln T
   if (gd > S(0)) {
-    const S ln_gd = fw::log(gd);
+    const S ln_gd = math::log(gd);
     const S l = kappa * ln_gd - ln_beta;
     // σ(L), σ(−L) and softplus(L) all use e = exp(−|L|) on their stable branch (the value
     // detail::logistic / detail::softplus compute): one exp instead of three, the same
     // expressions otherwise, so the results are bit-identical (nf_test proves it).
-    const S e = fw::exp(-fw::abs(l));
+    const S e = math::exp(-fw::abs(l));
     const S ope = S(1) + e;
     if (l >= S(0)) {
       r.w = S(1) / ope;
@@ -105,11 +106,11 @@ NavScalars<S> nav_scalars(S gd, S ln_beta, S kappa) {
       r.w = e / ope;
       r.one_minus_w = S(1) / ope;
     }
-    const S log_ope = fw::log(ope);
+    const S log_ope = math::log(ope);
     ln_t = ln_beta + (l > S(0) ? S(l + log_ope) : log_ope);
-    r.omega = fw::exp((kappa - S(1)) * ln_gd - ln_t);
+    r.omega = math::exp((kappa - S(1)) * ln_gd - ln_t);
   }
-  r.d = fw::exp(-ln_t / kappa);
+  r.d = math::exp(-ln_t / kappa);
   r.phi = gd * r.d;
   return r;
 }
@@ -157,7 +158,7 @@ Status navigation_function(const SphereWorld<S>& w, const Vec2<S>& x, NavValue<S
   Vec2<S> g = Vec2<S>::Zero();      // ∇ ln β
   Mat2<S> dg = Mat2<S>::Zero();     // ∇² ln β
   for (int i = 0; i < n; ++i) {
-    ln_beta += fw::log(beta[i]);
+    ln_beta += math::log(beta[i]);
     const S inv = S(1) / beta[i];
     const Vec2<S> gi = dbeta[i] * inv;
     g += gi;

@@ -26,6 +26,7 @@
 #pragma once
 
 #include "fw/core/eigen.hpp"
+#include "fw/core/float_math.hpp"
 
 namespace fw::robot {
 
@@ -53,9 +54,8 @@ void sin_cos(S x, S& s, S& c) {
   s = fw::sin(x);
   c = fw::cos(x);
 }
-/// float: one argument reduction for both (fw::sincos; on the Cortex-M4F bit-identical to
-/// sinf and cosf).
-inline void sin_cos(float x, float& s, float& c) { fw::sincos(x, s, c); }
+/// float: one reduction and two short polynomials for both (fw::f32::sincos, float_math.hpp).
+inline void sin_cos(float x, float& s, float& c) { fw::f32::sincos(x, s, c); }
 /// Fixed point: one argument reduction for both (fw::sincos, bit-identical to sin and cos).
 template <int F>
 void sin_cos(Fixed<F> x, Fixed<F>& s, Fixed<F>& c) {

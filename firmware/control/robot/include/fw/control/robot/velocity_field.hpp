@@ -18,6 +18,7 @@
 // is undefined at e = 0 (contour centre): status kFieldSingular.
 #pragma once
 
+#include "fw/control/robot/robot_math.hpp"
 #include "fw/control/robot/status.hpp"
 #include "fw/control/robot/two_link_model.hpp"
 #include "fw/core/eigen.hpp"
@@ -57,7 +58,7 @@ Status contour_field_task(const ContourFieldParams<S>& p, const Vec2<S>& x, Task
   const S g = S(2) * n;
   const S den = af * g + p.eps;
   const S kx = p.k0 / den;
-  const S cx = p.c0 * fw::exp(-p.mu * af) / g;
+  const S cx = p.c0 * math::exp(-p.mu * af) / g;
 
   Vec2<S> re;
   re(0) = -e(1);
