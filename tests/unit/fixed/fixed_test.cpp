@@ -530,6 +530,39 @@ TEST(FixedLsb, FromAndToProtocolUnits) {
   EXPECT_EQ(static_cast<std::int32_t>(Q16(2.75)), 2);
 }
 
+namespace {
+/// LsbScale<Fixed<F>>(u)(n) against lsb_detail::scale (the compile-time conversions' path) over
+/// the boundary counts and 500 random ones; returns the number of differing results.
+template <int F>
+int lsb_scale_mismatches(double unit) {
+  volatile double vu = unit;  // a run-time scale, as the nodes construct it
+  const fw::LsbScale<fw::Fixed<F>> conv(vu);
+  const fw::lsb_detail::MantShift ms = fw::lsb_detail::mant_shift(vu * static_cast<double>(std::int64_t{1} << F));
+  int bad = 0;
+  auto check = [&](std::int32_t n) {
+    bad += conv(n).raw() == fw::Fixed<F>::from_raw(fw::lsb_detail::scale(n, ms)).raw() ? 0 : 1;
+  };
+  const std::int32_t edge[] = {0, 1, -1, 2, -2, 3, -3, 1000, -1000, 32767, -32768, 0x7FFFFFFF, -0x7FFFFFFF - 1};
+  for (std::int32_t n : edge) check(n);
+  Lcg g;
+  for (int i = 0; i < 500; ++i) check(static_cast<std::int32_t>(g.next(-2147483648.0, 2147483647.0)));
+  for (int i = 0; i < 500; ++i) check(static_cast<std::int32_t>(g.next(-5000.0, 5000.0)));
+  return bad;
+}
+}  // namespace
+
+// The run-time scale's multiply-and-shift path (a 32-bit mantissa, the rounding as one add and
+// an arithmetic shift) gives scale()'s result bit for bit: right shifts of 1..62, ties of both
+// signs (odd n with a half-LSB product), the mantissa 2^31 case, left shifts and underflow to 0.
+TEST(FixedLsb, RunTimeScaleEqualsTheGeneralPath) {
+  const double units[] = {1e-5, 1e-6, 1.0 / 1073741824.0, 2.0 * 3.14159265358979 / 4096.0, 0.0025, 0.5, 0.25,
+                          1.0, 3.0, 1e3, 32768.0, 1048576.0, (1.0 - 1.0 / 8589934592.0) / 1048576.0,
+                          (1.0 - 1.0 / 8589934592.0) * 0.5, 1.0 / 1099511627776.0, 1e-25, 0.1 * 0.001, 4.2e-7};
+  int bad = 0;
+  for (double u : units) bad += lsb_scale_mismatches<16>(u) + lsb_scale_mismatches<24>(u) + lsb_scale_mismatches<8>(u);
+  EXPECT_EQ(bad, 0);
+}
+
 #ifdef FWTEST_TARGET
 #include "board/clocks.hpp"
 // Instructions per call on the target (SysTick under QEMU -icount, 40 instructions per tick;

@@ -95,16 +95,48 @@ class LsbScale {
   S k_;
 };
 
+/// Fixed point: operator() is lsb_detail::scale(n, m 2^-s) bit for bit. The usual case, a
+/// right shift (1 <= s < 63), is decided at construction: the mantissa kept as an int32 (m = 2^31
+/// is stored as 2^30 with s − 1, the same rational) so the product is one 32 × 32 → 64 multiply,
+/// and round half away from zero as (p + 2^(s−1) − [p < 0]) >> s with an arithmetic shift,
+/// which equals scale()'s −((−p + 2^(s−1)) >> s) for p < 0. Left shifts and s >= 63 keep
+/// scale()'s general path. 16 bytes, as the mantissa and shift alone.
 template <int F>
 class LsbScale<Fixed<F>> {
  public:
-  explicit LsbScale(double unit_per_lsb = 1.0)
-      : ms_(lsb_detail::mant_shift(unit_per_lsb * static_cast<double>(std::int64_t{1} << F))) {}
-  Fixed<F> operator()(std::int32_t n) const { return Fixed<F>::from_raw(lsb_detail::scale(n, ms_)); }
+  explicit LsbScale(double unit_per_lsb = 1.0) {
+    const lsb_detail::MantShift ms = lsb_detail::mant_shift(unit_per_lsb * static_cast<double>(std::int64_t{1} << F));
+    std::int64_t m = ms.m;
+    int s = ms.s;
+    if (m == (std::int64_t{1} << 31)) {
+      m >>= 1;
+      --s;
+    }
+    right_ = s >= 1 && s < 63;
+    if (right_) {
+      wide_ = std::int64_t{1} << (s - 1);
+      m32_ = static_cast<std::int32_t>(m);
+      shift_ = static_cast<std::int16_t>(s);
+    } else {
+      wide_ = ms.m;
+      shift_ = static_cast<std::int16_t>(ms.s);  // |s| < 2^11 for every finite double unit
+    }
+  }
+  Fixed<F> operator()(std::int32_t n) const {
+    if (right_) {
+      const std::int64_t p = static_cast<std::int64_t>(n) * m32_;
+      return Fixed<F>::from_raw((p + wide_ - static_cast<std::int64_t>(p < 0)) >> shift_);
+    }
+    return Fixed<F>::from_raw(lsb_detail::scale(n, lsb_detail::MantShift{wide_, shift_}));
+  }
 
  private:
-  lsb_detail::MantShift ms_;
+  std::int64_t wide_ = 0;   ///< right_: 2^(shift_ − 1); otherwise the general path's mantissa
+  std::int32_t m32_ = 0;    ///< right_: the mantissa, < 2^31
+  std::int16_t shift_ = 0;  ///< s (the general path's s otherwise)
+  bool right_ = false;
 };
+static_assert(sizeof(LsbScale<Fixed<16>>) == 16, "a run-time scale is one mantissa-and-shift pair");
 
 template <typename S>
 inline S from_lsb(std::int32_t n, double unit_per_lsb) {
