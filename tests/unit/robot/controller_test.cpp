@@ -181,6 +181,89 @@ TEST(RobotControllers, BadInputsAreStatuses) {
   EXPECT_EQ(vo.tau.cwiseAbs().maxCoeff(), 0.0);
 }
 
+namespace {
+/// Fills the stack below the caller with NaN, so a member a step leaves unassigned reads NaN.
+__attribute__((noinline)) void poison_stack() {
+  volatile double fill[512];
+  for (double& d : const_cast<double(&)[512]>(fill)) d = std::numeric_limits<double>::quiet_NaN();
+}
+bool all_zero(const D2& v) { return v(0) == 0.0 && v(1) == 0.0; }
+}  // namespace
+
+// The steps build their accepted outputs without a zero fill, so every member must be assigned:
+// each is checked against its own evaluation (after a NaN-filled stack); a refusal's members
+// are the documented ones (zero torque, η, ϑ, ∇φ and f; the committed θ̂; x, φ and the
+// clearance where they were computed).
+TEST(RobotControllers, EveryOutputMemberIsAssigned) {
+  const D2 q(0.1, 1.1), qd(0.2, -0.3);
+  Vfc v;
+  poison_stack();
+  const Vfc::Output vo = v.step({q, qd});
+  ASSERT_EQ(vo.status, Status::kOk);
+  fw::robot::JointField<double> jf;
+  ASSERT_EQ(fw::robot::contour_field_joint(v.params().geometry, v.params().field, q, v.params().min_abs_det, jf),
+            Status::kOk);
+  EXPECT_EQ(vo.x, jf.x);
+  EXPECT_EQ(vo.field, jf.v);
+  EXPECT_EQ(vo.eta, D2(qd - jf.v));
+  EXPECT_EQ(vo.contour, jf.f);
+  EXPECT_EQ(vo.theta_hat, v.theta_hat());
+  EXPECT_TRUE(fw::all_finite(vo.tau));
+  EXPECT_GT(vo.tau.cwiseAbs().maxCoeff(), 0.0);
+
+  Nf n;
+  const D2 qn(58.84 * kDeg, -140.72 * kDeg);
+  poison_stack();
+  const Nf::Output no = n.step({qn, qd});
+  ASSERT_EQ(no.status, Status::kOk);
+  Nf::Terms t;
+  ASSERT_EQ(Nf::terms(n.params(), qn, qd, t), Status::kOk);
+  EXPECT_EQ(no.x, t.x);
+  EXPECT_EQ(no.grad, t.grad);
+  EXPECT_EQ(no.eta, t.eta);
+  EXPECT_EQ(no.phi, t.phi);
+  EXPECT_EQ(no.clearance, t.clearance);
+  EXPECT_EQ(no.theta_hat, n.theta_hat());
+  EXPECT_EQ(no.tau, D2(t.j.transpose() * no.tau_task));
+  EXPECT_TRUE(fw::all_finite(no.tau_task));
+
+  // Refusals: field singular (VFC at the contour centre), outside the free space (NF), bad input.
+  const fw::robot::ArmGeometry<double> g;
+  const fw::robot::ContourFieldParams<double> f;
+  const double r2 = f.xc1 * f.xc1 + f.xc2 * f.xc2;
+  const double q2 = std::acos((r2 - g.l1 * g.l1 - g.l2 * g.l2) / (2 * g.l1 * g.l2));
+  const double q1 = std::atan2(f.xc2, f.xc1) - std::atan2(g.l2 * std::sin(q2), g.l1 + g.l2 * std::cos(q2));
+  const D2 qc(q1, q2);
+  poison_stack();
+  const Vfc::Output vr = v.step({qc, qd});
+  EXPECT_EQ(vr.status, Status::kFieldSingular);
+  EXPECT_TRUE(all_zero(vr.tau) && all_zero(vr.eta) && all_zero(vr.field));
+  EXPECT_EQ(vr.contour, 0.0);
+  EXPECT_EQ(vr.x, fw::robot::forward_kinematics(g, qc));
+  EXPECT_EQ(vr.theta_hat, v.theta_hat());
+  poison_stack();
+  const Vfc::Output vb = v.step({D2(std::numeric_limits<double>::quiet_NaN(), 0.0), qd});
+  EXPECT_EQ(vb.status, Status::kBadInput);
+  EXPECT_TRUE(all_zero(vb.tau) && all_zero(vb.eta) && all_zero(vb.field) && all_zero(vb.x));
+  EXPECT_EQ(vb.theta_hat, v.theta_hat());
+
+  const D2 qo(0.0, 30 * kDeg);  // outside the workspace disc
+  poison_stack();
+  const Nf::Output nr = n.step({qo, qd});
+  EXPECT_EQ(nr.status, Status::kOutsideFreeSpace);
+  EXPECT_TRUE(all_zero(nr.tau) && all_zero(nr.tau_task) && all_zero(nr.eta) && all_zero(nr.grad));
+  EXPECT_EQ(nr.x, fw::robot::forward_kinematics(n.params().geometry, qo));
+  EXPECT_EQ(nr.phi, 1.0);
+  EXPECT_LT(nr.clearance, 0.0);
+  EXPECT_EQ(nr.theta_hat, n.theta_hat());
+  poison_stack();
+  const Nf::Output nb = n.step({qn, D2(std::numeric_limits<double>::infinity(), 0.0)});
+  EXPECT_EQ(nb.status, Status::kBadInput);
+  EXPECT_TRUE(all_zero(nb.tau) && all_zero(nb.tau_task) && all_zero(nb.eta) && all_zero(nb.grad) && all_zero(nb.x));
+  EXPECT_EQ(nb.phi, 1.0);
+  EXPECT_EQ(nb.clearance, 0.0);
+}
+
 // V1 (2.21) and V2 (2.36) as exposed equal their definitions.
 TEST(RobotControllers, LyapunovFunctionsMatchDefinitions) {
   const fw::robot::Theta<double> th = robot_test::theta_true();

@@ -37,6 +37,11 @@ template <typename S> using Mat2 = Mat<S, 2, 2>;
 template <typename S> using Mat3 = Mat<S, 3, 3>;
 template <typename S> using Mat4 = Mat<S, 4, 4>;
 
+/// Tag of the constructors of result structs that leave their Eigen members unset (Eigen's
+/// fixed-size default constructor does not fill), for a producer that assigns every member:
+/// no zero fill that is overwritten in full.
+struct Uninitialized {};
+
 /// True when every coefficient is finite (no NaN, no Inf).
 template <typename Derived>
 bool all_finite(const Eigen::MatrixBase<Derived>& m) {

@@ -68,6 +68,10 @@ class AdaptiveNavigation {
     S phi = S(1);
     S clearance = S(0);
     Status status = Status::kOk;
+
+    Output() = default;
+    /// Every member left for the caller to set (step()'s accepted path assigns all of them).
+    explicit Output(Uninitialized) : tau(), tau_task(), eta(), x(), grad(), theta_hat() {}
   };
 
   /// Everything the law needs at (q, q̇): kinematics, φ and its derivatives, the regressor.
@@ -123,7 +127,7 @@ FW_CORE_INLINE auto AdaptiveNavigation<S>::terms(const Params& p, const Vec2<S>&
   t.x = forward_kinematics(p.geometry, t.trig);
   t.j = jacobian(p.geometry, t.trig);
   if (!inverse2(t.j, t.jinv, p.min_abs_det)) return Status::kSingularJacobian;
-  NavValue<S> nv;
+  NavValue<S> nv{Uninitialized{}};  // navigation_function assigns every member on every path
   const Status st = navigation_function(p.world, t.x, nv);
   t.phi = nv.phi;
   t.clearance = nv.clearance;
@@ -141,25 +145,25 @@ FW_CORE_INLINE auto AdaptiveNavigation<S>::terms(const Params& p, const Vec2<S>&
 
 template <typename S>
 FW_CORE_INLINE auto AdaptiveNavigation<S>::step(const Input& in) -> Output {
-  Output out;
-  out.theta_hat = detail::to_vec(s_.theta);
-  if (!period_ok_) {
-    out.status = Status::kBadPeriod;
-    return out;
-  }
-  if (!all_finite(in.q) || !all_finite(in.qd)) {
-    out.status = Status::kBadInput;
-    return out;
-  }
+  // A refusal: zero torques, ηs and ∇φ, the committed θ̂, and x, φ, clearance where computed.
+  auto refused = [this](Status why) {
+    Output r;
+    r.theta_hat = detail::to_vec(s_.theta);
+    r.status = why;
+    return r;
+  };
+  if (!period_ok_) return refused(Status::kBadPeriod);
+  if (!all_finite(in.q) || !all_finite(in.qd)) return refused(Status::kBadInput);
   Terms t;
   const Status st = terms(p_, in.q, in.qd, t);
-  out.phi = t.phi;
-  out.clearance = t.clearance;
-  out.x = t.x;
-  if (st != Status::kOk) {
-    out.status = st;
-    return out;
-  }
+  auto refused_at = [&](Status why) {
+    Output r = refused(why);
+    r.phi = t.phi;
+    r.clearance = t.clearance;
+    r.x = t.x;
+    return r;
+  };
+  if (st != Status::kOk) return refused_at(st);
   const Regressor<S> ys = t.jinv.transpose() * t.yq;
   Theta<S> thd = ys.transpose() * t.eta;
   for (int i = 0; i < 5; ++i) thd(i) = p_.gamma[i] * thd(i);
@@ -168,16 +172,17 @@ FW_CORE_INLINE auto AdaptiveNavigation<S>::step(const Input& in) -> Output {
   const Theta<S> th = detail::to_vec(next.theta);
   const Vec2<S> tau_s = -t.eta * p_.k - ys * th;
   const Vec2<S> tau = t.j.transpose() * tau_s;
-  if (!all_finite(tau) || !all_finite(th)) {
-    out.status = Status::kNonFinite;
-    return out;
-  }
+  if (!all_finite(tau) || !all_finite(th)) return refused_at(Status::kNonFinite);
   s_ = next;
+  Output out{Uninitialized{}};  // every member assigned below: no zero fill to overwrite
   out.tau = tau;
   out.tau_task = tau_s;
   out.eta = t.eta;
+  out.x = t.x;
   out.grad = t.grad;
   out.theta_hat = th;
+  out.phi = t.phi;
+  out.clearance = t.clearance;
   out.status = Status::kOk;
   return out;
 }

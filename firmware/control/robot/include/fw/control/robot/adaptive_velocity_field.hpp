@@ -99,6 +99,10 @@ class AdaptiveVelocityField {
     Theta<S> theta_hat = Theta<S>::Zero();
     S contour = S(0);                    ///< f(x)
     Status status = Status::kOk;
+
+    Output() = default;
+    /// Every member left for the caller to set (step()'s accepted path assigns all of them).
+    explicit Output(Uninitialized) : tau(), eta(), field(), x(), theta_hat() {}
   };
 
   explicit AdaptiveVelocityField(const Params& p = Params{}) : p_(p), period_ok_(p.dt > S(0) && fw::isfinite(p.dt)) { reset(); }
@@ -141,23 +145,19 @@ FW_CORE_INLINE void AdaptiveVelocityField<S>::reset() {
 
 template <typename S>
 FW_CORE_INLINE auto AdaptiveVelocityField<S>::step(const Input& in) -> Output {
-  Output out;
-  out.theta_hat = detail::to_vec(s_.theta);
-  if (!period_ok_) {
-    out.status = Status::kBadPeriod;
-    return out;
-  }
-  if (!all_finite(in.q) || !all_finite(in.qd)) {
-    out.status = Status::kBadInput;
-    return out;
-  }
+  // A refusal: zero torque, η, ϑ and f, the committed θ̂, and x where it was computed.
+  auto refused = [this](Status why, const Vec2<S>& x) {
+    Output r;
+    r.theta_hat = detail::to_vec(s_.theta);
+    r.x = x;
+    r.status = why;
+    return r;
+  };
+  if (!period_ok_) return refused(Status::kBadPeriod, Vec2<S>::Zero());
+  if (!all_finite(in.q) || !all_finite(in.qd)) return refused(Status::kBadInput, Vec2<S>::Zero());
   JointField<S> jf;
   const Status st = contour_field_joint(p_.geometry, p_.field, in.q, p_.min_abs_det, jf);
-  out.x = jf.x;
-  if (st != Status::kOk) {
-    out.status = st;
-    return out;
-  }
+  if (st != Status::kOk) return refused(st, jf.x);
   const Vec2<S> eta = in.qd - jf.v;
   const Regressor<S> y = regressor<S>(jf.trig, in.qd, jf.dv_dq * in.qd, jf.v, in.qd);
   Theta<S> thd = y.transpose() * eta;
@@ -169,16 +169,15 @@ FW_CORE_INLINE auto AdaptiveVelocityField<S>::step(const Input& in) -> Output {
   Vec2<S> tau = y * th;
   tau(0) -= (p_.k1 + extra) * eta(0);
   tau(1) -= (p_.k2 + extra) * eta(1);
-  if (!all_finite(tau) || !all_finite(th)) {
-    out.status = Status::kNonFinite;
-    return out;
-  }
+  if (!all_finite(tau) || !all_finite(th)) return refused(Status::kNonFinite, jf.x);
   s_ = next;
+  Output out{Uninitialized{}};  // every member assigned below: no zero fill to overwrite
   out.tau = tau;
   out.eta = eta;
   out.field = jf.v;
-  out.contour = jf.f;
+  out.x = jf.x;
   out.theta_hat = th;
+  out.contour = jf.f;
   out.status = Status::kOk;
   return out;
 }

@@ -58,6 +58,10 @@ struct NavValue {
   Vec2<S> grad = Vec2<S>::Zero();
   Mat2<S> hess = Mat2<S>::Zero();
   S clearance = S(0);  ///< min distance to an obstacle surface or the workspace boundary [m]
+
+  NavValue() = default;
+  /// For navigation_function(), which assigns every member on every path.
+  explicit NavValue(Uninitialized) : grad(), hess() {}
 };
 
 namespace detail {
