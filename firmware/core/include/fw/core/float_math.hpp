@@ -4,16 +4,20 @@
 // newlib's sinf/cosf/expf/logf on a single-precision FPU are fdlibm's: sinf/cosf evaluate
 // degree-13/14 kernels with a two-word reduced argument, logf a degree-14 series, each behind a
 // generic range reduction and special-case tree; on the Cortex-M4F replays those calls were
-// 60-90 instructions each (about a quarter of the robot's float step). These cost 20-30.
+// about a quarter of the robot's float step.
+//
+// Every multiply-add is an explicit fused one (detail::fma), so inside the fast ranges the
+// results are the same bits on the host and on the target whatever the compiler's contraction
+// setting: a host float run of a controller computes what its flash image computes here.
 //
 // Accuracy (tests/unit/core/float_math_test.cpp, dual: host and target, against the double
-// functions over dense samples of each fast range and the reduction's worst cases):
-// sin/cos ≤ 2 ulp of the result or 2^-27 absolute near a zero of the function, exp and log
-// ≤ 2 ulp. The polynomials are the minimax fits of Cephes' sinf/cosf/expf/logf (S. L. Moshier);
-// the reduction constants split π/2 and ln 2 so that k·C1 (and k·C2) are exact for the ranges
-// below. Outside the fast ranges (and for NaN, ±inf, zero, negatives, subnormals where they
-// apply) each function returns the library's result, so every input has the library's
-// special-value behaviour.
+// functions over dense samples of each fast range and the reduction's worst cases): sin/cos
+// ≤ 2.5 ulp of the result, or ≤ 2^-27 absolute near a zero of the function (≤ 2^-23 absolute
+// everywhere); exp and log ≤ 1.5 ulp. The polynomials are the minimax fits of Cephes'
+// sinf/cosf/expf/logf (S. L. Moshier); the reduction constants split π/2 and ln 2 so that k·C1
+// (and k·C2) are exact for the ranges below. Outside the fast ranges (and for NaN, ±inf, zero,
+// negatives, subnormals where they apply) each function returns the library's result, so every
+// input has the library's special-value behaviour.
 #pragma once
 
 #include <cmath>
@@ -33,8 +37,12 @@ inline float from_bits(std::uint32_t u) {
   __builtin_memcpy(&x, &u, sizeof x);
   return x;
 }
-/// Nearest integer of t (halves away from zero), |t| < 2^31.
-inline int round_to_int(float t) { return static_cast<int>(t + (t < 0.0F ? -0.5F : 0.5F)); }
+/// a·b + c with one rounding: VFMA on the Cortex-M4F, the library's exact fmaf elsewhere.
+/// Every multiply-add below is written as one, so no contraction is left to the compiler and
+/// the host's and the target's results are the same bits.
+inline float fma(float a, float b, float c) { return __builtin_fmaf(a, b, c); }
+/// Nearest integer of x·c (halves away from zero), |x·c| < 2^31: one fused x·c ± ½, truncated.
+inline int round_product_to_int(float x, float c) { return static_cast<int>(fma(x, c, x < 0.0F ? -0.5F : 0.5F)); }
 }  // namespace detail
 
 /// |x| <= kTrigFastMax uses the fast reduction: k = round(x·2/π) <= 127, so k·kPio2C1 (17
@@ -47,10 +55,12 @@ inline constexpr float kTwoOverPi = 0x1.45f306p-1F;
 
 /// sin(r) and cos(r) for |r| <= π/4 (plus the reduction's rounding).
 inline void sincos_kernel(float r, float& s, float& c) {
+  using detail::fma;
   const float z = r * r;
-  s = ((-1.9515295891e-4F * z + 8.3321608736e-3F) * z - 1.6666654611e-1F) * z * r + r;
-  c = ((2.443315711809948e-5F * z - 1.388731625493765e-3F) * z + 4.166664568298827e-2F) * z * z -
-      0.5F * z + 1.0F;
+  const float ps = fma(fma(-1.9515295891e-4F, z, 8.3321608736e-3F), z, -1.6666654611e-1F);
+  s = fma(ps, z * r, r);
+  const float pc = fma(fma(2.443315711809948e-5F, z, -1.388731625493765e-3F), z, 4.166664568298827e-2F);
+  c = fma(pc, z * z, fma(-0.5F, z, 1.0F));
 }
 
 inline void sincos(float x, float& s, float& c) {
@@ -65,9 +75,9 @@ inline void sincos(float x, float& s, float& c) {
     c = std::cos(x);
     return;
   }
-  const int k = detail::round_to_int(x * kTwoOverPi);
+  const int k = detail::round_product_to_int(x, kTwoOverPi);
   const float fk = static_cast<float>(k);
-  const float r = ((x - fk * kPio2C1) - fk * kPio2C2) - fk * kPio2C3;
+  const float r = detail::fma(-fk, kPio2C3, detail::fma(-fk, kPio2C2, detail::fma(-fk, kPio2C1, x)));
   float sr, cr;
   sincos_kernel(r, sr, cr);
   switch (static_cast<unsigned>(k) & 3U) {
@@ -111,12 +121,16 @@ inline constexpr float kLog2e = 0x1.715476p+0F;
 
 inline float exp(float x) {
   if (!(x >= kExpFastMin && x <= kExpFastMax)) return std::exp(x);  // overflow, underflow, NaN
-  const int n = detail::round_to_int(x * kLog2e);
+  using detail::fma;
+  const int n = detail::round_product_to_int(x, kLog2e);
   const float fn = static_cast<float>(n);
-  const float r = (x - fn * kLn2C1) - fn * kLn2C2;
-  const float p =
-      (((((1.9875691500e-4F * r + 1.3981999507e-3F) * r + 8.3334519073e-3F) * r + 4.1665795894e-2F) * r +
-        1.6666665459e-1F) * r + 5.0000001201e-1F) * (r * r) + r + 1.0F;
+  const float r = fma(-fn, kLn2C2, fma(-fn, kLn2C1, x));
+  float q = fma(1.9875691500e-4F, r, 1.3981999507e-3F);
+  q = fma(q, r, 8.3334519073e-3F);
+  q = fma(q, r, 4.1665795894e-2F);
+  q = fma(q, r, 1.6666665459e-1F);
+  q = fma(q, r, 5.0000001201e-1F);
+  const float p = fma(q, r * r, r + 1.0F);
   return p * detail::from_bits(static_cast<std::uint32_t>(n + 127) << 23U);
 }
 
@@ -132,14 +146,20 @@ inline float log(float x) {
   } else {
     m = m - 1.0F;
   }
+  using detail::fma;
   const float z = m * m;
-  float y = ((((((((7.0376836292e-2F * m - 1.1514610310e-1F) * m + 1.1676998740e-1F) * m - 1.2420140846e-1F) * m +
-                 1.4249322787e-1F) * m - 1.6668057665e-1F) * m + 2.0000714765e-1F) * m - 2.4999993993e-1F) * m +
-             3.3333331174e-1F) * m * z;
+  float q = fma(7.0376836292e-2F, m, -1.1514610310e-1F);
+  q = fma(q, m, 1.1676998740e-1F);
+  q = fma(q, m, -1.2420140846e-1F);
+  q = fma(q, m, 1.4249322787e-1F);
+  q = fma(q, m, -1.6668057665e-1F);
+  q = fma(q, m, 2.0000714765e-1F);
+  q = fma(q, m, -2.4999993993e-1F);
+  q = fma(q, m, 3.3333331174e-1F);
   const float fe = static_cast<float>(e);
-  y += kLn2C2 * fe;
-  y += -0.5F * z;
-  return (m + y) + kLn2C1 * fe;
+  float y = fma(kLn2C2, fe, (q * m) * z);
+  y = fma(-0.5F, z, y);
+  return fma(kLn2C1, fe, m + y);
 }
 
 }  // namespace fw::f32
