@@ -127,7 +127,7 @@ TEST(FloatMath, ExpWithinBoundOverTheFastRange) {
 }
 
 TEST(FloatMath, ExpSpecialValuesAndLibraryOutsideTheFastRange) {
-  for (float x : {88.5F, 89.0F, -87.5F, -100.0F, -104.0F, -200.0F}) {
+  for (float x : {88.5F, 89.0F, -87.5F, -100.0F, -103.9F, -104.0F, -104.5F, -200.0F, -1.0e30F}) {
     EXPECT_TRUE(same_bits(fw::f32::exp(opaque(x)), std::exp(opaque(x))));
   }
   EXPECT_EQ(fw::f32::exp(opaque(std::numeric_limits<float>::infinity())), std::numeric_limits<float>::infinity());

@@ -119,8 +119,12 @@ inline constexpr float kLn2C1 = 0x1.63p-1F;         // 0.693359375, 9 bits
 inline constexpr float kLn2C2 = -0x1.bd0106p-13F;   // ln 2 − kLn2C1, rounded
 inline constexpr float kLog2e = 0x1.715476p+0F;
 
+/// Below it e^x < 2^-150, which rounds to +0 (the library's result, without its call).
+inline constexpr float kExpZeroBelow = -104.0F;
+
 inline float exp(float x) {
-  if (!(x >= kExpFastMin && x <= kExpFastMax)) return std::exp(x);  // overflow, underflow, NaN
+  if (x < kExpZeroBelow) return 0.0F;  // also -inf
+  if (!(x >= kExpFastMin && x <= kExpFastMax)) return std::exp(x);  // overflow, subnormal results, NaN
   using detail::fma;
   const int n = detail::round_product_to_int(x, kLog2e);
   const float fn = static_cast<float>(n);
