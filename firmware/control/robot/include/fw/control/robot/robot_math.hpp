@@ -1,5 +1,5 @@
 // The exponential and logarithm of the robot cores: for float fw::f32's (float_math.hpp, one
-// reduction and one short polynomial, ≤ 1 ulp over their fast ranges, the library outside
+// reduction and one short polynomial, ≤ 1.5 ulp over their fast ranges, the library outside
 // them), for every other scalar the scalar's own fw::exp / fw::log. The sin/cos of the arm
 // angles go through detail::sin_cos in two_link_model.hpp the same way.
 //
