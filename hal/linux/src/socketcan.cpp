@@ -118,6 +118,9 @@ bool SocketCan::open(const std::string& ifname, const Filter* filters, int n_fil
 }
 
 namespace {
+/// The errno of a read or write whose interface went down or away (Io::kDown).
+bool interface_gone(int e) { return e == ENETDOWN || e == ENXIO; }
+
 int wait_fd(int fd, short ev, int timeout_us) {
   pollfd p{fd, ev, 0};
   const int ms = timeout_us <= 0 ? 0 : (timeout_us + 999) / 1000;
@@ -142,7 +145,7 @@ Io SocketCan::send(const hal::can::Frame& f, int timeout_us) {
     const ssize_t n = ::write(fd_, &cf, sizeof cf);
     if (n == static_cast<ssize_t>(sizeof cf)) return Io::kOk;
     errno_ = errno;
-    if (errno_ == ENETDOWN || errno_ == ENXIO) return Io::kDown;
+    if (interface_gone(errno_)) return Io::kDown;
     if (errno_ != ENOBUFS && errno_ != EAGAIN) return Io::kError;
     ++syscalls_;
     if (attempt == 0 && wait_fd(fd_, POLLOUT, timeout_us) <= 0) break;
@@ -246,7 +249,7 @@ Io SocketCan::recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns) {
         continue;
       }
       errno_ = errno;
-      if (errno_ == ENETDOWN || errno_ == ENXIO) return Io::kDown;
+      if (interface_gone(errno_)) return Io::kDown;
       if (errno_ != EAGAIN && errno_ != EWOULDBLOCK) return Io::kError;
       if (timeout_us <= 0) return Io::kTimeout;
     }
@@ -254,7 +257,7 @@ Io SocketCan::recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns) {
       const int spun = kSpinUs < timeout_us ? kSpinUs : timeout_us;
       const int n = spin_fill(spun);
       if (n > 0) continue;  // frames buffered: handed out at the top
-      if (n < 0) return errno_ == ENETDOWN || errno_ == ENXIO ? Io::kDown : Io::kError;
+      if (n < 0) return interface_gone(errno_) ? Io::kDown : Io::kError;
       if (spun == timeout_us) return Io::kTimeout;
       timeout_us -= spun;  // the rest of the wait sleeps
     }

@@ -184,8 +184,8 @@ TEST(RobotControllers, BadInputsAreStatuses) {
 namespace {
 /// Fills the stack below the caller with NaN, so a member a step leaves unassigned reads NaN.
 __attribute__((noinline)) void poison_stack() {
-  volatile double fill[512];
-  for (double& d : const_cast<double(&)[512]>(fill)) d = std::numeric_limits<double>::quiet_NaN();
+  volatile double fill[512];  // written through the volatile, so the stores are kept
+  for (volatile double& d : fill) d = std::numeric_limits<double>::quiet_NaN();
 }
 bool all_zero(const D2& v) { return v(0) == 0.0 && v(1) == 0.0; }
 }  // namespace

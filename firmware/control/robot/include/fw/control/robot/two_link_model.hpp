@@ -25,8 +25,8 @@
 // so both give bit-identical results (tests/unit/robot/model_test.cpp proves it in double).
 #pragma once
 
+#include "fw/control/robot/robot_math.hpp"
 #include "fw/core/eigen.hpp"
-#include "fw/core/float_math.hpp"
 
 namespace fw::robot {
 
@@ -48,27 +48,12 @@ struct ArmTrig {
   S s1, c1, s2, c2, s12, c12;
 };
 
-namespace detail {
-template <typename S>
-void sin_cos(S x, S& s, S& c) {
-  s = fw::sin(x);
-  c = fw::cos(x);
-}
-/// float: one reduction and two short polynomials for both (fw::f32::sincos, float_math.hpp).
-inline void sin_cos(float x, float& s, float& c) { fw::f32::sincos(x, s, c); }
-/// Fixed point: one argument reduction for both (fw::sincos, bit-identical to sin and cos).
-template <int F>
-void sin_cos(Fixed<F> x, Fixed<F>& s, Fixed<F>& c) {
-  fw::sincos(x, s, c);
-}
-}  // namespace detail
-
 template <typename S>
 ArmTrig<S> arm_trig(const Vec2<S>& q) {
   ArmTrig<S> t;
-  detail::sin_cos(q(0), t.s1, t.c1);
-  detail::sin_cos(q(1), t.s2, t.c2);
-  detail::sin_cos(S(q(0) + q(1)), t.s12, t.c12);
+  math::sin_cos(q(0), t.s1, t.c1);
+  math::sin_cos(q(1), t.s2, t.c2);
+  math::sin_cos(S(q(0) + q(1)), t.s12, t.c12);
   return t;
 }
 

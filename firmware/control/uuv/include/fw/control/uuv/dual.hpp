@@ -26,6 +26,7 @@ struct Dual {
   // Dual(S(0)) or value-initialisation (Dual{}) for a zero.
   S a;                                ///< value
   S d[static_cast<unsigned>(N)];      ///< derivative parts (directions 0..N-1)
+  static constexpr int kDirections = N;
 
   // cppcheck-suppress uninitMemberVar ; deliberately trivial (uninitialised, like a double)
   Dual() = default;

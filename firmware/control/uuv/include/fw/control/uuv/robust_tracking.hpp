@@ -508,15 +508,9 @@ class RobustTracking {
   }
 
   /// A Dual of the rotation chain as the result type T (fw::widen: the added parts zero).
-  template <typename X>
-  struct Directions;
-  template <int N>
-  struct Directions<Dual<S, N>> {
-    static constexpr int value = N;
-  };
   template <typename T, int N>
   static T lift(const Dual<S, N>& x) {
-    return widen<Directions<T>::value>(x);
+    return widen<T::kDirections>(x);
   }
 
   /// |x|_m = sqrt(|x|^2 + eps) - sqrt(eps) in the rationalised form |x|^2 / (sqrt(|x|^2 + eps)
