@@ -82,7 +82,7 @@ NodeBus::NodeBus(Port& port, const NodeBusConfig& cfg)
 }
 
 void NodeBus::on_frame(const Frame& f) {
-  Decoded d;
+  Decoded& d = scratch_;
   const hal::can::Result r = dec_.decode(f, d);
   if (r.msg == nullptr) return;  // unknown id / bad frame type: counted, ignored
   const std::uint8_t m = hal::can::msg_of(f.id);
@@ -191,7 +191,7 @@ bool NodeBus::wait(std::uint32_t& period) {
           send_status(true, 1U /*startup*/, static_cast<std::uint8_t>(hal::Status::kNoData), 0U, 0U, 0U, true);
         continue;
       }
-      Decoded d;
+      Decoded& d = scratch_;
       const hal::can::Result r = dec_.decode(f, d);
       // The SYNC is checked by its 28-bit period (its 4-bit counter wraps every 16 periods):
       // only a period after the last accepted one is a tick.

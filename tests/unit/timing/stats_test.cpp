@@ -1,8 +1,10 @@
 // fw::timing::Stats: Welford mean/variance against a two-pass reference, min/max/index,
-// histogram + p99 bound, overruns against the budget, telemetry payload round trip.
+// histogram + p99 bound, overruns against the budget, telemetry payload round trip; the
+// clock's tick-to-nanosecond conversion (TickScale) against its formula.
 // Dual test: runs as GoogleTest on host and under QEMU on the target boards.
 #include <cstdint>
 
+#include "fw/timing/clock.hpp"
 #include "fw/timing/stats.hpp"
 #include "fwtest/fwtest.hpp"
 
@@ -132,4 +134,38 @@ TEST(TimingStats, ConstantInputHasZeroVariance) {
   for (int i = 0; i < 300; ++i) s.add(480U);
   EXPECT_NEAR(s.mean(), 480.0, 0.0);
   EXPECT_NEAR(s.variance(), 0.0, 0.0);
+}
+
+namespace {
+class FixedRateClock final : public fw::timing::Clock {
+ public:
+  explicit FixedRateClock(std::uint32_t hz) : hz_(hz) {}
+  std::uint32_t now() override { return 0U; }
+  std::uint32_t ticks_per_second() const override { return hz_; }
+
+ private:
+  std::uint32_t hz_;
+};
+}  // namespace
+
+// min(floor(ticks * 1e9 / rate), 2^32 - 1), rate 0 read as 1, for rates that divide 1 GHz (the
+// one-multiply path) and rates that do not (the 64-bit division), at the ends of the tick range
+// and where the result saturates; Clock::to_ns and a kept TickScale give the same.
+TEST(TickScale, EqualsTheFormulaAtEveryRate) {
+  const std::uint32_t rates[] = {0U, 1U, 3U, 7U, 25000000U, 168000000U, 1000000000U, 4294967295U};
+  const std::uint32_t ticks[] = {0U, 1U, 2U, 25U, 1000U, 4294U, 4295U, 123456789U, 2147483648U, 4294967295U};
+  int n = 0;
+  for (const std::uint32_t hz : rates) {
+    const FixedRateClock clk(hz);
+    const fw::timing::TickScale scale = clk.scale();
+    for (const std::uint32_t t : ticks) {
+      const std::uint64_t exact = static_cast<std::uint64_t>(t) * 1000000000ULL / (hz != 0U ? hz : 1U);
+      const std::uint32_t want = exact > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(exact);
+      EXPECT_EQ(scale.to_ns(t), want);
+      EXPECT_EQ(clk.to_ns(t), want);
+      ++n;
+    }
+  }
+  EXPECT_EQ(n, 80);
+  EXPECT_EQ(fw::timing::TickScale(25000000U).to_ns(25U), 1000U);  // SysTick under QEMU: 40 ns/tick
 }

@@ -130,7 +130,8 @@ class ControlLoop {
         stats_{timing::Stats(cfg.step_budget_ns), timing::Stats(cfg.step_budget_ns),
                timing::Stats(cfg.period_ns / 4U), timing::Stats(cfg.period_ns)},
         hold_(node.safe_command()),
-        budget_ticks_(budget_in_ticks(clock, cfg.step_budget_ns)) {}
+        budget_ticks_(budget_in_ticks(clock, cfg.step_budget_ns)),
+        scale_(clock.scale()) {}
 
   /// One period. Call after the tick for `period` has arrived.
   LoopReport run_once(std::uint32_t period) {
@@ -210,10 +211,10 @@ class ControlLoop {
     }
     const std::uint32_t t3 = clock_.now();
 
-    stats_[kPhaseRead].add(clock_.to_ns(t1 - t0));
-    stats_[kPhaseStep].add(clock_.to_ns(t2 - t1));
-    stats_[kPhaseWrite].add(clock_.to_ns(t3 - t2));
-    stats_[kPhaseTotal].add(clock_.to_ns(t3 - t0));
+    stats_[kPhaseRead].add(scale_.to_ns(t1 - t0));
+    stats_[kPhaseStep].add(scale_.to_ns(t2 - t1));
+    stats_[kPhaseWrite].add(scale_.to_ns(t3 - t2));
+    stats_[kPhaseTotal].add(scale_.to_ns(t3 - t0));
 
     safe_ = reason != SafeReason::kNone;
     if (safe_) {
@@ -290,6 +291,7 @@ class ControlLoop {
   bool safe_ = true;
   bool ever_valid_ = false;
   std::uint32_t budget_ticks_;  ///< step_budget_ns in ticks of clock_ (budget_in_ticks())
+  timing::TickScale scale_;     ///< clock_'s ticks to ns (its rate, read once)
 };
 
 }  // namespace fw::app

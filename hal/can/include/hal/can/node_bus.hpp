@@ -107,6 +107,10 @@ class NodeBus final : public hal::Tick, public hal::CommandLink {
   Port& port_;
   NodeBusConfig cfg_;
   hal::can::Decoder dec_;
+  /// Where every received frame is decoded: one buffer for the node's life instead of a zeroed
+  /// local per frame (a 40-byte memset each). Only what the decode of the current frame wrote
+  /// is read (its signals' values and counter, on the paths where check_frame reached them).
+  hal::can::Decoded scratch_{};
   SensorSlot slots_[kSlots];
   /// The payload of each command message of this node (index msg - kMsgCommand0) as it is
   /// staged: stage() checks a value and inserts it into its field, flush() inserts the
