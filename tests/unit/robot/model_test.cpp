@@ -260,3 +260,34 @@ TEST(RobotModel, TrigCacheBitIdenticalToDirectEvaluation) {
   EXPECT_GT(count_bit_differences(fw::robot::jacobian(g, t), direct::jacobian(g, q)), 0);
 }
 
+
+// arm_trig in fixed point takes sin/cos of q1 + q2 from those of q1 and q2 (math::sin_cos_sum:
+// the angle-sum identity, the two raw products of each summed exactly and rounded once). Bound
+// against the double functions of the exact sum of the stored angles: 4 LSB (inputs about 1
+// LSB each, weighted by |sin| + |cos| <= sqrt 2 per pair, and one rounding: at most 3.3).
+// q1, q2 in [-3.3, 3.3] rad (beyond the joints' travel) and the multiples of pi/4, where
+// sin/cos pass through 0 and +-1; the maximum is printed as [robot-trig-sum] on the target.
+TEST(RobotModel, AngleSumTrigWithinBound) {
+  robot_test::Lcg r(11);
+  double worst = 0.0;
+  using X = fw::RobotFixed;
+  for (int n = 0; n < 4000; ++n) {
+    double a = r.uniform(-3.3, 3.3), b = r.uniform(-3.3, 3.3);
+    if (n < 81) {
+      a = (n / 9 - 4) * 0.78539816339744831;
+      b = (n % 9 - 4) * 0.78539816339744831;
+    }
+    const fw::Vec2<X> q{X(a), X(b)};
+    const fw::robot::ArmTrig<X> t = fw::robot::arm_trig(q);
+    const double sum = q(0).to_double() + q(1).to_double();
+    worst = std::fmax(worst, std::fabs(t.s12.to_double() - std::sin(sum)) / X::lsb());
+    worst = std::fmax(worst, std::fabs(t.c12.to_double() - std::cos(sum)) / X::lsb());
+  }
+#ifdef FWTEST_TARGET
+  fwtest::write("[robot-trig-sum] fixed max |err| x 1000 LSB = ");
+  fwtest::write_int(static_cast<long long>(worst * 1000.0));
+  fwtest::write("\n");
+#endif
+  EXPECT_LE(worst, 4.0);
+  EXPECT_GT(worst, 0.0);  // the roundings are seen: the comparison is not of a value with itself
+}

@@ -42,7 +42,8 @@ struct ArmGeometry {
   S l2 = S(0.291);
 };
 
-/// sin/cos of q1, q2 and q12 = q1 + q2.
+/// sin/cos of q1, q2 and q12 = q1 + q2 (q12's from q1's and q2's in fixed point:
+/// math::sin_cos_sum).
 template <typename S>
 struct ArmTrig {
   S s1, c1, s2, c2, s12, c12;
@@ -53,7 +54,7 @@ ArmTrig<S> arm_trig(const Vec2<S>& q) {
   ArmTrig<S> t;
   math::sin_cos(q(0), t.s1, t.c1);
   math::sin_cos(q(1), t.s2, t.c2);
-  math::sin_cos(S(q(0) + q(1)), t.s12, t.c12);
+  math::sin_cos_sum(q(0), q(1), t.s1, t.c1, t.s2, t.c2, t.s12, t.c12);
   return t;
 }
 
