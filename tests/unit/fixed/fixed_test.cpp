@@ -609,3 +609,87 @@ TEST(FixedCost, InstructionsPerCallOnTarget) {
   }
 }
 #endif
+
+// fw::mul / fw::dot / fw::squared_norm / inverse2's determinant with an inner dimension of 2:
+// every entry is the exact sum of the two raw products rounded once to nearest (ties up, as
+// operator*) and clamped to the rails, for operands anywhere in the format (the int64 sum
+// cannot overflow: each product is below 2^62). Reference: the same definition computed in
+// int64 (exact by that bound). The saturating two-product form (Eigen's a * b on Fixed) differs
+// in the last bit for a share of the entries, which is what the test would see on it. float
+// and double are Eigen's product, bit for bit.
+namespace {
+template <int F>
+std::int32_t exact_two_product_sum(std::int32_t a0, std::int32_t b0, std::int32_t a1, std::int32_t b1) {
+  const std::int64_t p = static_cast<std::int64_t>(a0) * b0 + static_cast<std::int64_t>(a1) * b1;
+  // floor((p + 2^(F-1)) / 2^F) without forming p + 2^(F-1) near the int64 ends
+  const std::int64_t q = (p >> F) + (((p & ((std::int64_t{1} << F) - 1)) >= (std::int64_t{1} << (F - 1))) ? 1 : 0);
+  return static_cast<std::int32_t>(q > 2147483647 ? 2147483647 : (q < -2147483647 ? -2147483647 : q));
+}
+template <int F>
+void check_two_term_products(int& bad, int& old_form_differs, int& saturated) {
+  using Q = fw::Fixed<F>;
+  RawGen g(0x2468ACE1U + F);
+  for (int n = 0; n < 2000; ++n) {
+    Eigen::Matrix<Q, 2, 2> a;
+    Eigen::Matrix<Q, 2, 3> b;
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) a(i, j) = Q::from_raw(ref64::random_raw(g));
+      for (int j = 0; j < 3; ++j) b(i, j) = Q::from_raw(ref64::random_raw(g));
+    }
+    const Eigen::Matrix<Q, 2, 3> m = fw::mul(a, b);
+    const Eigen::Matrix<Q, 2, 3> old = a * b;
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        const std::int32_t want = exact_two_product_sum<F>(a(i, 0).raw(), b(0, j).raw(), a(i, 1).raw(), b(1, j).raw());
+        bad += m(i, j).raw() == want ? 0 : 1;
+        old_form_differs += old(i, j).raw() == want ? 0 : 1;
+        saturated += (want == 2147483647 || want == -2147483647) ? 1 : 0;
+      }
+    }
+    // transposed operand, dot, squared norm and the determinant of inverse2
+    const Eigen::Matrix<Q, 2, 1> v = b.col(0), w = b.col(1);
+    const Eigen::Matrix<Q, 2, 1> atv = fw::mul(a.transpose(), v);
+    for (int i = 0; i < 2; ++i)
+      bad += atv(i).raw() == exact_two_product_sum<F>(a(0, i).raw(), v(0).raw(), a(1, i).raw(), v(1).raw()) ? 0 : 1;
+    bad += fw::dot(v, w).raw() == exact_two_product_sum<F>(v(0).raw(), w(0).raw(), v(1).raw(), w(1).raw()) ? 0 : 1;
+    bad += fw::squared_norm(v).raw() == exact_two_product_sum<F>(v(0).raw(), v(0).raw(), v(1).raw(), v(1).raw()) ? 0 : 1;
+    const std::int32_t det = exact_two_product_sum<F>(a(0, 0).raw(), a(1, 1).raw(), -a(0, 1).raw(), a(1, 0).raw());
+    Eigen::Matrix<Q, 2, 2> inv;
+    if (fw::inverse2(a, inv, Q::epsilon())) {
+      bad += inv(0, 0).raw() == (a(1, 1) * (Q(1) / Q::from_raw(det))).raw() ? 0 : 1;
+    } else {
+      bad += (det <= 1 && det >= -1) ? 0 : 1;  // refused exactly when |det| <= 1 LSB
+    }
+  }
+}
+}  // namespace
+
+TEST(FixedEigen, TwoTermProductsAreTheExactSumRoundedOnce) {
+  int bad = 0, old_differs = 0, saturated = 0;
+  check_two_term_products<8>(bad, old_differs, saturated);
+  check_two_term_products<16>(bad, old_differs, saturated);
+  check_two_term_products<24>(bad, old_differs, saturated);
+  EXPECT_EQ(bad, 0);
+  EXPECT_GT(old_differs, 1000);  // the rounded-product form is not this definition
+  EXPECT_GT(saturated, 100);     // the rails are exercised
+  // float and double: Eigen's product, the same bits
+  Lcg g;
+  Eigen::Matrix<float, 2, 2> af;
+  Eigen::Matrix<float, 2, 5> bf;
+  Eigen::Matrix<double, 2, 2> ad;
+  Eigen::Matrix<double, 2, 5> bd;
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) af(i, j) = static_cast<float>(ad(i, j) = g.next(-3.0, 3.0));
+    for (int j = 0; j < 5; ++j) bf(i, j) = static_cast<float>(bd(i, j) = g.next(-3.0, 3.0));
+  }
+  const Eigen::Matrix<float, 2, 5> mf = fw::mul(af.transpose(), bf), ef = af.transpose() * bf;
+  const Eigen::Matrix<double, 2, 5> md = fw::mul(ad, bd), ed = ad * bd;
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 5; ++j) {
+      EXPECT_EQ(mf(i, j), ef(i, j));
+      EXPECT_EQ(md(i, j), ed(i, j));
+    }
+  }
+  EXPECT_EQ(fw::dot(bd.col(0), bd.col(1)), bd.col(0).dot(bd.col(1)));
+  EXPECT_EQ(fw::squared_norm(bf.col(2)), bf.col(2).squaredNorm());
+}

@@ -105,7 +105,7 @@ Mat2<S> dv_dx_matrix_form(const fw::robot::ContourFieldParams<S>& p, const Vec2<
   Vec2<S> e;
   e(0) = x(0) - p.xc1;
   e(1) = x(1) - p.xc2;
-  const S n2 = e.squaredNorm();
+  const S n2 = fw::squared_norm(e);  // as contour_field_task
   const S n = fw::sqrt(n2);
   const S f = n2 - p.r0 * p.r0;
   const S af = fw::abs(f);

@@ -65,11 +65,82 @@ bool all_finite(const Eigen::MatrixBase<Derived>& m) {
   }
 }
 
+/// a b of fixed-size matrices, evaluated. For fw::Fixed with an inner dimension of 2, each entry
+/// a_i0 b_0j + a_i1 b_1j is summed exactly and rounded once (fw::FixedAcc): a product of two
+/// int32 is below 2^62 in magnitude, so the int64 sum of two and the rounding constant cannot
+/// overflow whatever the operands (the range proof is this line, for every input). It is at
+/// least as accurate as the two rounded products and the checked sum it replaces (one rounding
+/// instead of two) and takes about half the Cortex-M3 instructions; saturation of the result
+/// clamps and counts as for every Fixed operation. Every other scalar and size: Eigen's a * b,
+/// the same bits.
+template <typename A, typename B>
+Eigen::Matrix<typename A::Scalar, A::RowsAtCompileTime, B::ColsAtCompileTime> mul(const Eigen::MatrixBase<A>& a,
+                                                                                  const Eigen::MatrixBase<B>& b) {
+  using S = typename A::Scalar;
+  using Out = Eigen::Matrix<S, A::RowsAtCompileTime, B::ColsAtCompileTime>;
+  static_assert(std::is_same_v<S, typename B::Scalar>, "fw::mul: one scalar");
+  constexpr int kInner = static_cast<int>(A::ColsAtCompileTime);
+  static_assert(kInner == static_cast<int>(B::RowsAtCompileTime) && kInner != Eigen::Dynamic,
+                "fw::mul: fixed, matching inner dimensions");
+  if constexpr (is_fixed<S>::value && kInner == 2) {
+    // Operands that are expressions (a sum of products, say) are evaluated once, as Eigen's
+    // own product would; plain matrices and transposes of them are read in place.
+    const typename Eigen::internal::nested_eval<A, static_cast<int>(B::ColsAtCompileTime)>::type ae(a.derived());
+    const typename Eigen::internal::nested_eval<B, static_cast<int>(A::RowsAtCompileTime)>::type be(b.derived());
+    Out r;  // every entry assigned below
+    for (Eigen::Index i = 0; i < r.rows(); ++i) {
+      for (Eigen::Index j = 0; j < r.cols(); ++j) {
+        FixedAcc<S::kFrac> acc;
+        acc.mac(ae(i, 0), be(0, j));
+        acc.mac(ae(i, 1), be(1, j));
+        r(i, j) = acc.template add_to<0>(S(0));
+      }
+    }
+    return r;
+  } else {
+    return Out(a * b);
+  }
+}
+
+/// u . v of two fixed-size vectors: for fw::Fixed of size 2 summed exactly and rounded once
+/// (as fw::mul), otherwise Eigen's dot (the same bits).
+template <typename A, typename B>
+typename A::Scalar dot(const Eigen::MatrixBase<A>& u, const Eigen::MatrixBase<B>& v) {
+  using S = typename A::Scalar;
+  if constexpr (is_fixed<S>::value && static_cast<int>(A::SizeAtCompileTime) == 2) {
+    FixedAcc<S::kFrac> acc;
+    acc.mac(u(0), v(0));
+    acc.mac(u(1), v(1));
+    return acc.template add_to<0>(S(0));
+  } else {
+    return u.dot(v);
+  }
+}
+
+/// ||v||^2 of a fixed-size vector (fw::dot(v, v)).
+template <typename A>
+typename A::Scalar squared_norm(const Eigen::MatrixBase<A>& v) {
+  using S = typename A::Scalar;
+  if constexpr (is_fixed<S>::value && static_cast<int>(A::SizeAtCompileTime) == 2) {
+    return dot(v, v);
+  } else {
+    return v.squaredNorm();
+  }
+}
+
 /// Inverse of a 2x2 matrix; returns false (and leaves `out` untouched) when
 /// |det| <= min_abs_det. PX4-style: failure is a status, never garbage.
 template <typename S>
 bool inverse2(const Mat2<S>& a, Mat2<S>& out, S min_abs_det) {
-  const S det = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
+  S det;
+  if constexpr (is_fixed<S>::value) {
+    FixedAcc<S::kFrac> acc;  // exact, one rounding (fw::mul's two-product proof)
+    acc.mac(a(0, 0), a(1, 1));
+    acc.mac(-a(0, 1), a(1, 0));
+    det = acc.template add_to<0>(S(0));
+  } else {
+    det = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
+  }
   if (!(fw::abs(det) > min_abs_det)) return false;
   const S inv = S(1) / det;
   out(0, 0) = a(1, 1) * inv;

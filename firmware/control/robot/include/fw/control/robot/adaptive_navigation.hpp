@@ -134,11 +134,11 @@ FW_CORE_INLINE auto AdaptiveNavigation<S>::terms(const Params& p, const Vec2<S>&
   if (st != Status::kOk) return st;
   t.grad = nv.grad;
   t.hess = nv.hess;
-  t.xd = t.j * qd;
+  t.xd = fw::mul(t.j, qd);
   t.eta = t.xd + t.grad;
   const Mat2<S> jdot = jacobian_dot(p.geometry, t.trig, qd);
-  const Vec2<S> b = t.jinv * t.grad;
-  const Vec2<S> a = t.jinv * (t.hess * t.xd - jdot * b);
+  const Vec2<S> b = fw::mul(t.jinv, t.grad);
+  const Vec2<S> a = fw::mul(t.jinv, Vec2<S>(fw::mul(t.hess, t.xd) - fw::mul(jdot, b)));
   t.yq = regressor<S>(t.trig, qd, a, b, Vec2<S>(-qd));
   return Status::kOk;
 }
@@ -164,14 +164,14 @@ FW_CORE_INLINE auto AdaptiveNavigation<S>::step(const Input& in) -> Output {
     return r;
   };
   if (st != Status::kOk) return refused_at(st);
-  const Regressor<S> ys = t.jinv.transpose() * t.yq;
-  Theta<S> thd = ys.transpose() * t.eta;
+  const Regressor<S> ys = fw::mul(t.jinv.transpose(), t.yq);
+  Theta<S> thd = fw::mul(ys.transpose(), t.eta);
   for (int i = 0; i < 5; ++i) thd(i) = p_.gamma[i] * thd(i);
   State next = s_;
   if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, p_.dt);
   const Theta<S> th = detail::to_vec(next.theta);
   const Vec2<S> tau_s = -t.eta * p_.k - ys * th;
-  const Vec2<S> tau = t.j.transpose() * tau_s;
+  const Vec2<S> tau = fw::mul(t.j.transpose(), tau_s);
   if (!all_finite(tau) || !all_finite(th)) return refused_at(Status::kNonFinite);
   s_ = next;
   Output out{Uninitialized{}};  // every member assigned below: no zero fill to overwrite

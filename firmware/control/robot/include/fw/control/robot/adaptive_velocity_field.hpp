@@ -159,8 +159,8 @@ FW_CORE_INLINE auto AdaptiveVelocityField<S>::step(const Input& in) -> Output {
   const Status st = contour_field_joint(p_.geometry, p_.field, in.q, p_.min_abs_det, jf);
   if (st != Status::kOk) return refused(st, jf.x);
   const Vec2<S> eta = in.qd - jf.v;
-  const Regressor<S> y = regressor<S>(jf.trig, in.qd, jf.dv_dq * in.qd, jf.v, in.qd);
-  Theta<S> thd = y.transpose() * eta;
+  const Regressor<S> y = regressor<S>(jf.trig, in.qd, fw::mul(jf.dv_dq, in.qd), jf.v, in.qd);
+  Theta<S> thd = fw::mul(y.transpose(), eta);
   for (int i = 0; i < 5; ++i) thd(i) = -p_.gamma[i] * thd(i);
   State next = s_;
   if (p_.adapt) detail::trapezoid_update(next.theta, next.theta_dot_prev, next.primed, thd, p_.dt);
@@ -197,8 +197,8 @@ FW_CORE_INLINE auto AdaptiveVelocityField<S>::lyapunov(const Vec2<S>& q, const V
 
 template <typename S>
 FW_CORE_INLINE auto AdaptiveVelocityField<S>::gradient_norm_sq(const JointField<S>& jf, const Vec2<S>& q) const -> S {
-  if (p_.gradient == GradientTerm::kTaskHalfNorm) return (jf.j.transpose() * jf.x).squaredNorm();
-  return S(4) * q.squaredNorm();
+  if (p_.gradient == GradientTerm::kTaskHalfNorm) return fw::squared_norm(fw::mul(jf.j.transpose(), jf.x));
+  return S(4) * fw::squared_norm(q);
 }
 
 FW_CORE_EXTERN_INSTANCES(AdaptiveVelocityField, RobotFixed);

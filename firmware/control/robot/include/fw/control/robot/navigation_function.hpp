@@ -132,7 +132,7 @@ Status navigation_function(const SphereWorld<S>& w, const Vec2<S>& x, NavValue<S
     Vec2<S> e0;
     e0(0) = x(0) - w.c01;
     e0(1) = x(1) - w.c02;
-    const S n0 = e0.squaredNorm();
+    const S n0 = fw::squared_norm(e0);
     beta[0] = w.r0 * w.r0 - n0;
     dbeta[0] = e0 * S(-2);
     d2beta[0] = S(-2);
@@ -142,7 +142,7 @@ Status navigation_function(const SphereWorld<S>& w, const Vec2<S>& x, NavValue<S
     Vec2<S> ei;
     ei(0) = x(0) - w.cx[i];
     ei(1) = x(1) - w.cy[i];
-    const S ni = ei.squaredNorm();
+    const S ni = fw::squared_norm(ei);
     beta[i + 1] = ni - w.r[i] * w.r[i];
     dbeta[i + 1] = ei * S(2);
     d2beta[i + 1] = S(2);
@@ -180,7 +180,7 @@ Status navigation_function(const SphereWorld<S>& w, const Vec2<S>& x, NavValue<S
   Vec2<S> ed;
   ed(0) = x(0) - w.goal1;
   ed(1) = x(1) - w.goal2;
-  const S gd = ed.squaredNorm();
+  const S gd = fw::squared_norm(ed);
   const Vec2<S> dgd = ed * S(2);
   const S kappa = w.kappa;
 

@@ -49,7 +49,7 @@ Status contour_field_task(const ContourFieldParams<S>& p, const Vec2<S>& x, Task
   Vec2<S> e;
   e(0) = x(0) - p.xc1;
   e(1) = x(1) - p.xc2;
-  const S n2 = e.squaredNorm();
+  const S n2 = fw::squared_norm(e);
   const S n = fw::sqrt(n2);
   if (!(n > p.min_radius)) return Status::kFieldSingular;
   const S f = n2 - p.r0 * p.r0;
@@ -112,8 +112,8 @@ Status contour_field_joint(const ArmGeometry<S>& geo, const ContourFieldParams<S
   if (st != Status::kOk) return st;
   out.vx = tf.v;
   out.f = tf.f;
-  out.v = jinv * tf.v;
-  out.dv_dq = jinv * (tf.dv_dx * out.j - jacobian_times_vector_partial(geo, out.trig, out.v));
+  out.v = fw::mul(jinv, tf.v);
+  out.dv_dq = fw::mul(jinv, Mat2<S>(fw::mul(tf.dv_dx, out.j) - jacobian_times_vector_partial(geo, out.trig, out.v)));
   return Status::kOk;
 }
 
