@@ -49,10 +49,7 @@ void sin_cos(Fixed<F> x, Fixed<F>& s, Fixed<F>& c) {
 /// rounded once (|raw| <= 2^F each, so the int64 sum is below 2^(2F + 1)): four SMLALs instead
 /// of a third sin/cos evaluation (~175 Cortex-M3 instructions). Error bound in
 /// tests/unit/robot/model_test.cpp (RobotModel.AngleSumTrigWithinBound). Float keeps the third
-/// evaluation: with the identity (fmaf of one product onto the other) its 30 s closed loop
-/// followed the double one closer (max |tau1 - double| 3.49 -> 1.79 N m), which tightened
-/// fixed_closed_loop_test's float-relative bound below the fixed run's one-count excursion
-/// (docs/timing.md).
+/// evaluation (docs/fixed/perf.md, "Tried, not kept").
 template <typename S>
 void sin_cos_sum(S a, S b, S /*sa*/, S /*ca*/, S /*sb*/, S /*cb*/, S& s, S& c) {
   sin_cos(S(a + b), s, c);
