@@ -254,7 +254,10 @@ class AdaptiveBackstepping {
   /// increments inc = x' dt/2: x += inc + inc_prev; Euler (x += 2 inc) on the first step.
   /// The result is projected onto the box [lo_i, hi_i] (stored scale).
   /// x0, prev0: before the step; x1, prev1: after it (the other state buffer).
-  static void integrate(const S* x0, const S* prev0, S* x1, S* prev1, const V19& inc, bool primed, const S* lo,
+  /// Always inlined: left to GCC's growth limits, the flash image's translation unit (larger
+  /// than the replay's) called it out of line, 120 more M4F instructions a step than the replay
+  /// measures for the same code.
+  __attribute__((always_inline)) static void integrate(const S* x0, const S* prev0, S* x1, S* prev1, const V19& inc, bool primed, const S* lo,
                         const S* hi) {
     for (int i = 0; i < kNumTheta0; ++i) {
       const S d = primed ? S(inc(i) + prev0[i]) : S(inc(i) + inc(i));
