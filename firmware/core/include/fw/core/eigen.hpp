@@ -66,9 +66,8 @@ bool all_finite(const Eigen::MatrixBase<Derived>& m) {
 }
 
 /// a b of fixed-size matrices, evaluated. For fw::Fixed with an inner dimension of 2, each entry
-/// a_i0 b_0j + a_i1 b_1j is summed exactly and rounded once (fw::FixedAcc): a product of two
-/// int32 is below 2^62 in magnitude, so the int64 sum of two and the rounding constant cannot
-/// overflow whatever the operands (the range proof is this line, for every input). It is at
+/// a_i0 b_0j + a_i1 b_1j is summed exactly and rounded once (fw::exact_sum2, whose range proof
+/// holds for every input). It is at
 /// least as accurate as the two rounded products and the checked sum it replaces (one rounding
 /// instead of two) and takes about half the Cortex-M3 instructions; saturation of the result
 /// clamps and counts as for every Fixed operation. Every other scalar and size: Eigen's a * b,
@@ -89,12 +88,7 @@ Eigen::Matrix<typename A::Scalar, A::RowsAtCompileTime, B::ColsAtCompileTime> mu
     const typename Eigen::internal::nested_eval<B, static_cast<int>(A::RowsAtCompileTime)>::type be(b.derived());
     Out r;  // every entry assigned below
     for (Eigen::Index i = 0; i < r.rows(); ++i) {
-      for (Eigen::Index j = 0; j < r.cols(); ++j) {
-        FixedAcc<S::kFrac> acc;
-        acc.mac(ae(i, 0), be(0, j));
-        acc.mac(ae(i, 1), be(1, j));
-        r(i, j) = acc.template add_to<0>(S(0));
-      }
+      for (Eigen::Index j = 0; j < r.cols(); ++j) r(i, j) = exact_sum2(ae(i, 0), be(0, j), ae(i, 1), be(1, j));
     }
     return r;
   } else {
@@ -108,10 +102,7 @@ template <typename A, typename B>
 typename A::Scalar dot(const Eigen::MatrixBase<A>& u, const Eigen::MatrixBase<B>& v) {
   using S = typename A::Scalar;
   if constexpr (is_fixed<S>::value && static_cast<int>(A::SizeAtCompileTime) == 2) {
-    FixedAcc<S::kFrac> acc;
-    acc.mac(u(0), v(0));
-    acc.mac(u(1), v(1));
-    return acc.template add_to<0>(S(0));
+    return exact_sum2(S(u(0)), S(v(0)), S(u(1)), S(v(1)));
   } else {
     return u.dot(v);
   }
@@ -134,10 +125,7 @@ template <typename S>
 bool inverse2(const Mat2<S>& a, Mat2<S>& out, S min_abs_det) {
   S det;
   if constexpr (is_fixed<S>::value) {
-    FixedAcc<S::kFrac> acc;  // exact, one rounding (fw::mul's two-product proof)
-    acc.mac(a(0, 0), a(1, 1));
-    acc.mac(-a(0, 1), a(1, 0));
-    det = acc.template add_to<0>(S(0));
+    det = exact_sum2(a(0, 0), a(1, 1), S(-a(0, 1)), a(1, 0));
   } else {
     det = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
   }

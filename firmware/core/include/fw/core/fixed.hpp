@@ -429,6 +429,18 @@ class FixedAcc {
   std::int64_t acc_ = 0;
 };
 
+/// a0 b0 + a1 b1 summed exactly and rounded once (FixedAcc). Each product of two int32 is below
+/// 2^62 in magnitude, so the int64 sum of two and the rounding constant cannot overflow, whatever
+/// the operands: no range analysis is needed. The result saturates and counts like every Fixed
+/// operation.
+template <int F>
+constexpr Fixed<F> exact_sum2(Fixed<F> a0, Fixed<F> b0, Fixed<F> a1, Fixed<F> b1) {
+  FixedAcc<F> acc;
+  acc.mac(a0, b0);
+  acc.mac(a1, b1);
+  return acc.template add_to<0>(Fixed<F>(0));
+}
+
 // ---- math overloads (found by fw::xxx(S) in the controller templates) ------------------
 
 template <int F>

@@ -45,8 +45,8 @@ void sin_cos(Fixed<F> x, Fixed<F>& s, Fixed<F>& c) {
 
 /// sin and cos of a + b given those of a and b (the arm's q1 + q2). In general (float
 /// included) the functions of the rounded sum. In fixed point the angle-sum identity
-/// sin(a + b) = sa cb + ca sb, cos(a + b) = ca cb - sa sb, both raw products summed exactly and
-/// rounded once (|raw| <= 2^F each, so the int64 sum is below 2^(2F + 1)): four SMLALs instead
+/// sin(a + b) = sa cb + ca sb, cos(a + b) = ca cb - sa sb, each summed exactly and rounded once
+/// (fw::exact_sum2): four SMLALs instead
 /// of a third sin/cos evaluation (~175 Cortex-M3 instructions). Error bound in
 /// tests/unit/robot/model_test.cpp (RobotModel.AngleSumTrigWithinBound). Float keeps the third
 /// evaluation (docs/fixed/perf.md, "Tried, not kept").
@@ -57,14 +57,8 @@ void sin_cos_sum(S a, S b, S /*sa*/, S /*ca*/, S /*sb*/, S /*cb*/, S& s, S& c) {
 template <int F>
 void sin_cos_sum(Fixed<F> /*a*/, Fixed<F> /*b*/, Fixed<F> sa, Fixed<F> ca, Fixed<F> sb, Fixed<F> cb, Fixed<F>& s,
                  Fixed<F>& c) {
-  FixedAcc<F> as;
-  as.mac(sa, cb);
-  as.mac(ca, sb);
-  s = as.template add_to<0>(Fixed<F>(0));
-  FixedAcc<F> ac;
-  ac.mac(ca, cb);
-  ac.mac(-sa, sb);
-  c = ac.template add_to<0>(Fixed<F>(0));
+  s = exact_sum2(sa, cb, ca, sb);
+  c = exact_sum2(ca, cb, -sa, sb);
 }
 
 }  // namespace fw::robot::math
