@@ -1,5 +1,6 @@
 # Target timing tests and the target replay. Run under QEMU by CTest.
 #  - systick_calibration_test: proves 1 SysTick tick = 40 instructions under -icount shift=0.
+#  - tick_scale_cost_test: instructions per tick-to-ns conversion at 25 MHz and 168 MHz.
 #  - replay_<scenario>: a host run's sensor words through the node on the target, outputs
 #    compared with the host's, instructions per period -> step_cost/<scenario>.json, then the
 #    instruction budget gate (toolchain/budgets/instructions.json) and the proof that it bites.
@@ -8,6 +9,8 @@ if(NOT FW_TARGET)
 endif()
 
 fw_add_target_test(systick_calibration_test SOURCES systick_calibration_test.cpp
+                   LIBS fw_timing hal_board LABELS timing)
+fw_add_target_test(tick_scale_cost_test SOURCES tick_scale_cost_test.cpp
                    LIBS fw_timing hal_board LABELS timing)
 
 # The CMSDK UART driver under `-serial none`; the same image is the echo server of the

@@ -169,3 +169,75 @@ TEST(TickScale, EqualsTheFormulaAtEveryRate) {
   EXPECT_EQ(n, 80);
   EXPECT_EQ(fw::timing::TickScale(25000000U).to_ns(25U), 1000U);  // SysTick under QEMU: 40 ns/tick
 }
+
+namespace {
+std::uint64_t gcd64(std::uint64_t a, std::uint64_t b) {
+  while (b != 0U) {
+    const std::uint64_t r = a % b;
+    a = b;
+    b = r;
+  }
+  return a;
+}
+
+/// x with a x = 1 (mod n), for gcd(a, n) = 1 and n > 1 (extended Euclid; values below 2^32).
+std::uint64_t inverse_mod(std::uint64_t a, std::uint64_t n) {
+  std::int64_t t = 0, nt = 1;
+  std::int64_t r = static_cast<std::int64_t>(n), nr = static_cast<std::int64_t>(a % n);
+  while (nr != 0) {
+    const std::int64_t k = r / nr;
+    const std::int64_t tt = t - k * nt;
+    t = nt;
+    nt = tt;
+    const std::int64_t rr = r - k * nr;
+    r = nr;
+    nr = rr;
+  }
+  return static_cast<std::uint64_t>(t < 0 ? t + static_cast<std::int64_t>(n) : t);
+}
+
+std::uint32_t formula_ns(std::uint32_t t, std::uint32_t hz) {
+  const std::uint64_t exact = static_cast<std::uint64_t>(t) * 1000000000ULL / hz;
+  return exact > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(exact);
+}
+}  // namespace
+
+// The reciprocal form is exact where an approximation fails first: at the largest tick counts
+// whose t 1e9 / r is an integer (a reciprocal rounded down gives one less) and whose fraction
+// is the largest possible, (r - g) / r with g = gcd(1e9, r) (one rounded up too far gives one
+// more), plus pseudo-random counts, for the board rates and 400 pseudo-random rates over the
+// whole 32-bit range.
+TEST(TickScale, ExactAtTheFractionBoundaryForEveryRate) {
+  std::uint32_t rates[406] = {168000000U, 180000000U, 72000000U, 16000000U, 3U, 4294967291U};
+  std::uint32_t seed = 17U;
+  for (int i = 6; i < 406; ++i) {
+    const std::uint32_t r = (lcg(seed) << 8U) ^ lcg(seed);
+    const int shift = static_cast<int>(lcg(seed) % 32U);  // rates of every magnitude
+    rates[i] = (r >> shift) | 1U;
+  }
+  int checked = 0, boundary = 0;
+  for (const std::uint32_t hz : rates) {
+    const fw::timing::TickScale scale(hz);
+    const std::uint64_t g = gcd64(1000000000ULL, hz);
+    const std::uint64_t n = hz / g;  // t 1e9 / hz is an integer exactly when n divides t
+    std::uint32_t ticks[24];
+    int k = 0;
+    // Largest multiple of n below 2^32, and the largest t with t 1e9 = hz - g (mod hz).
+    ticks[k++] = static_cast<std::uint32_t>((0xFFFFFFFFULL / n) * n);
+    if (n > 1U) {
+      const std::uint64_t t0 = ((n - 1U) * inverse_mod((1000000000ULL / g) % n, n)) % n;
+      const std::uint64_t top = t0 + ((0xFFFFFFFFULL - t0) / n) * n;
+      ticks[k++] = static_cast<std::uint32_t>(top);
+      ticks[k++] = static_cast<std::uint32_t>(t0);
+      EXPECT_EQ((top % n) * (1000000000ULL / g) % n, n - 1U);  // the boundary really is hit
+      boundary += 2;
+    }
+    while (k < 24) ticks[k++] = (lcg(seed) << 8U) ^ lcg(seed);
+    for (int i = 0; i < k; ++i) {
+      EXPECT_EQ(scale.to_ns(ticks[i]), formula_ns(ticks[i], hz));
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 406 * 24);
+  EXPECT_GT(boundary, 700);
+}

@@ -247,14 +247,15 @@ class ControlLoop {
   /// The largest tick count d with clock.to_ns(d) <= budget_ns. to_ns is non-decreasing in
   /// its argument and the clock's rate is a constant of the clock, so to_ns(d) > budget_ns
   /// exactly when d > budget_in_ticks(clock, budget_ns): the loop checks the budget on the
-  /// tick difference, without converting it in the period (a virtual call and two divisions
-  /// on Cortex-M). Binary search, once at construction.
+  /// tick difference, before the period's conversions to ns (which come after its last clock
+  /// read). Binary search, once at construction.
   static std::uint32_t budget_in_ticks(const timing::Clock& clock, std::uint32_t budget_ns) {
+    const timing::TickScale scale = clock.scale();  // the rate's divisions once, not per probe
     std::uint32_t lo = 0U, hi = 0xFFFFFFFFU;  // to_ns(0) == 0 <= budget_ns
-    if (clock.to_ns(hi) <= budget_ns) return hi;
+    if (scale.to_ns(hi) <= budget_ns) return hi;
     while (hi - lo > 1U) {  // to_ns(lo) <= budget_ns < to_ns(hi)
       const std::uint32_t mid = lo + (hi - lo) / 2U;
-      if (clock.to_ns(mid) <= budget_ns) {
+      if (scale.to_ns(mid) <= budget_ns) {
         lo = mid;
       } else {
         hi = mid;
