@@ -154,6 +154,47 @@ Io SocketCan::send(const hal::can::Frame& f, int timeout_us) {
   return Io::kTimeout;
 }
 
+Io SocketCan::send_many(const hal::can::Frame* f, int n, int timeout_us, int* sent) {
+  *sent = 0;
+  if (fd_ < 0) return Io::kError;
+  bool waited = false;
+  while (*sent < n) {
+    const int m = n - *sent < kTxBatch ? n - *sent : kTxBatch;
+    can_frame cf[kTxBatch];
+    iovec iov[kTxBatch];
+    mmsghdr mm[kTxBatch];
+    for (int i = 0; i < m; ++i) {
+      const hal::can::Frame& g = f[*sent + i];
+      cf[i] = can_frame{};
+      cf[i].can_id = g.id & CAN_SFF_MASK;
+      if ((g.flags & hal::can::kFlagRtr) != 0U) cf[i].can_id |= CAN_RTR_FLAG;
+      cf[i].can_dlc = g.dlc > 8U ? 8U : g.dlc;
+      std::memcpy(cf[i].data, g.data, 8);
+      iov[i] = iovec{&cf[i], sizeof cf[i]};
+      mm[i] = mmsghdr{};
+      mm[i].msg_hdr.msg_iov = &iov[i];
+      mm[i].msg_hdr.msg_iovlen = 1;
+    }
+    ++syscalls_;
+    const int k = ::sendmmsg(fd_, mm, static_cast<unsigned>(m), 0);
+    if (k > 0) {
+      *sent += k;
+      continue;
+    }
+    errno_ = errno;
+    if (k < 0 && errno_ == EINTR) continue;
+    if (interface_gone(errno_)) return Io::kDown;
+    if (errno_ != ENOBUFS && errno_ != EAGAIN) return Io::kError;
+    ++syscalls_;
+    if (waited || wait_fd(fd_, POLLOUT, timeout_us) <= 0) {
+      tx_dropped_ += static_cast<std::uint32_t>(n - *sent);
+      return Io::kTimeout;
+    }
+    waited = true;
+  }
+  return Io::kOk;
+}
+
 namespace {
 /// The frame of one received can_frame (error frames flagged and counted by the caller).
 hal::can::Frame frame_of(const can_frame& cf) {

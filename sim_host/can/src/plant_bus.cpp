@@ -38,6 +38,26 @@ bool PlantBus::send(const Frame& f) {
   return true;
 }
 
+void PlantBus::send_all(const std::vector<Frame>& frames) {
+  if (batch_ == nullptr) {
+    for (const Frame& f : frames) send(f);
+    return;
+  }
+  const int n = static_cast<int>(frames.size());
+  int i = 0;
+  while (i < n) {
+    int sent = 0;
+    const Io io = batch_->send_many(frames.data() + i, n - i, 5000, &sent);
+    const std::uint64_t t = now_ns();
+    for (int j = i; j < i + sent; ++j) {
+      ++tx_;
+      log(frames[static_cast<std::size_t>(j)], t);
+    }
+    i += sent;
+    if (io != Io::kOk) ++i;  // that frame is lost (as send() loses it); the next ones still go
+  }
+}
+
 void PlantBus::on_rx(const Frame& f, std::uint32_t k, Decoded* cmd, bool* got, std::uint64_t ts, bool before_sync) {
   if ((f.flags & hal::can::kFlagErr) != 0U) return;
   ++rx_;
@@ -114,7 +134,8 @@ bool PlantBus::wait_boot() {
   return true;
 }
 
-bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decoded* cmd, bool* got) {
+bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decoded* cmd, bool* got,
+                        const std::function<void()>* while_node_runs) {
   k_ = k;
   const std::size_t n_cmd = cfg_.command_msgs.size();
   for (std::size_t i = 0; i < n_cmd; ++i) got[i] = false;
@@ -146,6 +167,7 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
   const std::uint64_t rx_before = rx_;
   if (link_is_down_) {
     // nothing passes; the node free-runs on its own tick timeout meanwhile
+    if (while_node_runs != nullptr) (*while_node_runs)();
     port_.sleep_us(cfg_.down_period_us);
     Frame f;
     while (port_.recv(f, 0) == Io::kOk) {}
@@ -165,15 +187,16 @@ bool PlantBus::exchange(std::uint32_t k, const std::vector<Frame>& sensor, Decod
     queued_.emplace_back(f, ts);
   }
   faults_.apply(k, sensor, out_);
-  for (const Frame& f : out_) send(f);
   Frame sync;
   {
     const hal::can::MessageDef* m = hal::can::find_message(hal::can::make_id(cfg_.node, hal::can::kMsgSync));
     const std::int32_t raw[2] = {static_cast<std::int32_t>(k & 0x0FFFFFFFU), 0};
     hal::can::encode(*m, raw, static_cast<std::uint8_t>(k % 16U), sync);
   }
-  send(sync);
+  out_.push_back(sync);
+  send_all(out_);
   for (const auto& [f, ts] : queued_) on_rx(f, k, cmd, got, ts, true);
+  if (while_node_runs != nullptr) (*while_node_runs)();
   for (;;) {
     bool all = true;
     for (std::size_t i = 0; i < n_cmd; ++i) all = all && got[i];

@@ -2,7 +2,8 @@
 // without plant, node, codec, CSV or logs: the floor a CAN run's period cannot go below on
 // this machine. Two processes on the same SocketCan port class the runs use:
 //   "plant" sends the period's plant -> node frames of the system (its sensor frames and the
-//           SYNC, real ids and DLCs, zero payload) and waits for the node's command frames;
+//           SYNC, real ids and DLCs, zero payload; in one sendmmsg, as the plant sends them)
+//           and waits for the node's command frames;
 //   "node"  (a forked child, receive filter of the node like can_hil node) waits for the SYNC,
 //           then sends the command frames.
 // Both run under the lockstep runs' scheduling and receive wait (lockstep_scheduling; --wait
@@ -145,7 +146,8 @@ int rtt_main(const std::vector<std::string>& a) {
   const auto t_all = std::chrono::steady_clock::now();
   for (long k = 0; ok && k < periods; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    for (const auto& f : p.out) ok = ok && port.send(f, 100000) == hal::can::Io::kOk;
+    int sent = 0;  // one sendmmsg, as the plant sends a period's frames (PlantBus::send_all)
+    ok = ok && port.send_many(p.out.data(), static_cast<int>(p.out.size()), 100000, &sent) == hal::can::Io::kOk;
     hal::can::Frame f{};
     for (std::size_t got = 0; ok && got < p.back.size();) {
       ok = port.recv(f, 2000000) == hal::can::Io::kOk;

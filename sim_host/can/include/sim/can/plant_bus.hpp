@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,12 +51,20 @@ struct NodeView {
 class PlantBus {
  public:
   PlantBus(hal::can::Port& port, const PlantBusConfig& cfg, FaultInjector& faults, CanLog& log);
+  /// A SocketCAN port to send each period's frames (sensors, then SYNC) through in one
+  /// sendmmsg (SocketCan::send_many) instead of one write each; the same frames, order, log
+  /// lines and counts. nullptr (the default): one Port::send per frame.
+  void set_batch_port(hal::linux_can::SocketCan* p) { batch_ = p; }
 
   /// Wait for the node's boot-up STATUS frame. false on timeout.
   bool wait_boot();
   /// One exchange. cmd[i] receives the decoded frame of command_msgs[i]; returns true when all
-  /// arrived (otherwise `got[i]` says which). Never throws.
-  bool exchange(std::uint32_t k, const std::vector<hal::can::Frame>& sensor, hal::can::Decoded* cmd, bool* got);
+  /// arrived (otherwise `got[i]` says which). `while_node_runs`, when given, is called once the
+  /// period's frames and SYNC are on the bus and before the wait for the commands: work of the
+  /// plant that the commands do not depend on (the previous period's CSV row) then runs while
+  /// the node computes instead of on the lockstep's critical path. Never throws.
+  bool exchange(std::uint32_t k, const std::vector<hal::can::Frame>& sensor, hal::can::Decoded* cmd, bool* got,
+                const std::function<void()>* while_node_runs = nullptr);
   /// End-of-run SYNC so the node exits.
   void finish(std::uint32_t k);
   /// The plant's drive watchdog declared the node lost (true) or answering again (false).
@@ -84,12 +93,16 @@ class PlantBus {
  private:
   void log(const hal::can::Frame& f, std::uint64_t wall_ns);
   bool send(const hal::can::Frame& f);
+  /// Send `frames` in order: send() each, or through batch_; a frame the port does not take is
+  /// lost and not logged, as with send(), and the next ones are still sent.
+  void send_all(const std::vector<hal::can::Frame>& frames);
   /// before_sync: read before SYNC k went out, so a command frame is late (never k's).
   void on_rx(const hal::can::Frame& f, std::uint32_t k, hal::can::Decoded* cmd, bool* got, std::uint64_t ts,
              bool before_sync = false);
   std::uint64_t now_ns() const;
 
   hal::can::Port& port_;
+  hal::linux_can::SocketCan* batch_ = nullptr;
   PlantBusConfig cfg_;
   FaultInjector& faults_;
   CanLog& log_;

@@ -119,11 +119,13 @@ class PlantSide {
   /// Open the port + can.log, wait for the node's boot-up; duration_s (the run's simulated
   /// length, <= 0 unknown) sets the progress line's total and ETA.
   bool start(double duration_s = -1.0);
-  bool exchange(std::uint32_t k, const std::vector<hal::can::Frame>& sensor, hal::can::Decoded* cmd, bool* got) {
+  /// One lockstep or realtime period (PlantBus::exchange; `while_node_runs` as there).
+  bool exchange(std::uint32_t k, const std::vector<hal::can::Frame>& sensor, hal::can::Decoded* cmd, bool* got,
+                const std::function<void()>* while_node_runs = nullptr) {
     if (a_.stop_at >= 0 && static_cast<long>(k) >= a_.stop_at) ::raise(SIGSTOP);  // the runner's kill point
     ++exchanged_;
     progress_.update(k);
-    return bus_->exchange(k, sensor, cmd, got);
+    return bus_->exchange(k, sensor, cmd, got, while_node_runs);
   }
   /// True once a stop signal arrived (sim/process.hpp): the period loop ends there and
   /// finish() records the periods actually run.

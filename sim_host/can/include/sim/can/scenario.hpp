@@ -209,30 +209,46 @@ int plant_main(const typename Def::Config& c, const CanArgs& a) {
   std::vector<double> prow;
   long finite_rows = 0, rows = 0;
   sim::PeriodProfile& prof = side.profile();
-  enum { kSensor, kExchange, kCommandRow, kAdvance };
+  enum { kSensor, kExchange, kCommand, kAdvance, kRow };
   prof.name(kSensor, "sensor");
   prof.name(kExchange, "exchange");
-  prof.name(kCommandRow, "command_row");
+  prof.name(kCommand, "command");
   prof.name(kAdvance, "advance");
+  prof.name(kRow, "row");
+  // Period k's row (its values taken before the advance) is written during exchange k + 1,
+  // after that period's frames are sent: formatting it then overlaps the node's period instead
+  // of delaying the next sensor frames. The file gets the same rows in the same order; the
+  // last one is written after the loop.
+  bool row_pending = false;
+  std::uint64_t t = 0;
+  const std::function<void()> write_pending = [&] {
+    if (!row_pending) return;
+    t = prof.charge(kExchange, t);
+    pc.row(prow);
+    row_pending = false;
+    t = prof.charge(kRow, t);
+  };
   for (long k = 0; k <= steps; ++k) {
     if (side.interrupted()) break;  // finish() records the periods run
     const auto kk = static_cast<std::uint32_t>(k);
-    std::uint64_t t = prof.now();
+    t = prof.now();
     frames.clear();
     plant.sensor(kk, frames);
     t = prof.charge(kSensor, t);
-    const bool all = side.exchange(kk, frames, cmd.data(), got.get());
+    const bool all = side.exchange(kk, frames, cmd.data(), got.get(), &write_pending);
     t = prof.charge(kExchange, t);
     plant.command(cmd.data(), got.get(), side.hold_ok(all));
     plant.row(kk, prow);
-    pc.row(prow);
-    t = prof.charge(kCommandRow, t);
+    row_pending = true;
+    t = prof.charge(kCommand, t);
     ++rows;
     if (plant.state_finite()) ++finite_rows;
     else if (Def::kStopWhenNotFinite) break;
     if (k < steps) plant.advance(dt);
     prof.charge(kAdvance, t);
   }
+  t = prof.now();
+  write_pending();
   KvFile kv;
   kv.ok = finite_rows == steps + 1;
   kv.headline = "plant state finite in every period: " + std::string(kv.ok ? "yes" : "no");
