@@ -56,6 +56,51 @@ TEST(TimingStats, WelfordMatchesTwoPass) {
   EXPECT_EQ(s.overruns(), 0U);
 }
 
+// Many blocks: 600,000 samples, deviations from a block's first sample up to ~2^24, with a jump
+// of more than 2^24 at samples 250,000 and 500,000 (each closes a block early), so full blocks,
+// blocks closed by a jump and a pending one at the end are all merged, against the two-pass mean
+// and variance of the same sequence (regenerated from its seed: no 80 KB array on target).
+TEST(TimingStats, BlockMergesMatchTwoPass) {
+  constexpr std::uint32_t kN = 600000U;
+  auto sample = [](std::uint32_t i, std::uint32_t& seed) {
+    const std::uint32_t base = (i / 250000U) % 2U == 0U ? 200000U : 40000000U;  // 2^24 = 16.8e6 apart
+    return base + lcg(seed) % 16000000U;  // deviations from a block's first sample up to ~2^24
+  };
+  fw::timing::Stats s(30000000U);
+  std::uint32_t seed = 11U;
+  double sum = 0.0;
+  for (std::uint32_t i = 0; i < kN; ++i) {
+    const std::uint32_t x = sample(i, seed);
+    s.add(x);
+    sum += static_cast<double>(x);
+  }
+  const double mean = sum / static_cast<double>(kN);
+  seed = 11U;
+  double ss = 0.0;
+  for (std::uint32_t i = 0; i < kN; ++i) {
+    const double d = static_cast<double>(sample(i, seed)) - mean;
+    ss += d * d;
+  }
+  EXPECT_EQ(s.count(), kN);
+  EXPECT_NEAR(s.mean(), mean, 1e-9 * mean);
+  EXPECT_NEAR(s.variance(), ss / static_cast<double>(kN - 1U), 1e-9 * ss / static_cast<double>(kN - 1U));
+  EXPECT_EQ(s.overruns(), 250000U);  // the 250,000 samples from 40e6, above the 30e6 budget
+}
+
+// The block sums at their bound: samples alternating between a reference and reference +
+// 2^24 - 1 (the largest deviation a block takes) square to ~2^48 each, so a block's sum of
+// squares is exact only while the block is short enough (4,096 of them: < 2^60); 300,000
+// samples against the exact mean and variance.
+TEST(TimingStats, BlockSumsExactAtTheDeltaBound) {
+  constexpr std::uint32_t kN = 300000U, kD = (1U << 24U) - 1U;
+  fw::timing::Stats s(1000000000U);
+  for (std::uint32_t i = 0; i < kN; ++i) s.add(1000U + (i % 2U) * kD);
+  const double d = static_cast<double>(kD);
+  EXPECT_NEAR(s.mean(), 1000.0 + d / 2.0, 1e-9 * d);
+  const double var = d * d / 4.0 * static_cast<double>(kN) / static_cast<double>(kN - 1U);
+  EXPECT_NEAR(s.variance(), var, 1e-9 * var);
+}
+
 TEST(TimingStats, HistogramP99AndOverruns) {
   // budget 1000 -> 64 buckets of 31 up to 1984, overflow above.
   fw::timing::Stats s(1000U);
@@ -100,7 +145,7 @@ TEST(TimingStats, TelemetryRoundTrip) {
 }
 
 TEST(TimingStats, BlockWelfordExactAcrossBlocksAndOutliers) {
-  // Values spanning block boundaries (64), outliers beyond 2^24 from the block reference, and
+  // Values spanning blocks, outliers beyond 2^24 from the block reference, and
   // a large common offset (variance small against mean^2): compare with a two-pass reference.
   static std::uint32_t xs[1000];
   std::uint32_t seed = 11U;

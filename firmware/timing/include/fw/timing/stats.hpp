@@ -14,9 +14,10 @@
 // the block's first sample (one subtract, one 32x32->64 multiply, two 64-bit adds per sample);
 // every kBlock samples (or when a sample is more than 2^24 away from the block's reference)
 // the block is merged into the running double mean/M2. The per-sample cost on the Cortex-M
-// is ~15 instructions instead of the ~1,200 of a soft-double Welford update (measured in the
-// target replay: __adddf3/__aeabi_ddiv dominated the loop before this change), and the result
-// is at least as accurate: the block sums are exact.
+// is ~15 instructions instead of the ~1,200 of a soft-double Welford update, and the result
+// is at least as accurate: the block sums are exact. A merge is soft double on the Cortex-M
+// (~700 instructions, three divisions); with kBlock = 4096 a 1 kHz loop merges every 4.1 s
+// instead of every period, and mean()/variance() merge a copy of the pending block when read.
 #pragma once
 
 #include <cstdint>
@@ -99,8 +100,9 @@ class Stats {
   std::uint32_t p99() const { return quantile_upper(0.99); }
 
  private:
-  static constexpr std::uint32_t kBlock = 64U;
-  static constexpr std::uint32_t kMaxBlockDelta = 1U << 24U;  ///< keeps 64 squares < 2^54
+  static constexpr std::uint32_t kBlock = 4096U;
+  /// |d| < 2^24 keeps the block's sums exact: 4096 squares < 2^60 in blk_s2_, 4096 |d| < 2^36.
+  static constexpr std::uint32_t kMaxBlockDelta = 1U << 24U;
 
   /// Chan/Welford merge of (na, mean_a, m2_a) with the pending integer block.
   void merge_into(double& na, double& mean_a, double& m2_a) const {
