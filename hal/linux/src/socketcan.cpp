@@ -133,13 +133,21 @@ int wait_fd(int fd, short ev, int timeout_us) {
 }
 }  // namespace
 
-Io SocketCan::send(const hal::can::Frame& f, int timeout_us) {
-  if (fd_ < 0) return Io::kError;
+namespace {
+/// The can_frame of one frame to send (base-frame id, RTR flag, DLC at most 8).
+can_frame can_frame_of(const hal::can::Frame& f) {
   can_frame cf{};
   cf.can_id = f.id & CAN_SFF_MASK;
   if ((f.flags & hal::can::kFlagRtr) != 0U) cf.can_id |= CAN_RTR_FLAG;
   cf.can_dlc = f.dlc > 8U ? 8U : f.dlc;
   std::memcpy(cf.data, f.data, 8);
+  return cf;
+}
+}  // namespace
+
+Io SocketCan::send(const hal::can::Frame& f, int timeout_us) {
+  if (fd_ < 0) return Io::kError;
+  const can_frame cf = can_frame_of(f);
   for (int attempt = 0; attempt < 2; ++attempt) {
     ++syscalls_;
     const ssize_t n = ::write(fd_, &cf, sizeof cf);
@@ -164,12 +172,7 @@ Io SocketCan::send_many(const hal::can::Frame* f, int n, int timeout_us, int* se
     iovec iov[kTxBatch];
     mmsghdr mm[kTxBatch];
     for (int i = 0; i < m; ++i) {
-      const hal::can::Frame& g = f[*sent + i];
-      cf[i] = can_frame{};
-      cf[i].can_id = g.id & CAN_SFF_MASK;
-      if ((g.flags & hal::can::kFlagRtr) != 0U) cf[i].can_id |= CAN_RTR_FLAG;
-      cf[i].can_dlc = g.dlc > 8U ? 8U : g.dlc;
-      std::memcpy(cf[i].data, g.data, 8);
+      cf[i] = can_frame_of(f[*sent + i]);
       iov[i] = iovec{&cf[i], sizeof cf[i]};
       mm[i] = mmsghdr{};
       mm[i].msg_hdr.msg_iov = &iov[i];
@@ -181,8 +184,8 @@ Io SocketCan::send_many(const hal::can::Frame* f, int n, int timeout_us, int* se
       *sent += k;
       continue;
     }
-    errno_ = errno;
-    if (k < 0 && errno_ == EINTR) continue;
+    errno_ = k < 0 ? errno : EAGAIN;  // (0 frames taken without an error: wait for space)
+    if (errno_ == EINTR) continue;
     if (interface_gone(errno_)) return Io::kDown;
     if (errno_ != ENOBUFS && errno_ != EAGAIN) return Io::kError;
     ++syscalls_;
