@@ -103,7 +103,12 @@ HOLD = 3            # the plant's drive watchdog: commands held 3 periods, node 
 SIGKILL_RC = 137    # 128 + SIGKILL
 NODE_LOST_RC = 3    # PlantSide::kNodeLost
 TICK_MS = {"lockstep": 1000, "realtime": 3}  # the node's default tick timeouts
-TICK_SLACK_MS = 1 + 25  # the socket poll granularity + scheduling in the one-vCPU VM (10.3 ms seen for a 3 ms tick)
+# How late after its tick timeout a node may go safe once the plant is gone: the socket poll
+# granularity + scheduling in the one-vCPU TCG VM, which shares the host's two CPUs with the
+# other CI tests (10.3 ms seen for the 3 ms realtime tick; 44.9 ms for the 1,000 ms lockstep
+# tick in a clean-clone CI run beside the ASan suite, 1.6 ms when run alone). A node that missed
+# its first free-run tick would go safe a whole tick later, far outside either bound.
+TICK_SLACK_MS = {"lockstep": 100, "realtime": 26}
 
 
 def sync_times(path):
@@ -217,7 +222,7 @@ def check_process(d, kind, mode, rate):
         r["detected_at"] = k.get("node_free_run_period")
         r["safe_after_sync_ms"] = k.get("node_free_run_after_sync_ms")
         r["safe_after_kill_ms"] = k.get("node_safe_after_kill_ms")
-        r["bound_ms"] = tick + 1
+        r["bound_ms"] = tick + TICK_SLACK_MS[mode]
         r["zero_from"] = r["detected_at"]
         r["rejoin"] = None
         need(k.get("plant_killed_rc") == SIGKILL_RC and r["killed_at"] == PK and k.get("ok") == 0.0,
@@ -226,8 +231,8 @@ def check_process(d, kind, mode, rate):
              k.get("node_free_run_safe") == 1.0, "the first period after the last SYNC is a safe free-run tick")
         need(k.get("node_ticks_after_sync", 0) >= 1 and k.get("node_safe_after_sync") == k.get("node_ticks_after_sync"),
              "every tick after the last SYNC safe")
-        need(r["safe_after_sync_ms"] is not None and tick <= r["safe_after_sync_ms"] <= tick + TICK_SLACK_MS,
-             "safe %s ms after the last SYNC (tick %d ms + %d)" % (r["safe_after_sync_ms"], tick, TICK_SLACK_MS))
+        need(r["safe_after_sync_ms"] is not None and tick <= r["safe_after_sync_ms"] <= tick + TICK_SLACK_MS[mode],
+             "safe %s ms after the last SYNC (tick %d ms + %d)" % (r["safe_after_sync_ms"], tick, TICK_SLACK_MS[mode]))
         need(r["node_rc"] == 0 and all(os.path.exists(os.path.join(d, f)) for f in ("node_result.txt", "timing.json")),
              "node ended cleanly with node_result.txt and timing.json")
         last = None
