@@ -31,28 +31,25 @@ void PlantBus::log(const Frame& f, std::uint64_t wall_ns) {
   }
 }
 
+void PlantBus::note_sent(const Frame& f, std::uint64_t wall_ns) {
+  ++tx_;
+  log(f, wall_ns);
+}
+
 bool PlantBus::send(const Frame& f) {
   if (port_.send(f, 5000) != Io::kOk) return false;
-  ++tx_;
-  log(f, now_ns());
+  note_sent(f, now_ns());
   return true;
 }
 
 void PlantBus::send_all(const std::vector<Frame>& frames) {
-  if (batch_ == nullptr) {
-    for (const Frame& f : frames) send(f);
-    return;
-  }
   const int n = static_cast<int>(frames.size());
   int i = 0;
   while (i < n) {
     int sent = 0;
-    const Io io = batch_->send_many(frames.data() + i, n - i, 5000, &sent);
+    const Io io = port_.send_many(frames.data() + i, n - i, 5000, &sent);
     const std::uint64_t t = now_ns();
-    for (int j = i; j < i + sent; ++j) {
-      ++tx_;
-      log(frames[static_cast<std::size_t>(j)], t);
-    }
+    for (int j = i; j < i + sent; ++j) note_sent(frames[static_cast<std::size_t>(j)], t);
     i += sent;
     if (io != Io::kOk) ++i;  // that frame is lost (as send() loses it); the next ones still go
   }

@@ -304,7 +304,6 @@ bool PlantSide::start(double duration_s) {
   }
   log_.open(a_.out + "/can.log", a_.ifname);
   bus_ = std::make_unique<PlantBus>(port_, cfg_, *inj_, log_);
-  bus_->set_batch_port(&port_);  // a period's frames in one sendmmsg
   if (!bus_->wait_boot()) {
     std::fprintf(stderr, "can_plant: no boot-up STATUS from the node on %s\n", a_.ifname.c_str());
     return false;

@@ -14,6 +14,12 @@ std::uint32_t lcg(std::uint32_t& s) {
   s = s * 1664525U + 1013904223U;
   return s >> 8U;
 }
+
+/// What TickScale::to_ns must return: min(floor(t 1e9 / hz), 2^32 - 1), hz > 0.
+std::uint32_t formula_ns(std::uint32_t t, std::uint32_t hz) {
+  const std::uint64_t exact = static_cast<std::uint64_t>(t) * 1000000000ULL / hz;
+  return exact > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(exact);
+}
 }  // namespace
 
 TEST(TimingStats, EmptyIsAllZero) {
@@ -204,8 +210,7 @@ TEST(TickScale, EqualsTheFormulaAtEveryRate) {
     const FixedRateClock clk(hz);
     const fw::timing::TickScale scale = clk.scale();
     for (const std::uint32_t t : ticks) {
-      const std::uint64_t exact = static_cast<std::uint64_t>(t) * 1000000000ULL / (hz != 0U ? hz : 1U);
-      const std::uint32_t want = exact > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(exact);
+      const std::uint32_t want = formula_ns(t, hz != 0U ? hz : 1U);
       EXPECT_EQ(scale.to_ns(t), want);
       EXPECT_EQ(clk.to_ns(t), want);
       ++n;
@@ -239,11 +244,6 @@ std::uint64_t inverse_mod(std::uint64_t a, std::uint64_t n) {
     nr = rr;
   }
   return static_cast<std::uint64_t>(t < 0 ? t + static_cast<std::int64_t>(n) : t);
-}
-
-std::uint32_t formula_ns(std::uint32_t t, std::uint32_t hz) {
-  const std::uint64_t exact = static_cast<std::uint64_t>(t) * 1000000000ULL / hz;
-  return exact > 0xFFFFFFFFULL ? 0xFFFFFFFFU : static_cast<std::uint32_t>(exact);
 }
 }  // namespace
 

@@ -23,9 +23,7 @@ namespace fw::timing {
 class TickScale {
  public:
   explicit constexpr TickScale(std::uint32_t ticks_per_second)
-      : q_(1000000000U / (ticks_per_second != 0U ? ticks_per_second : 1U)),
-        frac_(ceil_frac64(1000000000U % (ticks_per_second != 0U ? ticks_per_second : 1U),
-                          ticks_per_second != 0U ? ticks_per_second : 1U)) {}
+      : TickScale(Rate{ticks_per_second != 0U ? ticks_per_second : 1U}) {}
 
   constexpr std::uint32_t to_ns(std::uint32_t ticks) const {
     const std::uint64_t t = ticks;
@@ -40,6 +38,12 @@ class TickScale {
   }
 
  private:
+  struct Rate {
+    std::uint32_t r;  ///< > 0
+  };
+  explicit constexpr TickScale(Rate rate)
+      : q_(1000000000U / rate.r), frac_(ceil_frac64(1000000000U % rate.r, rate.r)) {}
+
   /// ceil(2^64 m / r) for m < r, by two 64 / 32 long-division steps (m 2^32 < 2^64). At most
   /// 2^64 - 1: 2^64 m / r <= 2^64 - 2^64 / r and 2^64 / r > 1.
   static constexpr std::uint64_t ceil_frac64(std::uint32_t m, std::uint32_t r) {

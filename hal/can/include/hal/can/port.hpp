@@ -31,6 +31,18 @@ class Port {
  public:
   /// Send one frame, waiting up to timeout_us for buffer space.
   virtual Io send(const hal::can::Frame& f, int timeout_us) = 0;
+  /// Send n frames in order: *sent = how many went, the result that of the first frame that did
+  /// not (kOk when all did). This default sends them one by one; a port that can hand several
+  /// to its driver at once (SocketCAN: one sendmmsg) overrides it.
+  virtual Io send_many(const hal::can::Frame* f, int n, int timeout_us, int* sent) {
+    *sent = 0;
+    while (*sent < n) {
+      const Io io = send(f[*sent], timeout_us);
+      if (io != Io::kOk) return io;
+      ++*sent;
+    }
+    return Io::kOk;
+  }
   /// Receive one frame within timeout_us (0 = poll once). ts_ns: receive time if known.
   virtual Io recv(hal::can::Frame& f, int timeout_us, std::uint64_t* ts_ns = nullptr) = 0;
   virtual bool link_up() const = 0;

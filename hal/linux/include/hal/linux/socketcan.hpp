@@ -43,7 +43,7 @@ class SocketCan final : public hal::can::Port {
   /// what send() needs n for. Where the kernel takes only a part (ENOBUFS), waits up to
   /// timeout_us for buffer space once and sends the rest; *sent = the frames sent, in order,
   /// the result that of the first frame not sent (kOk when all were).
-  Io send_many(const hal::can::Frame* f, int n, int timeout_us, int* sent);
+  Io send_many(const hal::can::Frame* f, int n, int timeout_us, int* sent) override;
   static constexpr int kTxBatch = 16;
   /// Receive one frame within timeout_us (0 = poll once). ts_ns: kernel receive time.
   /// Frames are read from the kernel up to kRxBatch at a time and handed out in order.

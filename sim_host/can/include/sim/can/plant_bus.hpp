@@ -51,10 +51,6 @@ struct NodeView {
 class PlantBus {
  public:
   PlantBus(hal::can::Port& port, const PlantBusConfig& cfg, FaultInjector& faults, CanLog& log);
-  /// A SocketCAN port to send each period's frames (sensors, then SYNC) through in one
-  /// sendmmsg (SocketCan::send_many) instead of one write each; the same frames, order, log
-  /// lines and counts. nullptr (the default): one Port::send per frame.
-  void set_batch_port(hal::linux_can::SocketCan* p) { batch_ = p; }
 
   /// Wait for the node's boot-up STATUS frame. false on timeout.
   bool wait_boot();
@@ -93,16 +89,17 @@ class PlantBus {
  private:
   void log(const hal::can::Frame& f, std::uint64_t wall_ns);
   bool send(const hal::can::Frame& f);
-  /// Send `frames` in order: send() each, or through batch_; a frame the port does not take is
-  /// lost and not logged, as with send(), and the next ones are still sent.
+  /// Send `frames` in order through Port::send_many (over SocketCAN one sendmmsg for a period's
+  /// sensor frames and SYNC); a frame the port does not take is lost and not logged, as with
+  /// send(), and the next ones are still sent.
   void send_all(const std::vector<hal::can::Frame>& frames);
+  void note_sent(const hal::can::Frame& f, std::uint64_t wall_ns);  ///< count and log a sent frame
   /// before_sync: read before SYNC k went out, so a command frame is late (never k's).
   void on_rx(const hal::can::Frame& f, std::uint32_t k, hal::can::Decoded* cmd, bool* got, std::uint64_t ts,
              bool before_sync = false);
   std::uint64_t now_ns() const;
 
   hal::can::Port& port_;
-  hal::linux_can::SocketCan* batch_ = nullptr;
   PlantBusConfig cfg_;
   FaultInjector& faults_;
   CanLog& log_;
